@@ -1,0 +1,345 @@
+"""The simulation state (particles, box, boundaries, event calendar) and its integrator.
+
+``HardDiskSystem`` owns every array the kernels touch; ``advance_by`` and
+``advance_collisions`` run the event loop, then bring all particles to one
+common time and shift the time origin there, so that stored times stay small
+in long runs (``time`` accumulates the offsets). ``state_dict`` /
+``from_state_dict`` give a checkpoint from which a resumed run is bit-identical.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kernels as K
+from .rng import seed_state
+
+BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
+# a cell must be a little wider than a diameter so that round-off in a particle's
+# position can never hide a contact partner two cells away
+CELL_MIN_WIDTH = 1.0 + 1e-6
+CELL_CAPACITY = 8
+
+
+class SimulationError(RuntimeError):
+    """The event loop detected an impossible state (NaN, time reversal, overfull cell)."""
+
+
+@dataclass(frozen=True)
+class Boundaries:
+    """Boundary condition per side; a periodic direction has 'periodic' on both of its sides.
+
+    Temperatures are used only by thermal walls. ``resample_tangential``: a thermal
+    wall also redraws the tangential velocity from a Gaussian of variance T_w
+    (the paper keeps it).
+    """
+    x_low: str = "periodic"
+    x_high: str = "periodic"
+    y_low: str = "periodic"
+    y_high: str = "periodic"
+    T_x_low: float = 1.0
+    T_x_high: float = 1.0
+    T_y_low: float = 1.0
+    T_y_high: float = 1.0
+    resample_tangential: bool = False
+
+    def __post_init__(self):
+        for side in ("x_low", "x_high", "y_low", "y_high"):
+            kind = getattr(self, side)
+            if kind not in BOUNDARY_KINDS:
+                raise ValueError(f"boundary {side}={kind!r}: must be one of {BOUNDARY_KINDS}")
+        for a, b in (("x_low", "x_high"), ("y_low", "y_high")):
+            if (getattr(self, a) == "periodic") != (getattr(self, b) == "periodic"):
+                raise ValueError(f"boundaries {a} and {b}: a direction is periodic on both sides or neither")
+        for side in ("x_low", "x_high", "y_low", "y_high"):
+            if getattr(self, side) == "thermal":
+                T = getattr(self, "T_" + side)
+                if not (np.isfinite(T) and T > 0):
+                    raise ValueError(f"T_{side}={T}: a thermal wall needs a positive finite temperature")
+
+    @property
+    def periodic_x(self):
+        return self.x_low == "periodic"
+
+    @property
+    def periodic_y(self):
+        return self.y_low == "periodic"
+
+    def wall_codes(self):
+        code = {"periodic": K.WALL_NONE, "elastic": K.WALL_ELASTIC, "thermal": K.WALL_THERMAL}
+        return tuple(code[getattr(self, s)] for s in ("x_low", "x_high", "y_low", "y_high"))
+
+    def wall_temperatures(self):
+        return (self.T_x_low, self.T_x_high, self.T_y_low, self.T_y_high)
+
+    @property
+    def has_thermal(self):
+        return K.WALL_THERMAL in self.wall_codes()
+
+
+_KERNEL_CACHE = {}
+
+
+def kernels_for(boundaries, gravity_on, tc_on):
+    key = (boundaries.periodic_x, boundaries.periodic_y, bool(gravity_on), boundaries.wall_codes(),
+           bool(boundaries.resample_tangential and boundaries.has_thermal), bool(tc_on))
+    if key not in _KERNEL_CACHE:
+        _KERNEL_CACHE[key] = K.make_kernels(*key)
+    return _KERNEL_CACHE[key]
+
+
+def _cells(L, periodic, name):
+    n = int(np.floor(L / CELL_MIN_WIDTH))
+    if periodic and n < 3:
+        raise ValueError(f"box length {name}={L:.4g}: a periodic direction needs at least 3 diameters")
+    if not periodic and L <= 1.0:
+        raise ValueError(f"box length {name}={L:.4g}: walls need more than one diameter between them")
+    return max(n, 1)
+
+
+@dataclass
+class HardDiskSystem:
+    """N unit disks (d = m = 1) in the box [0, Lx] x [0, Ly].
+
+    Parameters: positions (N, 2), velocities (N, 2), box lengths, ``Boundaries``,
+    gravity g >= 0 (acceleration -g along y), restitution 0 < r <= 1, TC-model
+    time tc >= 0 (0 = off), seed for the wall random numbers.
+    """
+    positions: np.ndarray
+    velocities: np.ndarray
+    Lx: float
+    Ly: float
+    boundaries: Boundaries = field(default_factory=Boundaries)
+    g: float = 0.0
+    r: float = 1.0
+    tc: float = 0.0
+    seed: int = 1
+    _restored: dict = None
+
+    def __post_init__(self):
+        pos = np.ascontiguousarray(self.positions, dtype=np.float64)
+        vel = np.ascontiguousarray(self.velocities, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
+            raise ValueError("positions and velocities must both have shape (N, 2)")
+        n = pos.shape[0]
+        if n < 1:
+            raise ValueError("N must be at least 1")
+        if not (0.0 < self.r <= 1.0):
+            raise ValueError(f"r={self.r}: the restitution coefficient must lie in (0, 1]")
+        if not (np.isfinite(self.g) and self.g >= 0.0):
+            raise ValueError(f"g={self.g}: gravity must be finite and >= 0 (it points along -y)")
+        if not (np.isfinite(self.tc) and self.tc >= 0.0):
+            raise ValueError(f"tc={self.tc}: the TC-model time must be >= 0")
+        b = self.boundaries
+        if self.g > 0 and b.periodic_y:
+            raise ValueError("g > 0 needs walls in y (gravity along a periodic direction has no steady state)")
+        if not np.all(np.isfinite(pos)) or not np.all(np.isfinite(vel)):
+            raise ValueError("positions and velocities must be finite")
+        self.N = n
+        self.ncx = _cells(self.Lx, b.periodic_x, "Lx")
+        self.ncy = _cells(self.Ly, b.periodic_y, "Ly")
+        self.wx = self.Lx / self.ncx
+        self.wy = self.Ly / self.ncy
+        self._check_inside(pos)
+        self.gravity_on = self.g > 0.0
+        self.tc_on = self.tc > 0.0
+        self._init_events, self._run = kernels_for(b, self.gravity_on, self.tc_on)
+        P = 1
+        while P < n:
+            P *= 2
+        self.P = P
+        self.prm = np.zeros(K.N_PRM)
+        self.prm[K.P_LX], self.prm[K.P_LY] = self.Lx, self.Ly
+        self.prm[K.P_WX], self.prm[K.P_WY] = self.wx, self.wy
+        self.prm[K.P_G], self.prm[K.P_R], self.prm[K.P_TC] = self.g, self.r, self.tc
+        self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
+        if self._restored is not None:
+            self._load_arrays(self._restored)
+            self._restored = None
+            return
+        self.x = pos[:, 0].copy()
+        self.y = pos[:, 1].copy()
+        self.vx = vel[:, 0].copy()
+        self.vy = vel[:, 1].copy()
+        self.tl = np.zeros(n)
+        self.tlast = np.full(n, -1e300)
+        self.cnt = np.zeros(n, dtype=np.int64)
+        self.ev_t = np.empty(n + 1)
+        self.ev_p = np.full(n, -1, dtype=np.int32)
+        self.ev_kind = np.zeros(n, dtype=np.int8)
+        self.ev_dir = np.zeros(n, dtype=np.int8)
+        self.ev_pc = np.zeros(n, dtype=np.int64)
+        self.tree = np.zeros(2 * P, dtype=np.int32)
+        self.cell_of = np.zeros(n, dtype=np.int32)
+        self.slot = np.zeros(n, dtype=np.int32)
+        self.cell_n = np.zeros(self.ncx * self.ncy, dtype=np.int32)
+        self.cell_list = np.zeros((self.ncx * self.ncy, CELL_CAPACITY), dtype=np.int32)
+        self.acc = np.zeros(K.N_ACC)
+        self.ctr = np.zeros(K.N_CTR, dtype=np.int64)
+        self.rng = seed_state(self.seed)
+        self.time_offset = 0.0
+        if not K.build_cells(self.x, self.y, self.cell_of, self.slot, self.cell_n, self.cell_list,
+                             self.ncx, self.ncy, self.wx, self.wy):
+            raise ValueError("initial positions put more than %d disks in one cell: they overlap" % CELL_CAPACITY)
+        dmin = min_pair_distance(self)
+        if dmin < 1.0 - 1e-9:
+            raise ValueError(f"initial positions overlap: closest pair at distance {dmin:.6g} < 1")
+        self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.ev_t, self.ev_p,
+                          self.ev_kind, self.ev_dir, self.ev_pc, self.cnt, self.tree, self.P,
+                          self.cell_of, self.cell_n, self.cell_list, self.ncx, self.ncy, self.prm)
+
+    def _check_inside(self, pos):
+        b = self.boundaries
+        for axis, L, periodic in ((0, self.Lx, b.periodic_x), (1, self.Ly, b.periodic_y)):
+            c = pos[:, axis]
+            lo, hi = (0.0, L) if periodic else (0.5 - 1e-9, L - 0.5 + 1e-9)
+            if c.min() < lo or c.max() > hi:
+                name = "xy"[axis]
+                raise ValueError(f"initial {name} positions outside [{lo:g}, {hi:g}] (disk centres must be inside the box)")
+
+    # -- running -------------------------------------------------------------
+    def _call_run(self, t_stop, max_pair):
+        status = self._run(t_stop, max_pair, self.x, self.y, self.vx, self.vy, self.tl, self.ev_t,
+                           self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt, self.tlast,
+                           self.tree, self.P, self.cell_of, self.slot, self.cell_n, self.cell_list,
+                           self.ncx, self.ncy, self.prm, self.acc, self.ctr, self.rng)
+        if status < 0:
+            what = {K.ERR_NAN: "a NaN event time", K.ERR_BACKWARDS: "an event earlier than the previous one",
+                    K.ERR_CELL_FULL: "an overfull cell (overlapping disks)"}[status]
+            raise SimulationError(f"event loop stopped on {what} at t={self.time:.6g}")
+        return status
+
+    def _settle(self, t_local):
+        """Bring every particle to local time t_local and move the time origin there."""
+        K.sync_all(t_local, self.x, self.y, self.vx, self.vy, self.tl, self.g, self.gravity_on)
+        K.rebase(t_local, self.tl, self.ev_t, self.tlast)
+        self.time_offset += t_local
+
+    def advance_by(self, duration):
+        """Run the dynamics for a span of simulated time."""
+        if duration < 0:
+            raise ValueError("duration must be >= 0")
+        self._call_run(float(duration), np.iinfo(np.int64).max)
+        self._settle(float(duration))
+
+    def advance_collisions(self, n_pair):
+        """Run until n_pair more pair collisions have happened (stops at an event time)."""
+        target = int(self.ctr[K.C_PAIR] + n_pair)
+        status = self._call_run(np.inf, target)
+        t_local = float(self.tl.max()) if status == K.ST_COLLISIONS else 0.0
+        self._settle(t_local)
+
+    # -- observables -----------------------------------------------------------
+    @property
+    def time(self):
+        return self.time_offset
+
+    @property
+    def pair_collisions(self):
+        return int(self.ctr[K.C_PAIR])
+
+    @property
+    def events(self):
+        return int(self.ctr[K.C_EVENTS])
+
+    @property
+    def positions_now(self):
+        return np.column_stack((self.x, self.y))
+
+    @property
+    def velocities_now(self):
+        return np.column_stack((self.vx, self.vy))
+
+    def kinetic_energy(self):
+        return 0.5 * float(np.dot(self.vx, self.vx) + np.dot(self.vy, self.vy))
+
+    def temperature(self):
+        """Granular temperature in 2D: kinetic energy per particle in the centre-of-mass frame."""
+        ux, uy = self.vx.mean(), self.vy.mean()
+        return 0.5 * float(np.mean((self.vx - ux) ** 2 + (self.vy - uy) ** 2))
+
+    @property
+    def dissipated_energy(self):
+        return float(self.acc[K.A_DISSIPATED])
+
+    def wall_impulse(self, wall):
+        return float(self.acc[K.A_IMPULSE + wall])
+
+    def wall_energy(self, wall):
+        return float(self.acc[K.A_WALL_ENERGY + wall])
+
+    def counters(self):
+        c = self.ctr
+        return dict(pair_collisions=int(c[K.C_PAIR]), events=int(c[K.C_EVENTS]), stale_events=int(c[K.C_STALE]),
+                    cell_crossings=int(c[K.C_CELL]), wall_events=int(c[K.C_WALL]),
+                    tc_elastic_collisions=int(c[K.C_TC_ELASTIC]))
+
+    def nbytes(self):
+        arrays = [getattr(self, k) for k in _ARRAYS]
+        return sum(a.nbytes for a in arrays)
+
+    # -- checkpoints -----------------------------------------------------------
+    def state_dict(self):
+        d = {k: getattr(self, k).copy() for k in _ARRAYS}
+        d["time_offset"] = np.array(self.time_offset)
+        return d
+
+    def _load_arrays(self, d):
+        for k in _ARRAYS:
+            setattr(self, k, np.array(d[k]).copy())
+        self.time_offset = float(d["time_offset"])
+
+    @classmethod
+    def from_state_dict(cls, d, Lx, Ly, boundaries, g, r, tc, seed):
+        pos = np.column_stack((d["x"], d["y"]))
+        vel = np.column_stack((d["vx"], d["vy"]))
+        return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, _restored=d)
+
+
+_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "cnt", "ev_t", "ev_p", "ev_kind", "ev_dir", "ev_pc",
+           "tree", "cell_of", "slot", "cell_n", "cell_list", "acc", "ctr", "rng")
+
+
+def min_pair_distance(system):
+    """Smallest centre distance over all pairs (via the cell lists), at the system's common time."""
+    b = system.boundaries
+    return K_min_distance(system.x, system.y, system.cell_of, system.cell_n, system.cell_list,
+                          system.ncx, system.ncy, system.Lx, system.Ly, b.periodic_x, b.periodic_y)
+
+
+from numba import njit  # noqa: E402
+
+
+@njit(cache=True)
+def K_min_distance(x, y, cell_of, cell_n, cell_list, ncx, ncy, Lx, Ly, perx, pery):
+    best = np.inf
+    for i in range(x.shape[0]):
+        c = cell_of[i]
+        cx = c % ncx
+        cy = c // ncx
+        for oy in range(-1, 2):
+            ky = cy + oy
+            if ky < 0 or ky >= ncy:
+                if not pery:
+                    continue
+                ky %= ncy
+            for ox in range(-1, 2):
+                kx = cx + ox
+                if kx < 0 or kx >= ncx:
+                    if not perx:
+                        continue
+                    kx %= ncx
+                cc = ky * ncx + kx
+                for s in range(cell_n[cc]):
+                    j = cell_list[cc, s]
+                    if j <= i:
+                        continue
+                    dx = x[j] - x[i]
+                    dy = y[j] - y[i]
+                    if perx:
+                        dx -= Lx * np.round(dx / Lx)
+                    if pery:
+                        dy -= Ly * np.round(dy / Ly)
+                    d = np.sqrt(dx * dx + dy * dy)
+                    if d < best:
+                        best = d
+    return best
