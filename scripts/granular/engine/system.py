@@ -196,6 +196,13 @@ class HardDiskSystem:
                 name = "xy"[axis]
                 raise ValueError(f"initial {name} positions outside [{lo:g}, {hi:g}] (disk centres must be inside the box)")
 
+    def set_restitution(self, r):
+        """Change the restitution coefficient (e.g. elastic equilibration, then the run's r)."""
+        if not (0.0 < r <= 1.0):
+            raise ValueError(f"r={r}: the restitution coefficient must lie in (0, 1]")
+        self.r = float(r)
+        self.prm[K.P_R] = self.r
+
     # -- running -------------------------------------------------------------
     def _call_run(self, t_stop, max_pair):
         status = self._run(t_stop, max_pair, self.x, self.y, self.vx, self.vy, self.tl, self.ev_t,

@@ -1,0 +1,22 @@
+"""The four MD scenes of the paper; each builds only what its figure needs."""
+from .base import ParameterError, Scene  # noqa: F401
+
+SCENES = {}
+
+
+def _register():
+    from .eos import EquationOfState
+    from .cooling import FreeCooling
+    from .conduction import HeatConduction
+    from .leidenfrost import Leidenfrost
+    for cls in (EquationOfState, FreeCooling, HeatConduction, Leidenfrost):
+        SCENES[cls.name] = cls
+
+
+def make_scene(name, **params):
+    """Build a scene by name; raises ParameterError (naming the parameter) on bad input."""
+    if not SCENES:
+        _register()
+    if name not in SCENES:
+        raise ParameterError(f"scene {name!r}: unknown; choose one of {', '.join(sorted(SCENES))}")
+    return SCENES[name](**params)

@@ -1,0 +1,170 @@
+"""Heat conduction at uniform density (Figs. 3-4).
+
+Periodic in x; thermal walls at y = 0 (hot, T_hot) and y = Ly (cold, T_cold);
+gravity -g y. The hot wall is at the bottom: with uniform n, hydrostatics
+dP/dy = -m n g needs P, hence T, to fall upwards (the paper's text has the walls
+the other way round, which cannot give a uniform density; SPEC.md). Unless
+given, g follows the paper's rule, hydrostatic balance for a linear T profile at
+uniform density: g = Z(nu) (T_hot - T_cold) / (m H), H = Ly.
+
+kappa from a run: |heat flux at a wall| = (2/3) kappa(nu) |d(T^1.5)/dy| there,
+the slope from a linear fit of T^1.5 over a window next to that wall (the first
+``fit_skip`` diameters, where the wall layers and the temperature jump sit, are
+left out). Both walls give a value; each block gives one, hence the error bars.
+"""
+import numpy as np
+
+from .. import closures
+from ..engine import Boundaries, HardDiskSystem
+from ..engine.initial import triangular
+from . import profiles
+from .base import ParameterError, Scene, check_area_fraction, check_positive
+from .stats import block_mean, linear_fit
+
+
+def gravity_rule(nu, T_hot, T_cold, H):
+    """g = Z(nu) (T_hot - T_cold) / H: uniform density under a linear temperature profile."""
+    return float(closures.Z(nu)) * (T_hot - T_cold) / H
+
+
+def wall_fit_masks(y, H, window, skip):
+    """Bins used for the T^1.5 fits next to the bottom and the top wall."""
+    bottom = (y >= skip) & (y <= skip + window * H)
+    top = (y <= H - skip) & (y >= H - skip - window * H)
+    return bottom, top
+
+
+def kappa_from_profile(y, T15, flux_bottom, flux_top, H, window, skip):
+    """kappa at each wall from the heat flux and the fitted slope of T^1.5 there; also the fit lines."""
+    mb, mt = wall_fit_masks(y, H, window, skip)
+    good = np.isfinite(T15)
+    ab, bb = linear_fit(y[mb & good], T15[mb & good])
+    at, bt = linear_fit(y[mt & good], T15[mt & good])
+    return 1.5 * abs(flux_bottom) / abs(bb), 1.5 * abs(flux_top) / abs(bt), (ab, bb), (at, bt)
+
+
+class HeatConduction(Scene):
+    name = "conduction"
+    defaults = dict(nu=None, r=0.99999, g=None, T_hot=3.0, T_cold=1.0, aspect=1.0,
+                    fit_window=0.25, fit_skip=2.0, bin_width=1.0, resample_tangential=False)
+
+    def validate(self):
+        p = self.p
+        if p["nu"] is None:
+            raise ParameterError("nu: the conduction scene needs an area fraction (--nu)")
+        check_area_fraction(p["nu"])
+        for k in ("T_hot", "T_cold", "aspect", "fit_window", "bin_width"):
+            check_positive(p, k)
+        check_positive(p, "fit_skip", allow_zero=True)
+        if p["T_hot"] <= p["T_cold"]:
+            raise ParameterError(f"T_hot={p['T_hot']}: the bottom wall must be hotter than the top (T_cold={p['T_cold']})")
+        if not 0 < p["fit_window"] <= 0.5:
+            raise ParameterError(f"fit_window={p['fit_window']}: a fraction of the height in (0, 0.5]")
+        self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]), walls_along="y")
+        self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
+        if self.Lx < 3.0:
+            raise ParameterError(f"N={p['N']}: the box is narrower than 3 diameters")
+        if p["g"] is None:
+            self.g = gravity_rule(float(p["nu"]), p["T_hot"], p["T_cold"], self.Ly)
+            self.g_from_rule = True
+        else:
+            check_positive(p, "g", allow_zero=True)
+            self.g = float(p["g"])
+            self.g_from_rule = False
+        self.boundaries = Boundaries(y_low="thermal", y_high="thermal", T_y_low=float(p["T_hot"]),
+                                     T_y_high=float(p["T_cold"]),
+                                     resample_tangential=bool(p["resample_tangential"]))
+        nb = p["bins"] or max(8, int(round(self.Ly / p["bin_width"])))
+        self.edges = np.linspace(0.0, self.Ly, nb + 1)
+        if 2 * p["fit_skip"] + 2 * p["fit_window"] * self.Ly > self.Ly:
+            raise ParameterError(f"fit_skip={p['fit_skip']}: the wall fit windows overlap in a box of height {self.Ly:.3g}")
+
+    def build(self):
+        p = self.p
+        rng = np.random.default_rng(p["seed"])
+        pos = self.lattice.positions
+        # start from the expected steady state: T^1.5 linear between the walls
+        s = pos[:, 1] / self.Ly
+        T = ((1 - s) * p["T_hot"] ** 1.5 + s * p["T_cold"] ** 1.5) ** (2.0 / 3.0)
+        v = rng.normal(size=pos.shape) * np.sqrt(T)[:, None]
+        v -= v.mean(axis=0)
+        return HardDiskSystem(pos, v, self.Lx, self.Ly, self.boundaries, g=self.g, r=float(p["r"]),
+                              tc=p["tc"], seed=p["seed"])
+
+    def start_measurement(self, system, n):
+        m = profiles.allocate(n, len(self.edges) - 1)
+        m.update(time=np.zeros(n + 1), energy_bottom=np.zeros(n + 1), energy_top=np.zeros(n + 1))
+        m["t_start"] = np.array(system.time)
+        m["e_start"] = np.array([system.wall_energy(2), system.wall_energy(3)])
+        self.sample(system, m, 0)
+        return m
+
+    def sample(self, system, m, k):
+        m["time"][k] = system.time - float(m["t_start"])
+        m["energy_bottom"][k] = system.wall_energy(2) - m["e_start"][0]
+        m["energy_top"][k] = system.wall_energy(3) - m["e_start"][1]
+        profiles.record(m, k, system.y, system.vx, system.vy, self.edges)
+
+    def finish(self, system, m, blocks):
+        p = self.p
+        t = m["time"]
+        H, L = self.Ly, self.Lx
+        qb = np.array([(m["energy_bottom"][b] - m["energy_bottom"][a]) / ((t[b] - t[a]) * L) for a, b in blocks])
+        qt = np.array([(m["energy_top"][b] - m["energy_top"][a]) / ((t[b] - t[a]) * L) for a, b in blocks])
+        bin_area = (self.edges[1] - self.edges[0]) * L
+        n_blk, T_blk = profiles.block_profiles(m, blocks, bin_area)
+        T15_blk = T_blk ** 1.5
+        y = 0.5 * (self.edges[1:] + self.edges[:-1])
+        kb, kt = [], []
+        for j in range(len(blocks)):
+            a, b, _, _ = kappa_from_profile(y, T15_blk[j], qb[j], qt[j], H, p["fit_window"], p["fit_skip"])
+            kb.append(a)
+            kt.append(b)
+        kb, kt = np.array(kb), np.array(kt)
+        T15, T15_err = profiles._nanblock(T15_blk)
+        n_mean, _ = block_mean(n_blk)
+        _, _, fit_b, fit_t = kappa_from_profile(y, T15, qb.mean(), qt.mean(), H, p["fit_window"], p["fit_skip"])
+        # density contrast from a straight line through n(y) over the bulk: robust against wall layering
+        bulk = (y >= p["fit_skip"]) & (y <= H - p["fit_skip"])
+        a0, b0 = linear_fit(y[bulk], n_mean[bulk])
+        n_bulk = n_mean[bulk].mean()
+        contrast_blk = np.array([abs(linear_fit(y[bulk], nb_[bulk])[1]) * (H - 2 * p["fit_skip"]) / nb_[bulk].mean()
+                                 for nb_ in n_blk])
+        mb, mt = wall_fit_masks(y, H, p["fit_window"], p["fit_skip"])
+        nu_b_blk = np.array([nb_[mb].mean() for nb_ in n_blk]) * np.pi / 4
+        nu_t_blk = np.array([nb_[mt].mean() for nb_ in n_blk]) * np.pi / 4
+        nu_bulk_blk = np.array([nb_[bulk].mean() for nb_ in n_blk]) * np.pi / 4
+        jump_b = p["T_hot"] - max(fit_b[0], 0.0) ** (2 / 3)
+        jump_t = p["T_cold"] - max(fit_t[0] + fit_t[1] * H, 0.0) ** (2 / 3)
+
+        v = profiles.profile_vars(self.edges, n_blk, T_blk)
+        v["T15"] = (("y",), T15, dict(units="(m d^2 / tau^2)^1.5", long_name="T^1.5"))
+        v["T15_err"] = (("y",), T15_err, dict(units="(m d^2 / tau^2)^1.5", long_name="standard error of T^1.5"))
+
+        def scalar(name, blk, units, long_name):
+            mean, err = block_mean(blk)
+            v[name] = ((), float(mean), dict(units=units, long_name=long_name))
+            v[name + "_err"] = ((), float(err), dict(units=units, long_name="standard error of " + long_name))
+
+        scalar("heat_flux_bottom", qb, "m / tau^3", "energy per unit time and wall length given to the gas by the bottom (hot) wall")
+        scalar("heat_flux_top", qt, "m / tau^3", "energy per unit time and wall length given to the gas by the top (cold) wall")
+        scalar("kappa_bottom", kb, "1", "thermal conductivity coefficient kappa(nu) (flux = kappa T^1/2 dT/dy) at the bottom wall")
+        scalar("kappa_top", kt, "1", "thermal conductivity coefficient kappa(nu) at the top wall")
+        scalar("kappa", 0.5 * (kb + kt), "1", "thermal conductivity coefficient, mean of the two walls")
+        scalar("nu_bulk", nu_bulk_blk, "1", "mean area fraction between the wall layers")
+        scalar("nu_fit_bottom", nu_b_blk, "1", "mean area fraction in the bottom fit window")
+        scalar("nu_fit_top", nu_t_blk, "1", "mean area fraction in the top fit window")
+        scalar("density_contrast", contrast_blk, "1", "relative change of n across the bulk from a linear fit of n(y)")
+        v["T_jump_bottom"] = ((), float(jump_b), dict(units="m d^2 / tau^2", long_name="T_hot minus the gas temperature extrapolated to y = 0"))
+        v["T_jump_top"] = ((), float(jump_t), dict(units="m d^2 / tau^2", long_name="T_cold minus the gas temperature extrapolated to y = H"))
+        v["fit_bottom"] = (("coef",), np.array(fit_b), dict(units="T^1.5, T^1.5/d", long_name="intercept and slope of the T^1.5 fit at the bottom wall"))
+        v["fit_top"] = (("coef",), np.array(fit_t), dict(units="T^1.5, T^1.5/d", long_name="intercept and slope of the T^1.5 fit at the top wall"))
+        v["time"] = (("time",), t, dict(units="tau", long_name="time since the start of measurement"))
+        v["energy_bottom"] = (("time",), m["energy_bottom"], dict(units="m d^2 / tau^2", long_name="cumulative energy given to the gas by the bottom wall"))
+        v["energy_top"] = (("time",), m["energy_top"], dict(units="m d^2 / tau^2", long_name="cumulative energy given to the gas by the top wall"))
+        attrs = dict(nu=float(p["nu"]), nu_nominal=system.N * np.pi / 4 / (L * H), H=H, L=L,
+                     g_from_rule=int(self.g_from_rule), T_hot=float(p["T_hot"]), T_cold=float(p["T_cold"]),
+                     fit_window=float(p["fit_window"]), fit_skip=float(p["fit_skip"]),
+                     R=(1 - float(p["r"])) * H * H, F=self.g * H / float(p["T_hot"]),
+                     density_contrast_linear=float(abs(b0) * (H - 2 * p["fit_skip"]) / n_bulk))
+        return v, attrs

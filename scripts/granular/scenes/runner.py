@@ -1,0 +1,210 @@
+"""Drive a scene: equilibrate, sample, checkpoint, resume, write one netCDF file.
+
+The run is a fixed plan of steps (equilibration chunks by collision count, then
+measurement samples at fixed time spacing); a checkpoint holds the whole engine
+state, the measurement arrays and the step index, so a killed run restarted
+with the same command continues exactly where the checkpoint left it and ends
+with the same bits as an uninterrupted run. Outputs and checkpoints are written
+to a temporary name and renamed, so a file that exists is complete.
+"""
+import datetime as _dt
+import hashlib
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+from .. import __version__
+from ..engine import HardDiskSystem
+
+EQUILIBRATION_CHUNKS = 10
+#: when no equilibration is asked for, this many collisions per particle still
+#: measure the collision rate that sets the sampling interval
+PILOT_COLLISIONS = 2.0
+
+
+class Progress:
+    """Progress lines on stderr: fraction done, collision rate, simulated time, ETA."""
+
+    def __init__(self, label, every=10.0, stream=None, enabled=True, collisions_start=0):
+        self.label = label
+        self.every = every
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+        self.t_start = time.monotonic()
+        self.t_last = -np.inf
+        self.c_start = collisions_start
+
+    def update(self, fraction, collisions, sim_time, phase, force=False):
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if not force and now - self.t_last < self.every:
+            return
+        self.t_last = now
+        elapsed = now - self.t_start
+        rate = (collisions - self.c_start) / elapsed if elapsed > 0 else 0.0
+        eta = elapsed * (1 - fraction) / fraction if fraction > 0 else float("nan")
+        eta_s = str(_dt.timedelta(seconds=int(eta))) if np.isfinite(eta) else "?"
+        print(f"[{self.label}] {phase:<11s} {100 * fraction:5.1f}% | {rate:.3g} coll/s | "
+              f"t = {sim_time:.5g} | collisions {collisions:.4g} | ETA {eta_s}",
+              file=self.stream, flush=True)
+
+
+def parameters_hash(scene):
+    blob = json.dumps({"scene": scene.name, "params": scene.p}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _atomic_savez(path, arrays):
+    tmp = f"{path}.tmp-{os.getpid()}.npz"
+    np.savez(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def save_checkpoint(path, scene, system, m, step, extra):
+    arrays = {"sys__" + k: v for k, v in system.state_dict().items()}
+    arrays.update({"m__" + k: v for k, v in m.items()})
+    meta = dict(extra, step=step, hash=parameters_hash(scene))
+    arrays["meta"] = np.array(json.dumps(meta))
+    _atomic_savez(path, arrays)
+
+
+def load_checkpoint(path, scene):
+    """Return (system state dict, measurement dict, meta) or None if absent or for other parameters."""
+    if not path or not os.path.exists(path):
+        return None
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        if meta.get("hash") != parameters_hash(scene):
+            return None
+        sysd = {k[5:]: z[k] for k in z.files if k.startswith("sys__")}
+        m = {k[3:]: z[k].copy() for k in z.files if k.startswith("m__")}
+    return sysd, m, meta
+
+
+def write_netcdf_atomic(ds, path):
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    tmp = os.path.join(directory, f".{os.path.basename(path)}.tmp-{os.getpid()}")
+    try:
+        ds.to_netcdf(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress=True,
+              progress_every=10.0, command=None, abort_after_steps=None):
+    """Run ``scene`` to completion and return the output ``xarray.Dataset`` (written to ``out`` if given).
+
+    ``checkpoint``: path of the checkpoint file (default ``out + '.ckpt.npz'``; None
+    and no ``out``: no checkpoints). ``abort_after_steps`` raises KeyboardInterrupt
+    after that many steps of this invocation, right after a checkpoint (tests).
+    """
+    import xarray as xr
+
+    if checkpoint is None and out is not None:
+        checkpoint = out + ".ckpt.npz"
+    p = scene.p
+    cpu0 = time.process_time()
+    wall0 = time.monotonic()
+    n_equil = EQUILIBRATION_CHUNKS
+    n_meas = p["blocks"] * p["samples"]
+    equil_per_chunk = max(p["equilibrate"], PILOT_COLLISIONS) * p["N"] / n_equil
+
+    restored = load_checkpoint(checkpoint, scene)
+    if restored is not None:
+        sysd, m, meta = restored
+        step = meta["step"]
+        r_now = scene.equilibration_r if (step < n_equil and scene.equilibration_r is not None) else p["r"]
+        system = HardDiskSystem.from_state_dict(sysd, scene.Lx, scene.Ly, scene.boundaries, scene.g,
+                                                r_now, p["tc"], p["seed"])
+        extra = {k: meta[k] for k in meta if k not in ("step", "hash")}
+        print(f"[{scene.name}] resumed from {checkpoint} at step {step}", file=sys.stderr, flush=True)
+    else:
+        system = scene.build()
+        if scene.equilibration_r is not None:
+            system.set_restitution(scene.equilibration_r)
+        m = {}
+        step = 0
+        extra = dict(cpu_before=0.0, wall_before=0.0, dt_sample=None, t_equil_end=None,
+                     coll_equil_end=None, events_equil_end=None, n_actual=system.N)
+    prog = Progress(scene.name, every=progress_every, enabled=progress, collisions_start=system.pair_collisions)
+    last_ckpt = time.monotonic()
+    steps_this_run = 0
+    total = n_equil + n_meas
+    while step < total:
+        if step < n_equil:
+            system.advance_collisions(int(round(equil_per_chunk)))
+            phase = "equilibrate"
+            if step == n_equil - 1:
+                # the sampling interval follows from the collision rate seen in equilibration
+                rate = system.pair_collisions / system.time if system.time > 0 else np.nan
+                if not np.isfinite(rate) or rate <= 0:
+                    raise RuntimeError("no collisions during equilibration: cannot set the sampling interval")
+                extra["dt_sample"] = p["collisions"] * system.N / (rate * n_meas)
+                extra["t_equil_end"] = system.time
+                extra["coll_equil_end"] = system.pair_collisions
+                extra["events_equil_end"] = system.events
+                system.set_restitution(p["r"])
+                m = scene.start_measurement(system, n_meas)
+        else:
+            k = step - n_equil + 1
+            system.advance_by(extra["dt_sample"])
+            scene.sample(system, m, k)
+            phase = "measure"
+        step += 1
+        steps_this_run += 1
+        prog.update(step / total, system.pair_collisions, system.time, phase)
+        due = checkpoint and (time.monotonic() - last_ckpt >= checkpoint_every)
+        if checkpoint and step < total and (due or abort_after_steps is not None):
+            ex = dict(extra, cpu_before=extra["cpu_before"] + time.process_time() - cpu0,
+                      wall_before=extra["wall_before"] + time.monotonic() - wall0)
+            save_checkpoint(checkpoint, scene, system, m, step, ex)
+            last_ckpt = time.monotonic()
+        if abort_after_steps is not None and steps_this_run >= abort_after_steps and step < total:
+            raise KeyboardInterrupt(f"aborted after {steps_this_run} steps (test hook)")
+    prog.update(1.0, system.pair_collisions, system.time, "done", force=True)
+
+    blocks = [(a, b) for a, b in _blocks(n_meas, p["blocks"])]
+    data_vars, attrs = scene.finish(system, m, blocks)
+    cpu = extra["cpu_before"] + time.process_time() - cpu0
+    wall = extra["wall_before"] + time.monotonic() - wall0
+    counters = system.counters()
+    g_attrs = dict(
+        scene=scene.name, package_version=__version__, seed=p["seed"], N=system.N, r=p["r"], g=scene.g,
+        Lx=scene.Lx, Ly=scene.Ly, tc=p["tc"],
+        boundary_x="periodic" if scene.boundaries.periodic_x else f"{scene.boundaries.x_low}/{scene.boundaries.x_high}",
+        boundary_y="periodic" if scene.boundaries.periodic_y else f"{scene.boundaries.y_low}/{scene.boundaries.y_high}",
+        collisions=counters["pair_collisions"],
+        collisions_measured=counters["pair_collisions"] - extra["coll_equil_end"],
+        collisions_per_particle_measured=(counters["pair_collisions"] - extra["coll_equil_end"]) / system.N,
+        events=counters["events"], events_measured=counters["events"] - extra["events_equil_end"],
+        stale_events=counters["stale_events"], wall_events=counters["wall_events"],
+        tc_elastic_collisions=counters["tc_elastic_collisions"],
+        cpu_seconds=cpu, wall_seconds=wall,
+        collisions_per_cpu_second=counters["pair_collisions"] / cpu if cpu > 0 else np.nan,
+        t_equilibration=extra["t_equil_end"], t_measurement=system.time - extra["t_equil_end"],
+        dt_sample=extra["dt_sample"], blocks=p["blocks"], samples_per_block=p["samples"],
+        command=command or " ".join(sys.argv),
+        created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        parameters=json.dumps(scene.p, sort_keys=True, default=str),
+        units_convention="d = m = k_B = 1; time unit tau = d sqrt(m / T_unit), T in units of T_unit",
+    )
+    g_attrs.update(attrs)
+    g_attrs = {k: (v if v is not None else "none") for k, v in g_attrs.items()}
+    ds = xr.Dataset(data_vars, attrs=g_attrs)
+    if out is not None:
+        write_netcdf_atomic(ds, out)
+        if checkpoint and os.path.exists(checkpoint):
+            os.remove(checkpoint)
+    return ds
+
+
+def _blocks(n, nb):
+    from .stats import split_blocks
+    return split_blocks(n, nb)
