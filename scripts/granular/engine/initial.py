@@ -19,6 +19,7 @@ class Lattice:
     Ly: float
     n_rows: int  # rows along the lattice's close-packed direction
     n_layers: int
+    wall_gap: float = 0.0
 
     @property
     def N(self):
@@ -47,7 +48,7 @@ def _wall_gap(a, h):
     return max(0.5 * h, 0.5 + max(free, 0.0))
 
 
-def triangular(N, nu, aspect=1.0, walls_along=None):
+def triangular(N, nu, aspect=1.0, walls_along=None, wall_gap=None):
     """Triangular lattice of about N disks at area fraction nu.
 
     aspect: height over width of the box, Ly/Lx (for walls along x, H/L = Lx/Ly).
@@ -56,6 +57,7 @@ def triangular(N, nu, aspect=1.0, walls_along=None):
     the lattice is exactly periodic; across walls the layers keep the bulk
     spacing and the wall gaps follow ``_wall_gap``, so the crystal is strain-free
     at the requested nu in the bulk (the nominal N pi/4/(Lx Ly) is a little lower).
+    ``wall_gap`` overrides the wall-to-first-layer distance (>= 1/2).
     Returns a ``Lattice``; its N may differ slightly from the request.
     """
     validate_area_fraction(nu)
@@ -80,7 +82,9 @@ def triangular(N, nu, aspect=1.0, walls_along=None):
         v = (np.arange(n_layers) + 0.5) * h
         Lv = n_layers * h
     else:
-        gap = _wall_gap(a, h)
+        gap = _wall_gap(a, h) if wall_gap is None else float(wall_gap)
+        if gap < 0.5:
+            raise ValueError(f"wall_gap={gap}: the first layer would overlap the wall")
         v = gap + np.arange(n_layers) * h
         Lv = (n_layers - 1) * h + 2.0 * gap
     Lu = n_rows * a
@@ -88,9 +92,9 @@ def triangular(N, nu, aspect=1.0, walls_along=None):
     vv = np.repeat(v, n_rows)
     if walls_along == "x":
         pos = np.column_stack((vv, uu))
-        return Lattice(pos, Lv, Lu, n_rows, n_layers)
+        return Lattice(pos, Lv, Lu, n_rows, n_layers, v[0])
     pos = np.column_stack((uu, vv))
-    return Lattice(pos, Lu, Lv, n_rows, n_layers)
+    return Lattice(pos, Lu, Lv, n_rows, n_layers, v[0])
 
 
 def fill_box(N, Lx, Ly, walls_y=True, spacing=1.05):

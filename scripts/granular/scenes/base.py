@@ -89,6 +89,13 @@ class Scene:
         """Return the initial HardDiskSystem."""
         raise NotImplementedError
 
+    def geometry(self):
+        """What a resumed run needs to rebuild the box (set by build() where it is adjusted)."""
+        return dict(Lx=float(self.Lx), Ly=float(self.Ly))
+
+    def restore_geometry(self, geometry):
+        self.Lx, self.Ly = geometry["Lx"], geometry["Ly"]
+
     def start_measurement(self, system, n_samples):
         """Return a dict of preallocated arrays (row 0 = state at the start of measurement)."""
         raise NotImplementedError

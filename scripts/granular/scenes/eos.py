@@ -22,7 +22,7 @@ T_UNIT = "m d^2 / tau^2"
 
 class EquationOfState(Scene):
     name = "eos"
-    defaults = dict(nu=None, r=1.0, aspect=1.0, T0=1.0)
+    defaults = dict(nu=None, r=1.0, aspect=1.0, T0=1.0, relax_iterations=0, relax_collisions=40.0)
 
     def validate(self):
         p = self.p
@@ -46,11 +46,45 @@ class EquationOfState(Scene):
             raise ParameterError(f"N={p['N']}: too few lattice layers ({lat.n_layers}) between the walls")
         self.ranks = (k1 * lat.n_rows + lat.n_rows // 2, k2 * lat.n_rows + lat.n_rows // 2)
 
-    def build(self):
+    def _system(self, lattice):
         rng = np.random.default_rng(self.p["seed"])
-        v = thermal_velocities(self.lattice.N, float(self.p["T0"]), rng)
-        return HardDiskSystem(self.lattice.positions, v, self.Lx, self.Ly, self.boundaries,
+        v = thermal_velocities(lattice.N, float(self.p["T0"]), rng)
+        return HardDiskSystem(lattice.positions, v, lattice.Lx, lattice.Ly, self.boundaries,
                               r=1.0, tc=self.p["tc"], seed=self.p["seed"])
+
+    def build(self):
+        """The crystal, with its wall gaps relaxed so that the bulk is strain-free.
+
+        The equilibrium distance of the first layer from a wall is not known
+        beforehand; a pilot run measures the bulk layer spacing, and the lattice is
+        rebuilt with the wall gap that absorbs the difference (``relax_iterations``
+        times; 0 keeps the initial guess). In a fluid the gap does not matter.
+        """
+        p = self.p
+        lat = self.lattice
+        nu = float(p["nu"])
+        for _ in range(int(p["relax_iterations"])):
+            system = self._system(lat)
+            nu_meas = []
+            chunk = p["relax_collisions"] * system.N / 40
+            system.advance_collisions(int(20 * chunk))  # sound crosses the box; the strain settles
+            for _ in range(20):
+                system.advance_collisions(int(chunk))
+                nu_meas.append(self._nu_bulk(system))
+            stretch = nu / np.mean(nu_meas)  # measured bulk layer spacing over the lattice's
+            h = lat.Ly / lat.n_rows * np.sqrt(3) / 2
+            gap = lat.wall_gap - 0.5 * (lat.n_layers - 1) * h * (stretch - 1.0)
+            if gap <= 0.5 or nu < 0.70:
+                break
+            lat = triangular(p["N"], nu, float(p["aspect"]), walls_along="x", wall_gap=gap)
+        self.lattice = lat
+        self.Lx, self.Ly = lat.Lx, lat.Ly
+        return self._system(lat)
+
+    def _nu_bulk(self, system):
+        lo, hi = self.ranks
+        xs = np.partition(system.x, (lo, hi))
+        return (hi - lo) * (np.pi / 4) / ((xs[hi] - xs[lo]) * self.Ly)
 
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), impulse_left=np.zeros(n + 1), impulse_right=np.zeros(n + 1),
@@ -64,9 +98,7 @@ class EquationOfState(Scene):
         m["time"][k] = system.time - float(m["t_start"])
         m["impulse_left"][k] = system.wall_impulse(0) - m["impulse0"][0]
         m["impulse_right"][k] = system.wall_impulse(1) - m["impulse0"][1]
-        lo, hi = self.ranks
-        xs = np.partition(system.x, (lo, hi))
-        m["nu_bulk"][k] = (hi - lo) * (np.pi / 4) / ((xs[hi] - xs[lo]) * self.Ly)
+        m["nu_bulk"][k] = self._nu_bulk(system)
         m["temperature"][k] = system.temperature()
 
     def sample(self, system, m, k):
@@ -99,5 +131,5 @@ class EquationOfState(Scene):
         v["block_pressure_left"] = (("block",), pl, dict(units="m / tau^2", long_name="pressure on the left wall per block"))
         v["block_pressure_right"] = (("block",), pr, dict(units="m / tau^2", long_name="pressure on the right wall per block"))
         attrs = dict(nu=float(self.p["nu"]), nu_nominal=system.N * np.pi / 4 / (self.Lx * self.Ly),
-                     aspect=self.Lx / self.Ly, bulk_ranks=list(self.ranks))
+                     aspect=self.Lx / self.Ly, bulk_ranks=list(self.ranks), wall_gap=self.lattice.wall_gap)
         return v, attrs

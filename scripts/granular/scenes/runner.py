@@ -67,7 +67,7 @@ def _atomic_savez(path, arrays):
 def save_checkpoint(path, scene, system, m, step, extra):
     arrays = {"sys__" + k: v for k, v in system.state_dict().items()}
     arrays.update({"m__" + k: v for k, v in m.items()})
-    meta = dict(extra, step=step, hash=parameters_hash(scene))
+    meta = dict(extra, step=step, hash=parameters_hash(scene), geometry=scene.geometry())
     arrays["meta"] = np.array(json.dumps(meta))
     _atomic_savez(path, arrays)
 
@@ -120,10 +120,11 @@ def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress
     if restored is not None:
         sysd, m, meta = restored
         step = meta["step"]
+        scene.restore_geometry(meta["geometry"])
         r_now = scene.equilibration_r if (step < n_equil and scene.equilibration_r is not None) else p["r"]
         system = HardDiskSystem.from_state_dict(sysd, scene.Lx, scene.Ly, scene.boundaries, scene.g,
                                                 r_now, p["tc"], p["seed"])
-        extra = {k: meta[k] for k in meta if k not in ("step", "hash")}
+        extra = {k: meta[k] for k in meta if k not in ("step", "hash", "geometry")}
         print(f"[{scene.name}] resumed from {checkpoint} at step {step}", file=sys.stderr, flush=True)
     else:
         system = scene.build()

@@ -1,0 +1,122 @@
+"""Physical checks of the workflow configuration (after the JSON schema).
+
+The schema checks structure and types; this module checks what a schema cannot
+say about decimal strings: ranges (nu < nu_c, 0 < r <= 1, T_hot > T_cold, ...),
+and cross-references (Fig. 3's point is in the conduction sweep, the
+representative points exist, ...). Every message names the config entry.
+"""
+from __future__ import annotations
+
+import math
+
+from .runio import NU_C
+
+
+class ConfigError(ValueError):
+    """A configuration value is out of its physical range."""
+
+
+def _num(value, where):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"config error: {where} = {value!r} is not a number") from None
+    if not math.isfinite(x):
+        raise ConfigError(f"config error: {where} = {value!r} is not finite")
+    return x
+
+
+def _area_fraction(value, where):
+    nu = _num(value, where)
+    if not 0.0 < nu < NU_C:
+        raise ConfigError(f"config error: {where} = {value!r} must satisfy 0 < nu < nu_c = {NU_C:.6f} "
+                          "(close packing of disks)")
+    return nu
+
+
+def _restitution(value, where, elastic_ok=True):
+    r = _num(value, where)
+    if not (0.0 < r <= 1.0 if elastic_ok else 0.0 < r < 1.0):
+        raise ConfigError(f"config error: {where} = {value!r} must satisfy 0 < r {'<=' if elastic_ok else '<'} 1")
+    return r
+
+
+def _positive(value, where):
+    x = _num(value, where)
+    if x <= 0:
+        raise ConfigError(f"config error: {where} = {value!r} must be > 0")
+    return x
+
+
+def check(config):
+    """Raise ConfigError for the first out-of-range entry; return the list of warnings."""
+    warnings = []
+    for scene in ("eos", "cooling", "conduction"):
+        for i, nu in enumerate(config[scene]["nu"]):
+            _area_fraction(nu, f"{scene}.nu[{i}]")
+        _check_distinct_values(config[scene]["nu"], f"{scene}.nu")
+    _positive(config["eos"].get("aspect", "1"), "eos.aspect")
+    _restitution(config["cooling"].get("r", "0.99999"), "cooling.r", elastic_ok=False)
+    _positive(config["cooling"].get("T0", "1"), "cooling.T0")
+
+    c = config["conduction"]
+    _restitution(c.get("r", "0.99999"), "conduction.r")
+    t_hot = _positive(c.get("T_hot", "3"), "conduction.T_hot")
+    t_cold = _positive(c.get("T_cold", "1"), "conduction.T_cold")
+    if t_hot <= t_cold:
+        raise ConfigError(f"config error: conduction.T_hot = {t_hot} must exceed conduction.T_cold = {t_cold} "
+                          "(the hot wall is at the bottom)")
+    _positive(c.get("aspect", "1"), "conduction.aspect")
+    for nu, g in (c.get("g") or {}).items():
+        if nu not in c["nu"]:
+            raise ConfigError(f"config error: conduction.g has an entry for nu = {nu!r}, which is not in "
+                              f"conduction.nu {c['nu']} (write the key exactly as in the list)")
+        _positive(g, f"conduction.g[{nu!r}]")
+    if c["fig3_nu"] not in c["nu"]:
+        raise ConfigError(f"config error: conduction.fig3_nu = {c['fig3_nu']!r} is not in conduction.nu {c['nu']}")
+
+    lf = config["leidenfrost"]
+    for name, case in lf["cases"].items():
+        where = f"leidenfrost.cases.{name}"
+        for key in ("R", "F", "g", "T_wall"):
+            _positive(case[key], f"{where}.{key}")
+        f = _num(case["f"], f"{where}.f")
+        if not 0.0 < f < 1.0:
+            raise ConfigError(f"config error: {where}.f = {case['f']!r} must satisfy 0 < f = nu_mean/nu_c < 1")
+        _restitution(case["r"], f"{where}.r", elastic_ok=False)
+        for i, tc in enumerate(case["tc"]):
+            if _num(tc, f"{where}.tc[{i}]") < 0:
+                raise ConfigError(f"config error: {where}.tc[{i}] = {tc!r} must be >= 0 (0 = TC model off)")
+        _check_distinct_values(case["tc"], f"{where}.tc")
+    if lf["snapshot_case"] not in lf["cases"]:
+        raise ConfigError(f"config error: leidenfrost.snapshot_case = {lf['snapshot_case']!r} is not one of the "
+                          f"cases {sorted(lf['cases'])}")
+
+    pts = config["error_vs_time"]["points"]
+    for scene in ("eos", "cooling", "conduction"):
+        if pts[scene] not in config[scene]["nu"]:
+            raise ConfigError(f"config error: error_vs_time.points.{scene} = {pts[scene]!r} is not in "
+                              f"{scene}.nu {config[scene]['nu']}")
+    if pts["leidenfrost"] not in lf["cases"]:
+        raise ConfigError(f"config error: error_vs_time.points.leidenfrost = {pts['leidenfrost']!r} is not one "
+                          f"of the cases {sorted(lf['cases'])}")
+    fr = config["error_vs_time"].get("fractions", [1.0])
+    if max(fr) != 1.0:
+        warnings.append("error_vs_time.fractions does not include 1.0: the full-length error is not shown")
+    for scene in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time"):
+        opts = (config.get("plots") or {}).get(scene) or {}
+        for key in ("xlim", "ylim"):
+            lim = opts.get(key)
+            if lim is not None and not lim[0] < lim[1]:
+                raise ConfigError(f"config error: plots.{scene}.{key} = {lim} must be increasing")
+    return warnings
+
+
+def _check_distinct_values(values, where):
+    """Two strings naming the same number ("0.87" and "0.870") would run one point twice."""
+    seen = {}
+    for v in values:
+        x = float(v)
+        if x in seen:
+            raise ConfigError(f"config error: {where} lists {seen[x]!r} and {v!r}, the same value twice")
+        seen[x] = v

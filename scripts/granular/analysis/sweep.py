@@ -1,0 +1,131 @@
+"""Expand the workflow configuration into MD runs: file names, command-line options, cost.
+
+One source of truth for the Snakefile (rules/common.smk) and for
+``scripts/estimate_budget.py``. A run is identified by its wildcards; the file
+name patterns below hold every value that selects a *different* run (nu, g,
+N, seed, case, tc). Run lengths and other options are not in the name: when
+they change, Snakemake's params trigger reruns the affected runs.
+"""
+from __future__ import annotations
+
+import math
+
+from .leidenfrost import box_for_case
+
+PATTERNS = {
+    "eos": "runs/eos/nu{nu}_N{N}_s{seed}.nc",
+    "cooling": "runs/cooling/nu{nu}_N{N}_s{seed}.nc",
+    "conduction": "runs/conduction/nu{nu}_g{g}_N{N}_s{seed}.nc",
+    "leidenfrost": "runs/leidenfrost/{case}_N{N}_tc{tc}_s{seed}.nc",
+}
+
+#: file-name token for a conduction point whose g comes from the SPEC rule
+G_RULE = "rule"
+
+
+def seeds_for(config, scene, point):
+    """Seeds of one sweep point: the scene's seeds, extended to ``error_vs_time.replicas``
+    distinct seeds at the scene's representative point."""
+    if scene == "leidenfrost":
+        seeds = list(config["leidenfrost"]["cases"][point]["seeds"])
+    else:
+        seeds = list(config[scene]["seeds"])
+    evt = config["error_vs_time"]
+    if evt["points"][scene] == point:
+        want = int(evt.get("replicas", 1))
+        nxt = max(seeds) + 1
+        while len(seeds) < want:
+            seeds.append(nxt)
+            nxt += 1
+    return seeds
+
+
+def conduction_g(config, nu):
+    """The g token of a conduction point: the configured value or ``rule``."""
+    return (config["conduction"].get("g") or {}).get(nu, G_RULE)
+
+
+def runs(config, scene):
+    """Wildcard dicts of every run of ``scene`` in sweep order."""
+    out = []
+    if scene in ("eos", "cooling", "conduction"):
+        c = config[scene]
+        for nu in c["nu"]:
+            for seed in seeds_for(config, scene, nu):
+                wc = {"nu": nu, "N": str(c["N"]), "seed": str(seed)}
+                if scene == "conduction":
+                    wc["g"] = conduction_g(config, nu)
+                out.append(wc)
+    elif scene == "leidenfrost":
+        for case, cc in config["leidenfrost"]["cases"].items():
+            for tc in cc["tc"]:
+                for seed in seeds_for(config, scene, case):
+                    out.append({"case": case, "N": str(cc["N"]), "tc": tc, "seed": str(seed)})
+    else:
+        raise ValueError(f"unknown scene {scene!r}")
+    return out
+
+
+def run_paths(config, scene, **select):
+    """Run files of ``scene`` (relative to the results root), optionally selected by wildcard values."""
+    return [PATTERNS[scene].format(**wc) for wc in runs(config, scene)
+            if all(wc.get(k) == str(v) for k, v in select.items())]
+
+
+def cli_options(config, scene, wc):
+    """Options of ``scripts/simulate.py SCENE`` for the run with wildcards ``wc`` (docs/run-outputs.md)."""
+    md = config["md"]
+    common = ["--N", wc["N"], "--seed", wc["seed"], "--blocks", md.get("blocks", 20),
+              "--samples", md.get("samples", 10), "--checkpoint-every", md.get("checkpoint_every", 300)]
+    if scene == "eos":
+        c = config["eos"]
+        opts = ["--nu", wc["nu"], "--aspect", c.get("aspect", "1")]
+    elif scene == "cooling":
+        c = config["cooling"]
+        opts = ["--nu", wc["nu"], "--r", c.get("r", "0.99999"), "--T0", c.get("T0", "1")]
+    elif scene == "conduction":
+        c = config["conduction"]
+        opts = ["--nu", wc["nu"], "--r", c.get("r", "0.99999"), "--T-hot", c.get("T_hot", "3"),
+                "--T-cold", c.get("T_cold", "1"), "--aspect", c.get("aspect", "1"), "--bins", c.get("bins", 40)]
+        if wc["g"] != G_RULE:
+            opts += ["--g", wc["g"]]
+    elif scene == "leidenfrost":
+        c = config["leidenfrost"]
+        cc = c["cases"][wc["case"]]
+        box = box_for_case(float(cc["R"]), float(cc["f"]), float(cc["r"]), int(wc["N"]))
+        opts = ["--nu", f"{box['nu']:.8g}", "--aspect", f"{box['aspect']:.8g}", "--g", cc["g"], "--r", cc["r"],
+                "--T-wall", cc["T_wall"], "--tc", wc["tc"], "--bins", c.get("bins", 60)]
+    else:
+        raise ValueError(f"unknown scene {scene!r}")
+    opts += ["--collisions", c["collisions"], "--equilibrate", c.get("equilibrate", 0)]
+    return " ".join(str(o) for o in common + opts)
+
+
+def collisions(config, scene, wc):
+    """Total collisions of a run (equilibration + measurement)."""
+    c = config[scene]
+    return int(wc["N"]) * (float(c.get("equilibrate", 0)) + float(c["collisions"]))
+
+
+def runtime_minutes(config, scene, wc):
+    """Scheduler runtime request for a run: estimated CPU time times the safety factor, plus 5 min
+    for start-up (numba compilation on a cold cache)."""
+    b = config["budget"]
+    cpu = collisions(config, scene, wc) / float(b["collisions_per_cpu_second"])
+    return int(math.ceil(cpu * float(b.get("runtime_safety_factor", 3.0)) / 60.0)) + 5
+
+
+def mem_mb(wc):
+    """Memory request of an MD run: the engine's arrays are O(N) and small; the rest is the interpreter."""
+    return 1000 + int(wc["N"]) // 10
+
+
+def budget(config):
+    """Per-scene summary: runs, collisions, estimated CPU seconds at the configured speed."""
+    rate = float(config["budget"]["collisions_per_cpu_second"])
+    out = {}
+    for scene in PATTERNS:
+        rs = runs(config, scene)
+        ncoll = sum(collisions(config, scene, wc) for wc in rs)
+        out[scene] = {"runs": len(rs), "collisions": ncoll, "cpu_seconds": ncoll / rate}
+    return out

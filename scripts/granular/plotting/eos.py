@@ -1,0 +1,53 @@
+"""Fig. 1: equation of state of elastic hard disks near close packing.
+
+Vertical axis P (nu_c - nu) at unit temperature, horizontal ln(nu_c - nu)
+(paper Sec. II A). MD points are placed at the measured bulk area fraction
+(central half between the walls), where Z = P/(n T) was measured.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..analysis.replicas import combine_points
+from ..analysis.runio import NU_C
+from . import style
+
+
+def eos_points(ds):
+    """Per-point (replicas combined) bulk area fraction, Z and rescaled pressure with errors."""
+    df = pd.DataFrame({"nu": ds["nu"].values, "g": ds["g"].values, "nu_bulk": ds["nu_bulk"].values,
+                       "Z": ds["Z"].values, "Z_err": ds["Z_err"].values,
+                       "nu_bulk_err": ds["nu_bulk_err"].values if "nu_bulk_err" in ds else np.zeros(ds.sizes["run"]),
+                       "collisions": ds["collisions"].values, "cpu_seconds": ds["cpu_seconds"].values})
+    pts = combine_points(df, "Z", "Z_err")
+    nb = combine_points(df, "nu_bulk", "nu_bulk_err")
+    pts["nu_bulk"] = nb["nu_bulk"].values
+    pts["nu_bulk_err"] = nb["nu_bulk_err"].values
+    n = 4.0 * pts["nu_bulk"] / np.pi
+    gap = NU_C - pts["nu_bulk"]
+    pts["y"] = pts["Z"] * n * gap          # P (nu_c - nu) at T = 1
+    pts["y_err"] = pts["Z_err"] * n * gap
+    pts["x"] = np.log(gap)
+    pts["x_err"] = pts["nu_bulk_err"] / gap
+    return pts
+
+
+def plot_fig1(ds, closures, options, paths, dpi=150):
+    """Draw Fig. 1 from the collected eos dataset and save it to ``paths``."""
+    pts = eos_points(ds)
+    fig, ax = style.new_figure(options)
+    nu = NU_C - np.geomspace(max(NU_C - 0.70, 1e-9), 1.5e-3, 400)
+    gap = NU_C - nu
+    ax.plot(np.log(gap), closures.pressure(nu, 1.0) * gap, label="Eqs. (1)-(2)", **style.CURVE["paper"])
+    n = 4.0 * nu / np.pi
+    ax.plot(np.log(gap), n * closures.Z_gzb(nu) * gap, label="GZB [7]: $nT(n_c+n)/(n_c-n)$",
+            **{**style.CURVE["gzb"], "ls": "-."})
+    ax.errorbar(pts["x"], pts["y"], yerr=pts["y_err"], xerr=pts["x_err"], label="MD", **style.MD_STYLE)
+    ax.set_xlabel(r"$\ln(\nu_c - \nu)$")
+    ax.set_ylabel(r"$P\,(\nu_c - \nu)$   [$T = 1$, $d = 1$]")
+    ax.set_title("Equation of state, elastic disks", fontsize=10)
+    style.apply_limits(ax, options)
+    ax.legend(loc=options.get("legend_loc", "best"))
+    style.save(fig, paths, dpi)
+    return pts

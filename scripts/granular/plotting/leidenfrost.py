@@ -1,0 +1,112 @@
+"""Figs. 5-7: the granular Leidenfrost state.
+
+Figs. 5 and 7: temperature T(y)/T_b and (inset) density n(y)/n_c from MD
+(squares with error bars) against the static hydrodynamic solution (dashed)
+computed with the (R, F, f) measured in that run, printed on the figure.
+Further runs of the same case (other t_c or seeds) are drawn with small
+symbols: if the profiles do not depend on t_c, they fall on the main run's.
+Fig. 6: the final configuration of the Fig. 7 system drawn as disks.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.runio import NU_C
+from . import style
+
+_EXTRA_MARKERS = ["o", "^", "v", "D", "x", "+"]
+
+
+def _md_profiles(run):
+    """y/H, T/T_b, n/n_c and errors of one MD run (contract: n in 1/d^2, T in T_ref)."""
+    H = float(run.attrs["Ly"])
+    tb = float(run["T_b"])
+    n_c = 4.0 * NU_C / np.pi
+    y = run["y"].values / H
+    T = run["T"].values / tb
+    Te = run["T_err"].values / tb if "T_err" in run else np.zeros_like(T)
+    n = run["n"].values / n_c
+    ne = run["n_err"].values / n_c if "n_err" in run else np.zeros_like(n)
+    return y, T, Te, n, ne
+
+
+def _label(run):
+    return rf"$t_c = {float(run.attrs.get('tc', 0)):g}$, seed {int(run.attrs['seed'])}"
+
+
+def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_label=""):
+    """Fig. 5 or 7: ``runs`` are the case's MD datasets (first = main), ``hydros`` their solutions."""
+    main, hyd = runs[0], hydros[0]
+    fig, ax = style.new_figure(options)
+    y, T, Te, n, ne = _md_profiles(main)
+    logT = options.get("logT", True)
+    ax.errorbar(y, T, yerr=Te, label=f"MD ({_label(main)})", **{**style.MD_STYLE, "ms": 4})
+    ax.plot(hyd["y"].values, hyd["T"].values, label="hydrodynamics, Eqs. (8)", **style.CURVE["hydro"])
+    for k, (run, h) in enumerate(zip(runs[1:], hydros[1:])):
+        yy, TT, _, _, _ = _md_profiles(run)
+        ax.plot(yy, TT, _EXTRA_MARKERS[k % len(_EXTRA_MARKERS)], ms=3, ls="none", color=f"C{k + 1}",
+                label=f"MD ({_label(run)})")
+    if logT:
+        ax.set_yscale("log")
+    ax.set_xlabel(r"height $y/H$")
+    ax.set_ylabel(r"temperature $T/T_b$")
+    converged = bool(int(hyd.attrs.get("converged", 0))) if "converged" in hyd.attrs else None
+    meas = {q: float(main[q]) for q in ("R", "F", "f")}
+    lines = [f"{fig_label} case '{case}': N = {int(main.attrs['N'])}, r = {float(main.attrs['r']):g}, "
+             f"g = {float(main.attrs['g']):g}",
+             rf"solved with measured $R = {meas['R']:.4g}$, $F = {meas['F']:.4g}$, $f = {meas['f']:.4g}$"]
+    if targets:
+        lines.append(rf"paper: $R = {targets['R']}$, $F = {targets['F']}$, $f = {targets['f']}$")
+    lines.append(rf"$T_b = {float(main['T_b']):.4g} \pm {float(main['T_b_err']):.2g}$, "
+                 rf"$H = {float(main.attrs['Ly']):.2f}$, $L = {float(main.attrs['Lx']):.2f}$")
+    if converged is False:
+        lines.append("SOLVER DID NOT CONVERGE")
+    style.param_box(ax, "\n".join(lines), loc="lower left" if not logT else "upper right")
+    style.apply_limits(ax, options)
+    ax.legend(loc=options.get("legend_loc", "center right" if logT else "upper right"))
+    if options.get("inset", True):
+        ins = ax.inset_axes([0.1, 0.1, 0.36, 0.36] if logT else [0.55, 0.35, 0.4, 0.35])
+        if logT:  # keep the inset clear of the text box (upper right) and the legend
+            ins.set_position([0.1, 0.1, 0.36, 0.36])
+        ins.errorbar(y, n, yerr=ne, **{**style.MD_STYLE, "ms": 2.5, "capsize": 1.5})
+        ins.plot(hyd["y"].values, hyd["n"].values, **style.CURVE["hydro"])
+        ins.set_xlabel(r"$y/H$", fontsize=7, labelpad=1)
+        ins.set_ylabel(r"$n/n_c$", fontsize=7, labelpad=1)
+        ins.tick_params(labelsize=6.5)
+        ins.set_ylim(bottom=0)
+    style.save(fig, paths, dpi)
+
+
+def plot_snapshot(run, options, paths, dpi=150):
+    """Fig. 6: disks (d = 1) at the run's final positions, thermal wall in red, gravity arrow."""
+    from matplotlib.collections import EllipseCollection
+
+    x = run["snapshot_x"].values
+    y = run["snapshot_y"].values
+    L, H = float(run.attrs["Lx"]), float(run.attrs["Ly"])
+    top = float(options.get("max_height") or H)
+    keep = y <= top + 1
+    height = min(max(options.get("height", 4.5) * 1.8, 6.0), 11.0)
+    width = max(height * L / top * 1.05, 1.6)
+    fig, ax = style.new_figure(options, width=width + 1.2, height=height)
+    coll = EllipseCollection(np.ones(keep.sum()), np.ones(keep.sum()), np.zeros(keep.sum()), units="xy",
+                             offsets=np.column_stack([x[keep], y[keep]]), offset_transform=ax.transData,
+                             facecolors="0.55", edgecolors="0.15", linewidths=0.15)
+    ax.add_collection(coll)
+    ax.plot([0, L], [0, 0], color="red", lw=3, solid_capstyle="butt", label="thermal wall")
+    if top >= H:
+        ax.plot([0, L], [H, H], color="k", lw=1.5, label="elastic lid")
+    ax.plot([0, 0], [0, top], color="0.6", lw=0.6, ls=":")
+    ax.plot([L, L], [0, top], color="0.6", lw=0.6, ls=":")
+    ax.annotate("", xy=(L * 1.15, 0.55 * top), xytext=(L * 1.15, 0.7 * top),
+                arrowprops=dict(arrowstyle="-|>", color="k"), annotation_clip=False)
+    ax.text(L * 1.2, 0.625 * top, r"$g$", va="center", fontsize=11)
+    ax.set_xlim(-0.5, L * 1.3)
+    ax.set_ylim(-1.5, top + 1)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$x$ [$d$]")
+    ax.set_ylabel(r"$y$ [$d$]")
+    ax.set_title(f"N = {int(run.attrs['N'])}, r = {float(run.attrs['r']):g}, g = {float(run.attrs['g']):g},\n"
+                 f"H/L = {H / L:.3g} (periodic in x)", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), fontsize=7)
+    style.save(fig, paths, dpi)

@@ -1,0 +1,62 @@
+"""Shared figure set-up: non-interactive backend, sizes from the config, atomic saving."""
+from __future__ import annotations
+
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+NU_C_LABEL = r"\nu_c"
+MD_STYLE = dict(marker="s", ms=5, mfc="white", mec="k", ecolor="k", color="k", ls="none", capsize=2.5,
+                elinewidth=1, zorder=5)
+CURVE = {
+    "paper": dict(color="k", lw=1.6, ls="-"),
+    "gzb": dict(color="tab:blue", lw=1.4, ls="--"),
+    "gzb2": dict(color="tab:red", lw=1.4, ls="--"),
+    "enskog": dict(color="0.5", lw=1.2, ls=":"),
+    "fit": dict(color="tab:green", lw=1.2, ls="-."),
+    "hydro": dict(color="tab:red", lw=1.6, ls="--"),
+}
+
+plt.rcParams.update({
+    "font.size": 10, "axes.labelsize": 11, "legend.fontsize": 8.5, "legend.frameon": False,
+    "xtick.direction": "in", "ytick.direction": "in", "xtick.top": True, "ytick.right": True,
+    "savefig.bbox": "tight", "figure.constrained_layout.use": False,
+})
+
+
+def new_figure(options, width=None, height=None):
+    """Figure and axes sized by ``plots.common`` (inches), overridable per figure."""
+    fig, ax = plt.subplots(figsize=(width or options.get("width", 6.0), height or options.get("height", 4.5)))
+    return fig, ax
+
+
+def apply_limits(ax, options):
+    """Apply ``xlim``/``ylim`` plot options when given."""
+    if options.get("xlim"):
+        ax.set_xlim(*options["xlim"])
+    if options.get("ylim"):
+        ax.set_ylim(*options["ylim"])
+
+
+def save(fig, paths, dpi=150):
+    """Save ``fig`` to every path (format from the extension) through temporary names."""
+    for path in paths:
+        os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
+        root, ext = os.path.splitext(path)
+        tmp = f"{root}.tmp{os.getpid()}{ext}"
+        fig.savefig(tmp, dpi=dpi, format=ext.lstrip("."))
+        os.replace(tmp, path)
+    plt.close(fig)
+
+
+def param_box(ax, text, loc="upper right"):
+    """Print run parameters on the axes (e.g. the (R, F, f) used by the solver)."""
+    from matplotlib.offsetbox import AnchoredText
+
+    box = AnchoredText(text, loc=loc, prop=dict(size=8), frameon=True, borderpad=0.6)
+    box.patch.set_boxstyle("round,pad=0.3")
+    box.patch.set_alpha(0.85)
+    ax.add_artist(box)

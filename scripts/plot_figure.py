@@ -1,0 +1,118 @@
+"""Draw one figure of the paper (PNG and PDF).
+
+    python scripts/plot_figure.py fig1 --dataset results/datasets/eos.nc --out fig1.png fig1.pdf
+    python scripts/plot_figure.py fig2 --dataset results/datasets/cooling.nc --out ...
+    python scripts/plot_figure.py fig3 --runs results/runs/conduction/nu0.870_grule_N4000_s1.nc --nu 0.870 --window 0.2 --skip 1 --out ...
+    python scripts/plot_figure.py fig4 --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc --out ...
+    python scripts/plot_figure.py fig5 --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case fig5 --targets '{"R": .., "F": .., "f": ..}' --out ...
+    python scripts/plot_figure.py fig6 --runs RUN.nc --out ...
+    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv --solver-csv results/error_vs_time/solver.csv --out ...
+
+``--options`` is a JSON object of plot options (config ``plots.common`` merged with ``plots.<figure>``).
+"""
+import argparse
+import json
+
+import pandas as pd
+import xarray as xr
+
+from granular.analysis import entry
+
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time")
+
+
+def parser():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("figure", choices=FIGURES)
+    p.add_argument("--out", nargs="+", required=True, help="output files (format from the extension)")
+    p.add_argument("--options", default="{}", help="JSON plot options")
+    p.add_argument("--dataset")
+    p.add_argument("--walls")
+    p.add_argument("--fit")
+    p.add_argument("--nu", help="fig3: area fraction of the run to draw")
+    p.add_argument("--window", type=float, default=0.2, help="fig3: kappa fit window (fraction of H)")
+    p.add_argument("--skip", type=float, default=1.0, help="fig3: diameters next to each wall left out")
+    p.add_argument("--runs", nargs="*", default=[])
+    p.add_argument("--hydro", nargs="*", default=[])
+    p.add_argument("--case", default="")
+    p.add_argument("--targets", default="{}", help="figs 5, 7: JSON of the paper's R, F, f")
+    p.add_argument("--md-csv")
+    p.add_argument("--solver-csv")
+    return p
+
+
+def _load(path, what):
+    if not path:
+        raise SystemExit(f"this figure needs --{what}")
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    opts = json.loads(args.options)
+    dpi = int(opts.get("dpi", 150))
+    fig = args.figure
+    if fig == "fig1":
+        from granular import closures
+        from granular.plotting import eos
+        eos.plot_fig1(_load(args.dataset, "dataset"), closures, opts, args.out, dpi)
+    elif fig == "fig2":
+        from granular import closures
+        from granular.plotting import cooling
+        cooling.plot_fig2(_load(args.dataset, "dataset"), closures, opts, args.out, dpi)
+    elif fig == "fig3":
+        from granular.analysis import collect, wallfit
+        from granular.plotting import conduction
+        if not args.nu or not args.runs:
+            raise SystemExit("fig3 needs --runs and --nu")
+        ds = collect.collect_runs(args.runs[:1], "conduction")
+        walls = wallfit.kappa_wall_fits(ds, window=args.window, skip=args.skip)
+        conduction.plot_fig3(ds, walls, args.nu, opts, args.out, dpi)
+    elif fig == "fig4":
+        from granular import closures
+        from granular.plotting import conduction
+        conduction.plot_fig4(_load(args.walls, "walls"), _load(args.fit, "fit"), closures, opts, args.out, dpi)
+    elif fig in ("fig5", "fig7"):
+        from granular.plotting import leidenfrost
+        if not args.runs or len(args.runs) != len(args.hydro):
+            raise SystemExit(f"{fig} needs --runs and one --hydro file per run")
+        runs = [_load(p, "runs") for p in args.runs]
+        hydros = [_load(p, "hydro") for p in args.hydro]
+        leidenfrost.plot_profiles(runs, hydros, args.case, json.loads(args.targets), opts, args.out, dpi,
+                                  fig_label=f"Fig. {fig[-1]}:")
+    elif fig == "fig6":
+        from granular.plotting import leidenfrost
+        if not args.runs:
+            raise SystemExit("fig6 needs --runs")
+        leidenfrost.plot_snapshot(_load(args.runs[0], "runs"), opts, args.out, dpi)
+    else:
+        from granular.plotting import error_time
+        md = pd.read_csv(args.md_csv)
+        solver = pd.read_csv(args.solver_csv) if args.solver_csv else None
+        error_time.plot_error_vs_time(md, solver, opts, args.out, dpi)
+    print(f"{fig} -> {', '.join(args.out)}")
+
+
+def from_snakemake(smk):
+    fig = smk.params.figure
+    argv = [fig, "--options", json.dumps(smk.params.options), "--out", *smk.output]
+    inp = smk.input
+    for key, flag in (("dataset", "--dataset"), ("walls", "--walls"), ("fit", "--fit"),
+                      ("md_csv", "--md-csv"), ("solver_csv", "--solver-csv")):
+        if hasattr(inp, key):
+            argv += [flag, getattr(inp, key)]
+    for key in ("runs", "hydro"):
+        if hasattr(inp, key):
+            vals = getattr(inp, key)
+            argv += [f"--{key}", *([vals] if isinstance(vals, str) else vals)]
+    for key in ("nu", "case", "window", "skip"):
+        if hasattr(smk.params, key):
+            argv += [f"--{key}", getattr(smk.params, key)]
+    if hasattr(smk.params, "targets"):
+        argv += ["--targets", json.dumps(smk.params.targets)]
+    return argv
+
+
+if __name__ == "__main__":
+    entry.run(main, globals(), from_snakemake)
