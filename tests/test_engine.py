@@ -1,0 +1,225 @@
+"""Physics and robustness of the event-driven engine."""
+import numpy as np
+import pytest
+from scipy import stats
+
+from granular.engine import Boundaries, HardDiskSystem, SimulationError, min_pair_distance
+from granular.engine.initial import NU_C, fill_box, thermal_velocities, triangular
+from granular.engine.rng import draw_uniform, seed_state
+
+
+def periodic_system(nu, N, seed=1, r=1.0, tc=0.0, T=1.0):
+    lat = triangular(N, nu)
+    v = thermal_velocities(lat.N, T, np.random.default_rng(seed))
+    return HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, r=r, tc=tc, seed=seed)
+
+
+def test_elastic_periodic_conserves_energy_and_momentum():
+    s = periodic_system(0.6, 1000)
+    E0 = s.kinetic_energy()
+    s.advance_collisions(200 * s.N)
+    assert s.pair_collisions >= 200 * s.N
+    assert abs(s.kinetic_energy() - E0) / E0 < 1e-10
+    # momentum is conserved up to round-off of O(N) additions of O(1) numbers
+    assert abs(s.vx.sum()) < 1e-10 and abs(s.vy.sum()) < 1e-10
+    assert min_pair_distance(s) > 1.0 - 1e-10
+
+
+def test_velocities_relax_to_maxwell():
+    lat = triangular(1000, 0.3)
+    rng = np.random.default_rng(3)
+    phi = rng.uniform(0, 2 * np.pi, lat.N)
+    v = np.column_stack((np.cos(phi), np.sin(phi)))  # every speed equal: far from Maxwell
+    v -= v.mean(axis=0)
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly)
+    T = s.temperature()
+    s.advance_collisions(30 * s.N)
+    comps = np.concatenate((s.vx, s.vy)) / np.sqrt(T)
+    assert stats.kstest(comps, "norm").pvalue > 1e-3
+    assert abs(stats.kurtosis(comps)) < 0.2
+
+
+@pytest.mark.parametrize("nu", [0.905])
+def test_no_overlap_near_close_packing(nu):
+    s = periodic_system(nu, 600)
+    s.advance_collisions(300 * s.N)
+    assert np.isfinite(s.x).all() and np.isfinite(s.vx).all()
+    assert min_pair_distance(s) > 1.0 - 1e-9
+    E = s.kinetic_energy()
+    assert abs(E - s.N * 1.0) / (s.N * 1.0) < 1e-9
+
+
+def test_no_overlap_or_escape_dense_with_walls_and_gravity():
+    lat = triangular(600, 0.9, walls_along="y")
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(5))
+    b = Boundaries(y_low="thermal", y_high="thermal", T_y_low=3.0, T_y_high=1.0)
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, g=2.0, r=0.99)
+    s.advance_collisions(100 * s.N)
+    assert min_pair_distance(s) > 1.0 - 1e-9
+    assert s.y.min() >= 0.5 - 1e-9 and s.y.max() <= s.Ly - 0.5 + 1e-9
+
+
+def test_gravity_conserves_total_energy_with_elastic_walls():
+    lat = triangular(400, 0.3, walls_along="y")
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(2))
+    b = Boundaries(y_low="elastic", y_high="elastic")
+    g = 0.05
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, g=g)
+    E0 = s.kinetic_energy() + g * s.y.sum()
+    s.advance_collisions(200 * s.N)
+    E1 = s.kinetic_energy() + g * s.y.sum()
+    assert abs(E1 - E0) / E0 < 1e-10
+    assert s.y.min() >= 0.5 - 1e-9
+
+
+def test_isothermal_atmosphere_is_barometric():
+    # dilute elastic gas under gravity: n(y) ~ exp(-g y / T) up to excluded-volume corrections
+    # dilute enough (nu < 0.02 even at the floor) for the ideal-gas law to hold to about 2 %
+    Lx, Ly, N, g = 80.0, 100.0, 40, 0.02
+    pos = fill_box(N, Lx, Ly, spacing=1.5)
+    v = thermal_velocities(N, 1.0, np.random.default_rng(4))
+    s = HardDiskSystem(pos, v, Lx, Ly, Boundaries(y_low="elastic", y_high="elastic"), g=g)
+    s.advance_by(300.0)
+    T = s.temperature()
+    ys = []
+    for _ in range(300):
+        s.advance_by(2.0)
+        ys.append(s.y.copy())
+    ys = np.concatenate(ys)
+    # maximum-likelihood decay length of a truncated exponential on [0.5, Ly - 0.5]
+    lam_md = np.mean(ys - 0.5)
+    height = Ly - 1.0
+    lam_grid = np.linspace(5, 200, 40001)
+    mean_trunc = lam_grid - height / np.expm1(height / lam_grid)
+    lam_fit = lam_grid[np.argmin(abs(mean_trunc - lam_md))]
+    assert lam_fit == pytest.approx(T / g, rel=0.06)
+
+
+def test_thermal_wall_rayleigh_sampler():
+    s = seed_state(11)
+    u = draw_uniform(s, 200000)
+    Tw = 2.0
+    vn = np.sqrt(-2.0 * Tw * np.log(u))
+    # flux-weighted Maxwellian: p(v) = v / Tw exp(-v^2 / 2 Tw) (Rayleigh with scale sqrt(Tw))
+    assert stats.kstest(vn, "rayleigh", args=(0, np.sqrt(Tw))).pvalue > 1e-3
+    # emitted energy per particle, normal part: <v^2>/2 = Tw (a half-Gaussian would give Tw/2)
+    assert np.mean(vn ** 2) / 2 == pytest.approx(Tw, rel=0.01)
+
+
+def test_thermal_walls_thermalise_gas_and_no_net_flux_in_equilibrium():
+    Tw = 2.0
+    lat = triangular(300, 0.1, walls_along="y")
+    v = thermal_velocities(lat.N, 0.5, np.random.default_rng(8))
+    b = Boundaries(y_low="thermal", y_high="thermal", T_y_low=Tw, T_y_high=Tw)
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, seed=8)
+    s.advance_by(400.0)
+    Ts, e_per_hit = [], []
+    e0 = s.wall_energy(2) + s.wall_energy(3)
+    w0 = s.counters()["wall_events"]
+    for _ in range(200):
+        s.advance_by(2.0)
+        Ts.append(s.temperature())
+    de = s.wall_energy(2) + s.wall_energy(3) - e0
+    hits = s.counters()["wall_events"] - w0
+    assert np.mean(Ts) == pytest.approx(Tw, rel=0.03)
+    # net energy per wall collision vanishes at equilibrium (scale: Tw per collision)
+    assert abs(de / hits) < 0.03 * Tw
+
+
+def test_tangential_resampling_also_thermalises():
+    Tw = 1.5
+    lat = triangular(200, 0.05, walls_along="y")
+    v = thermal_velocities(lat.N, 0.3, np.random.default_rng(9))
+    b = Boundaries(y_low="thermal", y_high="thermal", T_y_low=Tw, T_y_high=Tw, resample_tangential=True)
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, seed=9)
+    s.advance_by(300.0)
+    Ts = []
+    for _ in range(100):
+        s.advance_by(3.0)
+        Ts.append(s.temperature())
+    assert np.mean(Ts) == pytest.approx(Tw, rel=0.04)
+
+
+def test_same_seed_same_bits_and_different_seed_differs():
+    def run(seed):
+        lat = triangular(300, 0.5, walls_along="y")
+        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(seed))
+        b = Boundaries(y_low="thermal", y_high="elastic", T_y_low=2.0)
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, g=0.1, r=0.95, seed=seed)
+        s.advance_collisions(50 * s.N)
+        s.advance_by(1.0)
+        return np.concatenate((s.x, s.y, s.vx, s.vy, s.acc))
+    a, b = run(7), run(7)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, run(8))
+
+
+def test_state_dict_roundtrip_is_bit_identical():
+    s1 = periodic_system(0.7, 400, r=0.99)
+    s1.advance_collisions(20 * s1.N)
+    d = s1.state_dict()
+    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
+    s1.advance_collisions(30 * s1.N)
+    s2.advance_collisions(30 * s2.N)
+    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vx, s2.vx)
+    assert s1.time == s2.time
+
+
+def test_tc_model_off_and_on_agree_without_collapse():
+    # dilute, weakly inelastic: no collapse, so a small t_c changes (almost) nothing
+    rates = []
+    for tc in (0.0, 1e-3):
+        s = periodic_system(0.3, 800, r=0.98, tc=tc, seed=4)
+        E0 = s.kinetic_energy()
+        s.advance_collisions(20 * s.N)
+        rates.append((E0 - s.kinetic_energy()) / E0)
+        if tc > 0:
+            frac = s.counters()["tc_elastic_collisions"] / s.pair_collisions
+            assert frac < 0.01
+    assert rates[1] == pytest.approx(rates[0], rel=0.03)
+
+
+def test_tc_model_counts_elastic_collisions_when_tc_is_large():
+    s = periodic_system(0.8, 400, r=0.9, tc=1e3)
+    E0 = s.kinetic_energy()
+    s.advance_collisions(5 * s.N)
+    # every pair has collided within t_c after its first collision: almost all elastic
+    assert s.counters()["tc_elastic_collisions"] > 0.8 * s.pair_collisions
+    assert s.kinetic_energy() > 0.5 * E0
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(r=0.0), "r="), (dict(r=1.2), "r="), (dict(g=-1.0), "g="), (dict(tc=-1.0), "tc="),
+])
+def test_bad_parameters_are_named(kwargs, word):
+    lat = triangular(100, 0.5)
+    v = np.zeros_like(lat.positions)
+    with pytest.raises(ValueError, match=word):
+        HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, **kwargs)
+
+
+def test_overlapping_start_and_tiny_box_rejected():
+    pos = np.array([[1.0, 1.0], [1.5, 1.0], [3.0, 3.0]])
+    with pytest.raises(ValueError, match="overlap"):
+        HardDiskSystem(pos, np.zeros_like(pos), 5.0, 5.0)
+    with pytest.raises(ValueError, match="Lx"):
+        HardDiskSystem(pos[:1], np.zeros((1, 2)), 2.0, 5.0)
+    with pytest.raises(ValueError, match="gravity|g > 0"):
+        HardDiskSystem(pos[:1], np.zeros((1, 2)), 5.0, 5.0, g=1.0)
+    with pytest.raises(ValueError, match="nu="):
+        triangular(100, NU_C)
+
+
+def test_time_rebasing_keeps_absolute_time():
+    s = periodic_system(0.5, 200)
+    for _ in range(50):
+        s.advance_by(0.1)
+    assert s.time == pytest.approx(5.0, rel=1e-12)
+    assert np.all(s.tl == 0.0)
+
+
+def test_simulation_error_is_raised_on_corrupt_state():
+    s = periodic_system(0.5, 200)
+    s.ev_t[s.tree[1]] = np.nan
+    with pytest.raises(SimulationError):
+        s.advance_by(1.0)
