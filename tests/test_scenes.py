@@ -1,0 +1,145 @@
+"""The scenes' measurements against closures and limits; run protocol (resume, bits, CLI)."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from granular import closures
+from granular.scenes import ParameterError, make_scene
+from granular.scenes.runner import run_scene
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SIMULATE = os.path.join(ROOT, "scripts", "simulate.py")
+
+
+def quiet(scene, **kw):
+    return run_scene(scene, progress=False, **kw)
+
+
+def test_dilute_eos_pressure_is_nT():
+    ds = quiet(make_scene("eos", nu=0.02, N=400, collisions=300, equilibrate=50))
+    Z, err = float(ds.Z), float(ds.Z_err)
+    expected = float(closures.Z(float(ds.nu_bulk)))  # 1 + O(nu): the second virial term is 4 %
+    assert abs(Z - expected) < 3 * err + 0.01
+    assert abs(Z - 1.0) < 0.1
+    assert abs(float(ds.pressure_left) - float(ds.pressure_right)) < 3 * np.hypot(
+        float(ds.pressure_left_err), float(ds.pressure_right_err))
+
+
+@pytest.mark.parametrize("nu", [0.80, 0.88])
+def test_dense_eos_matches_closure_about_one_percent(nu):
+    """Measured: N = 2000, 3000 collisions per particle gives -1.0 % (0.80) and -1.3 % (0.88),
+    N = 8000 gives -0.9 % at 0.88 (finite size); the tolerance here is 'about 1 %'."""
+    ds = quiet(make_scene("eos", nu=nu, N=1000, collisions=600, equilibrate=100))
+    Z = float(ds.Z)
+    expected = float(closures.Z(float(ds.nu_bulk)))
+    assert abs(Z / expected - 1) < 0.02
+    assert abs(float(ds.pressure_left) - float(ds.pressure_right)) < 4 * np.hypot(
+        float(ds.pressure_left_err), float(ds.pressure_right_err))
+
+
+def test_dilute_cooling_follows_haff_with_eq4():
+    ds = quiet(make_scene("cooling", nu=0.05, N=600, r=0.999, collisions=300, equilibrate=30))
+    expected = float(closures.heat_loss_rescaled(0.05))
+    for name in ("I_haff", "I_direct"):
+        val, err = float(ds[name]), float(ds[name + "_err"])
+        assert abs(val - expected) < 3 * err + 0.02 * expected, name
+    assert float(ds.I_haff) == pytest.approx(float(ds.I_direct), rel=1e-3)
+    # Haff time from the same fit: t0 = 2 / (A sqrt(T0)), A = I (1 - r) T^1.5 / (n T^1.5)
+    n = 4 * 0.05 / np.pi
+    A = float(ds.I_haff) * (1 - 0.999) / n
+    assert float(ds.t0) == pytest.approx(2 / (A * np.sqrt(float(ds.T0))), rel=1e-6)
+
+
+def test_dense_cooling_matches_eq4():
+    ds = quiet(make_scene("cooling", nu=0.8, N=1000, collisions=200, equilibrate=20))
+    expected = float(closures.heat_loss_rescaled(0.8))
+    assert float(ds.I_haff) == pytest.approx(expected, rel=0.02)
+    assert float(ds.density_fluctuation_max) < 2 * float(ds.density_fluctuation_equilibrium) + 0.05
+
+
+def test_conduction_scene_gives_kappa_near_eq5():
+    ds = quiet(make_scene("conduction", nu=0.8, N=1000, collisions=400, equilibrate=200))
+    assert ds.attrs["g"] == pytest.approx(float(closures.Z(0.8)) * 2.0 / ds.attrs["Ly"], rel=1e-12)
+    assert float(ds.heat_flux_bottom) > 0 > float(ds.heat_flux_top)
+    k, kerr = float(ds.kappa), float(ds.kappa_err)
+    expected = float(closures.kappa(float(ds.nu_bulk)))
+    assert abs(k - expected) < 4 * kerr + 0.25 * expected  # small, short run: a loose check
+    assert float(ds.density_contrast) < 0.1
+    for v in ("n", "T", "T15"):
+        assert ds[v].dims == ("y",) and np.isfinite(ds[v].values[1:-1]).all()
+
+
+def test_leidenfrost_scene_outputs():
+    ds = quiet(make_scene("leidenfrost", N=300, nu=0.3, r=0.99, g=0.02, T_wall=1.0, aspect=3.0,
+                          collisions=30, equilibrate=30, tc=1e-4))
+    H = ds.attrs["Ly"]
+    assert float(ds.R) == pytest.approx(0.01 * H * H)
+    assert float(ds.F) == pytest.approx(0.02 * H / float(ds.T_b))
+    assert float(ds.f) == pytest.approx(0.3 / closures.NU_C)
+    assert ds.snapshot_x.size == 300 and ds.attrs["tc"] == 1e-4
+    assert np.isfinite(float(ds.com_amplitude))
+
+
+def test_resume_after_kill_equals_uninterrupted_run(tmp_path):
+    params = dict(nu=0.5, N=200, r=0.99, collisions=20, equilibrate=10, blocks=4, samples=3)
+    ref = quiet(make_scene("cooling", **params))
+    out = str(tmp_path / "run.nc")
+    with pytest.raises(KeyboardInterrupt):
+        quiet(make_scene("cooling", **params), out=out, abort_after_steps=7)
+    assert os.path.exists(out + ".ckpt.npz") and not os.path.exists(out)
+    with pytest.raises(KeyboardInterrupt):
+        quiet(make_scene("cooling", **params), out=out, abort_after_steps=5)
+    quiet(make_scene("cooling", **params), out=out)
+    assert not os.path.exists(out + ".ckpt.npz")
+    got = xr.open_dataset(out)
+    for name in ref.data_vars:
+        np.testing.assert_array_equal(got[name].values, ref[name].values, err_msg=name)
+    assert got.attrs["collisions"] == ref.attrs["collisions"]
+
+
+def test_same_seed_same_bits_thermal_scene():
+    kw = dict(nu=0.7, N=300, collisions=20, equilibrate=10, blocks=4, samples=2)
+    a = quiet(make_scene("conduction", seed=3, **kw))
+    b = quiet(make_scene("conduction", seed=3, **kw))
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+
+
+@pytest.mark.parametrize("scene, params, word", [
+    ("eos", dict(nu=0.95), "nu="), ("eos", dict(nu=0.0), "nu="), ("eos", dict(nu=0.5, N=-5), "N="),
+    ("cooling", dict(nu=0.5, r=1.5), "r="), ("cooling", dict(nu=0.5, r=0.0), "r="),
+    ("conduction", dict(nu=0.5, T_hot=1.0, T_cold=2.0), "T_hot="),
+    ("conduction", dict(nu=0.5, T_cold=-1.0), "T_cold="),
+    ("leidenfrost", dict(nu=0.3, r=0.99, g=0.1), "T_wall"), ("eos", dict(nu=0.5, bogus=1), "bogus"),
+    ("nonsense", dict(), "nonsense"),
+])
+def test_bad_input_named(scene, params, word):
+    with pytest.raises(ParameterError, match=word):
+        make_scene(scene, **params)
+
+
+def test_cli_bad_input_exits_before_work(tmp_path):
+    out = tmp_path / "x.nc"
+    p = subprocess.run([sys.executable, SIMULATE, "eos", "--nu", "0.91", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "nu=0.91" in p.stderr and not out.exists()
+
+
+def test_cli_writes_netcdf_with_units_and_provenance(tmp_path):
+    out = tmp_path / "eos.nc"
+    p = subprocess.run([sys.executable, SIMULATE, "eos", "--nu", "0.7", "--N", "200", "--collisions", "10",
+                        "--equilibrate", "5", "--seed", "4", "--out", str(out), "--progress-every", "0"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "coll/s" in p.stderr and "ETA" in p.stderr
+    ds = xr.open_dataset(out)
+    for key in ("seed", "package_version", "collisions", "cpu_seconds", "wall_seconds", "parameters",
+                "command", "t_equilibration", "t_measurement", "tc"):
+        assert key in ds.attrs, key
+    for name, var in ds.data_vars.items():
+        assert "units" in var.attrs and "long_name" in var.attrs, name
+    assert ds.attrs["seed"] == 4
