@@ -107,7 +107,7 @@ def kappa_from_flux(flux, flux_err, slope, slope_err):
 
 
 def fit_run(y, T15, T15_err, n, height, flux_bottom, flux_bottom_err, flux_top, flux_top_err,
-            window=0.2, skip=1.0):
+            window=0.25, skip=2.0):
     """Both wall fits of one run; returns a flat dict of results (see ``kappa_wall_fits``)."""
     out = {}
     for wall, flux, flux_err in (("bottom", flux_bottom, flux_bottom_err), ("top", flux_top, flux_top_err)):
@@ -151,7 +151,7 @@ _UNITS = {
 }
 
 
-def kappa_wall_fits(ds, window=0.2, skip=1.0):
+def kappa_wall_fits(ds, window=0.25, skip=2.0):
     """Wall fits for every run of a collected conduction dataset.
 
     Returns a dataset on ``run`` (same coords as ``ds``) with, per wall

@@ -28,8 +28,8 @@ def plot_fig3(ds, walls, nu_point, options, paths, dpi=150):
     y, t15, e15 = d["y"].values[ok], d["T15"].values[ok], d["T15_err"].values[ok]
     fig, ax = style.new_figure(options)
     ax.errorbar(y / H, t15, yerr=e15, label="MD", **style.MD_STYLE)
-    yy = np.linspace(0, 1, 50)
     for wall, color in (("bottom", "tab:red"), ("top", "tab:blue")):
+        yy = np.linspace(0, 0.65, 30) if wall == "bottom" else np.linspace(0.35, 1, 30)
         s, a = float(w[f"slope_{wall}"]), float(w[f"intercept_{wall}"])
         k, ke = float(w[f"kappa_{wall}"]), float(w[f"kappa_{wall}_err"])
         ax.plot(yy, a + s * yy * H, color=color, ls="--", lw=1.3,
@@ -96,7 +96,7 @@ def plot_fig4(walls, fit, closures, options, paths, dpi=150):
         ins = ax.inset_axes([0.58, 0.08, 0.38, 0.38])
         lo, hi = pts["x"].min(), pts["x"].max()
         pad = 0.1 * (hi - lo) + 0.1
-        xx = np.linspace(lo - pad, min(hi + pad, np.log(1.5e-3)), 200)
+        xx = np.linspace(max(lo - pad, np.log(1.5e-3)), hi + pad, 200)
         nn = NU_C - np.exp(xx)
         ins.plot(xx, closures.kappa(nn) * np.exp(xx), **style.CURVE["paper"])
         ins.errorbar(pts["x"], pts["y_kappa"], yerr=pts["y_kappa_err"], **{**style.MD_STYLE, "ms": 3.5})

@@ -22,7 +22,9 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
     ncol = 3
     nrow = int(np.ceil(npanel / ncol))
     w = options.get("width", 6.0)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(w * 1.6, w * 0.5 * nrow + 0.6), squeeze=False)
+    from matplotlib.ticker import LogLocator, NullFormatter
+
+    fig, axes = plt.subplots(nrow, ncol, figsize=(w * 1.8, w * 0.6 * nrow + 0.6), squeeze=False)
     for ax in axes.flat[npanel:]:
         ax.set_visible(False)
     for ax, scene in zip(axes.flat, scenes):
@@ -62,6 +64,10 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
     ax.set_xlabel("solve time [s]", fontsize=8)
     ax.set_ylabel("max relative error of T, n", fontsize=8)
     ax.tick_params(labelsize=7)
+    for ax in axes.flat[:npanel]:
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_formatter(NullFormatter())
+            axis.set_major_locator(LogLocator(base=10, numticks=6))
     fig.tight_layout()
     style.save(fig, paths, dpi)
 

@@ -85,6 +85,9 @@ def plot_snapshot(run, options, paths, dpi=150):
     y = run["snapshot_y"].values
     L, H = float(run.attrs["Lx"]), float(run.attrs["Ly"])
     top = float(options.get("max_height") or H)
+    # periodic in x: draw the images of disks crossing x = 0 or x = L, clipped to the box
+    x = np.concatenate([x, x[x > L - 0.5] - L, x[x < 0.5] + L])
+    y = np.concatenate([y, y[run["snapshot_x"].values > L - 0.5], y[run["snapshot_x"].values < 0.5]])
     keep = y <= top + 1
     height = min(max(options.get("height", 4.5) * 1.8, 6.0), 11.0)
     width = max(height * L / top * 1.05, 1.6)
@@ -93,6 +96,10 @@ def plot_snapshot(run, options, paths, dpi=150):
                              offsets=np.column_stack([x[keep], y[keep]]), offset_transform=ax.transData,
                              facecolors="0.55", edgecolors="0.15", linewidths=0.15)
     ax.add_collection(coll)
+    from matplotlib.patches import Rectangle
+    clip = Rectangle((0, -1), L, top + 2, transform=ax.transData, facecolor="none", edgecolor="none")
+    ax.add_patch(clip)
+    coll.set_clip_path(clip)
     ax.plot([0, L], [0, 0], color="red", lw=3, solid_capstyle="butt", label="thermal wall")
     if top >= H:
         ax.plot([0, L], [H, H], color="k", lw=1.5, label="elastic lid")

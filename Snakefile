@@ -1,0 +1,75 @@
+# Regenerates the paper "Thermal conductivity at the high-density limit and the
+# levitating granular cluster": MD sweeps -> datasets -> kappa fits -> hydrodynamic
+# solutions -> Figs. 1-7, the error-against-run-time study, tables and report.
+#
+#   snakemake --cores 2                              # everything, default (reduced) sizes
+#   snakemake --cores 2 fig4                         # one figure and only what it needs
+#   snakemake --cores 2 --configfile config/paper.yaml   # the paper's sizes
+#   snakemake --report results/report.html           # figures, captions, tables
+#
+# See docs/workflow.md.
+import os
+
+# A --configfile given on the command line replaces the default instead of being
+# merged into it (merging would keep default sweep entries a smaller config omits).
+if not workflow.config_settings.configfiles:
+    configfile: os.path.join(workflow.basedir, "config", "config.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/eos.smk"
+include: "workflow/rules/cooling.smk"
+include: "workflow/rules/conduction.smk"
+include: "workflow/rules/leidenfrost.smk"
+include: "workflow/rules/error_vs_time.smk"
+
+
+report: "workflow/report/workflow.rst"
+
+
+rule all:
+    input:
+        FIGURES,
+        DATASETS,
+        TABLES,
+        FITS,
+
+
+rule fig1:
+    input:
+        rules.plot_fig1.output,
+
+
+rule fig2:
+    input:
+        rules.plot_fig2.output,
+
+
+rule fig3:
+    input:
+        rules.plot_fig3.output,
+
+
+rule fig4:
+    input:
+        rules.plot_fig4.output,
+
+
+rule fig5:
+    input:
+        rules.plot_fig5.output,
+
+
+rule fig6:
+    input:
+        rules.plot_fig6.output,
+
+
+rule fig7:
+    input:
+        rules.plot_fig7.output,
+
+
+rule fig_error_vs_time:
+    input:
+        rules.plot_error_vs_time.output,

@@ -1,0 +1,117 @@
+# Default configuration: the whole paper (Figs. 1-7 and the error-vs-run-time study)
+# at reduced size, sized for `snakemake --cores 2` in <= 30 minutes on a 2-core machine.
+# Validated at start-up against workflow/schemas/config.schema.yaml.
+#
+# Sweep values (nu, g, tc) are strings so that they become stable file names
+# (results/runs/<scene>/nu0.870_...): write them exactly as you want them to appear.
+# Adding a value to a list reruns only the new point (and the collection/figures
+# that include it); changing a plotting option reruns only that plot.
+
+results: results            # output root (runs, datasets, fits, figures, tables, logs, benchmarks)
+
+budget:
+  # Engine speed used to size the `runtime` resource of MD jobs and by
+  # scripts/estimate_budget.py. Recalibrate after measuring the engine
+  # (results/benchmarks/ and the runs' cpu_seconds attribute give the real rate).
+  collisions_per_cpu_second: 1.0e+6
+  runtime_safety_factor: 3.0
+
+md:                         # options common to every MD run (scripts/simulate.py)
+  blocks: 20                # block averages per run -> standard errors
+  samples: 10               # samples per block
+  checkpoint_every: 300     # wall seconds between checkpoints (a rerun resumes)
+  threads: 1                # EDMD is sequential; 2 runs share the 2 cores
+
+eos:                        # Fig. 1: elastic disks between two elastic walls
+  N: 2000
+  aspect: "1"
+  equilibrate: 100          # collisions per particle, not measured
+  collisions: 1000          # measured collisions per particle
+  seeds: [1]
+  nu: ["0.720", "0.750", "0.780", "0.810", "0.840", "0.860", "0.875",
+       "0.885", "0.893", "0.898", "0.902", "0.905"]
+
+cooling:                    # Fig. 2: homogeneous cooling, Haff's law
+  N: 2000
+  r: "0.99999"
+  T0: "1"
+  equilibrate: 100
+  collisions: 2000
+  seeds: [1]
+  nu: ["0.720", "0.750", "0.780", "0.810", "0.840", "0.860", "0.875", "0.890", "0.900"]
+
+conduction:                 # Figs. 3-4: two thermal walls under gravity
+  N: 4000
+  r: "0.99999"
+  T_hot: "3"
+  T_cold: "1"
+  aspect: "1"
+  equilibrate: 2000         # ~ H^2 collisions per particle relax the temperature profile
+  collisions: 8000
+  bins: 40
+  seeds: [1]
+  nu: ["0.750", "0.800", "0.840", "0.860", "0.870", "0.880", "0.890", "0.898", "0.904"]
+  # gravity per point; a point not listed gets g from the SPEC rule
+  # g = Z(nu) (T_hot - T_cold) / (m H), derived by scripts/simulate.py
+  g: {}
+  fig3_nu: "0.870"          # the point whose T^1.5(y) Fig. 3 shows
+
+kappa_fit:                  # analysis only: changing it reruns fits and figures, never MD
+  window: 0.25              # width of the T^1.5 fit region next to each wall, fraction of H
+  skip: 2.0                 # diameters next to each wall left out of the fit
+
+leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravity
+  equilibrate: 5000
+  collisions: 20000
+  bins: 60
+  cases:
+    # R, F, f are the paper's hydrodynamic parameters; H = sqrt(R/(1-r)), nu = f nu_c;
+    # a smaller N than the paper's keeps (R, F, f) and narrows the box (L = N pi/4 / (nu H)).
+    # T_wall is chosen so that the measured gas temperature next to the wall,
+    # T_b, gives F = g H / T_b within 2% of the paper's (recalibrate from the run's T_b).
+    fig5:
+      R: "289.3066"
+      F: "0.6793"
+      f: "0.5543"
+      g: "1"
+      r: "0.98815"
+      N: 3000
+      T_wall: "230"
+      tc: ["0"]
+      seeds: [1]
+    fig7:
+      R: "360"
+      F: "0.1414"
+      f: "0.433"
+      g: "0.00067"
+      r: "0.992"
+      N: 3000
+      T_wall: "1.005"
+      tc: ["0"]
+      seeds: [1]
+  snapshot_case: fig7       # Fig. 6 draws the final configuration of this case
+
+error_vs_time:              # standard error against CPU time (one figure, one table)
+  blocks: 10                # blocks per prefix
+  fractions: [0.1, 0.15, 0.2, 0.3, 0.5, 0.7, 1.0]
+  replicas: 3               # independent seeds of each representative point (1 = block averages only)
+  points:                   # the representative point of each scene
+    eos: "0.885"
+    cooling: "0.875"
+    conduction: "0.870"
+    leidenfrost: fig7
+  solver_levels: 6          # solver accuracy levels for the solver's error against solve time
+
+plots:                      # plotting options: a change reruns only that figure
+  common:
+    dpi: 150
+    width: 6.0              # inches
+    height: 4.5
+  fig1: {}
+  fig2: {}
+  fig3: {}
+  fig4: {inset: true}
+  fig5: {logT: true, inset: true}
+  fig6: {max_height: null}  # crop the snapshot at this height (d); null = whole box
+  fig7: {logT: true, inset: true}
+  error_vs_time: {}

@@ -1,0 +1,104 @@
+# Tiny configuration for the tests (tests/test_workflow*.py) and CI: every rule,
+# figure, dataset and table is produced end to end in a few minutes on 2 cores.
+# Sizes are far too small for physics; this config checks the machinery only.
+# The Leidenfrost cases use a small R (so that a few hundred disks fill a box
+# a dozen diameters wide); their F and f are the paper's.
+
+results: results
+
+budget:
+  collisions_per_cpu_second: 1.0e+6
+  runtime_safety_factor: 3.0
+
+md:
+  blocks: 10
+  samples: 5
+  checkpoint_every: 300
+  threads: 1
+
+eos:
+  N: 200
+  aspect: "1"
+  equilibrate: 20
+  collisions: 100
+  seeds: [1]
+  nu: ["0.750", "0.880"]
+
+cooling:
+  N: 200
+  r: "0.99999"
+  T0: "1"
+  equilibrate: 20
+  collisions: 200
+  seeds: [1]
+  nu: ["0.750", "0.880"]
+
+conduction:
+  N: 300
+  r: "0.99999"
+  T_hot: "3"
+  T_cold: "1"
+  aspect: "1"
+  equilibrate: 200
+  collisions: 400
+  bins: 16
+  seeds: [1]
+  nu: ["0.800", "0.870"]
+  g: {"0.800": "0.30"}   # one given g, one from the SPEC rule: both code paths run
+  fig3_nu: "0.870"
+
+kappa_fit:
+  window: 0.3
+  skip: 1.0
+
+leidenfrost:
+  equilibrate: 300
+  collisions: 600
+  bins: 20
+  cases:
+    fig5:
+      R: "20"
+      F: "0.6793"
+      f: "0.5543"
+      g: "1"
+      r: "0.98815"
+      N: 300
+      T_wall: "60"
+      tc: ["0"]
+      seeds: [1]
+    fig7:
+      R: "20"
+      F: "0.1414"
+      f: "0.433"
+      g: "0.0028"
+      r: "0.992"
+      N: 300
+      T_wall: "1"
+      tc: ["0"]
+      seeds: [1]
+  snapshot_case: fig7
+
+error_vs_time:
+  blocks: 5
+  fractions: [0.3, 0.5, 1.0]
+  replicas: 2
+  points:
+    eos: "0.880"
+    cooling: "0.880"
+    conduction: "0.870"
+    leidenfrost: fig7
+  solver_levels: 3
+
+plots:
+  common:
+    dpi: 80
+    width: 6.0
+    height: 4.5
+  fig1: {}
+  fig2: {}
+  fig3: {}
+  fig4: {inset: true}
+  fig5: {logT: true, inset: true}
+  fig6: {max_height: null}
+  fig7: {logT: true, inset: true}
+  error_vs_time: {}

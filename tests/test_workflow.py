@@ -1,0 +1,214 @@
+"""Tests of the Snakemake workflow: dry runs of every config, lint, config
+validation messages, target rules, and (marked slow) the tiny config end to end
+with checks of every dataset, table and figure, the report, and that extending
+a sweep or changing a plot option reruns only what it must.
+
+Every Snakemake call runs with ``--directory`` in a temporary folder, so the
+tests never touch the checkout's results/ or .snakemake/.
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SNAKEFILE = os.path.join(REPO, "Snakefile")
+CONFIGS = {name: os.path.join(REPO, "config", f"{name}.yaml") for name in ("config", "paper", "tiny")}
+
+
+def snakemake(workdir, *args, timeout=900):
+    exe = shutil.which("snakemake")
+    cmd = ([exe] if exe else [sys.executable, "-m", "snakemake"]) + [
+        "--snakefile", SNAKEFILE, "--directory", str(workdir), *map(str, args)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def job_counts(output):
+    """{rule: count} from the 'Job stats' table of a Snakemake (dry) run."""
+    counts = {}
+    lines = output.splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if line.strip() == "Job stats:")
+    except StopIteration:
+        return counts
+    for line in lines[start + 3:]:
+        m = re.match(r"^(\S+)\s+(\d+)$", line.strip())
+        if not m or m.group(1) == "total":
+            break
+        counts[m.group(1)] = int(m.group(2))
+    return counts
+
+
+def write_config(path, base="tiny", **changes):
+    with open(CONFIGS[base]) as fh:
+        cfg = yaml.safe_load(fh)
+    for dotted, value in changes.items():
+        node = cfg
+        keys = dotted.split(".")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    with open(path, "w") as fh:
+        yaml.safe_dump(cfg, fh)
+    return path
+
+
+# ------------------------------------------------------------------ fast checks
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_dry_run_succeeds_for_every_config(tmp_path, name):
+    res = snakemake(tmp_path, "-n", "--configfile", CONFIGS[name])
+    assert res.returncode == 0, res.stdout + res.stderr
+    jobs = job_counts(res.stdout + res.stderr)
+    for rule in ("run_eos", "run_cooling", "run_conduction", "run_leidenfrost", "solve_leidenfrost",
+                 "fit_kappa", "error_vs_time_md", "solver_convergence", *[f"plot_fig{i}" for i in range(1, 8)]):
+        assert jobs.get(rule, 0) >= 1, (rule, jobs)
+
+
+def test_default_config_is_used_without_configfile(tmp_path):
+    res = snakemake(tmp_path, "-n")
+    assert res.returncode == 0, res.stderr
+    with open(CONFIGS["config"]) as fh:
+        cfg = yaml.safe_load(fh)
+    assert job_counts(res.stdout)["run_eos"] == len(cfg["eos"]["nu"]) + cfg["error_vs_time"]["replicas"] - 1
+
+
+def test_lint_reports_only_missing_conda_environments(tmp_path):
+    res = snakemake(tmp_path, "--lint")
+    titles = re.findall(r"^\s+\* (.+?):?$", res.stdout + res.stderr, flags=re.M)
+    assert titles, res.stdout + res.stderr
+    others = {t for t in titles if not t.startswith("Specify a conda environment or container")}
+    assert not others, others
+
+
+@pytest.mark.parametrize("changes,message", [
+    ({"eos.nu": ["0.750", "0.910"]}, "eos.nu[1] = '0.910' must satisfy 0 < nu < nu_c"),
+    ({"conduction.N": -5}, "-5 is less than the minimum of 1"),
+    ({"cooling.colisions": 100}, "'colisions' was unexpected"),
+    ({"leidenfrost.cases.fig5.r": "1.5"}, "leidenfrost.cases.fig5.r = '1.5' must satisfy 0 < r < 1"),
+    ({"conduction.nu": [0.87]}, "0.87 is not of type 'string'"),
+])
+def test_bad_config_stops_with_a_message_naming_it(tmp_path, changes, message):
+    cfg = write_config(tmp_path / "bad.yaml", **changes)
+    res = snakemake(tmp_path, "-n", "--configfile", cfg)
+    assert res.returncode != 0
+    assert message in res.stdout + res.stderr, res.stdout + res.stderr
+
+
+def test_figure_target_needs_only_its_scene(tmp_path):
+    res = snakemake(tmp_path, "fig4", "-n", "--configfile", CONFIGS["tiny"])
+    jobs = job_counts(res.stdout)
+    assert res.returncode == 0, res.stderr
+    assert set(jobs) == {"run_conduction", "collect_conduction", "fit_kappa", "plot_fig4", "fig4"}, jobs
+    res = snakemake(tmp_path, "fig3", "-n", "--configfile", CONFIGS["tiny"])
+    assert job_counts(res.stdout) == {"run_conduction": 1, "plot_fig3": 1, "fig3": 1}
+
+
+# ------------------------------------------------------------------ tiny config end to end
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("tiny")
+    res = snakemake(workdir, "--cores", "2", "--configfile", CONFIGS["tiny"], timeout=1500)
+    if res.returncode != 0:
+        logs = []
+        for root, _, files in os.walk(workdir / "results" / "logs"):
+            for f in files:
+                with open(os.path.join(root, f)) as fh:
+                    text = fh.read()
+                if "Traceback" in text or "rror" in text:
+                    logs.append(f"--- {f}\n{text[-3000:]}")
+        pytest.fail("tiny workflow failed:\n" + res.stderr[-5000:] + "\n".join(logs))
+    return workdir
+
+
+@pytest.mark.slow
+def test_tiny_produces_every_figure(tiny_run):
+    for name in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time"):
+        for ext, magic in (("png", b"\x89PNG"), ("pdf", b"%PDF")):
+            path = tiny_run / "results" / "figures" / f"{name}.{ext}"
+            assert path.stat().st_size > 5000, path
+            with open(path, "rb") as fh:
+                assert fh.read(4) == magic, path
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scene,variables", [
+    ("eos", ["pressure", "Z", "nu_bulk"]),
+    ("cooling", ["t0", "I_haff", "I_direct"]),
+    ("conduction", ["heat_flux_bottom", "heat_flux_top", "T15", "n"]),
+    ("leidenfrost", ["T_b", "R", "F", "f", "n", "T"]),
+])
+def test_tiny_datasets_have_coordinates_units_and_finite_values(tiny_run, scene, variables):
+    with xr.open_dataset(tiny_run / "results" / "datasets" / f"{scene}.nc") as ds:
+        for coord in ("nu", "g", "seed"):
+            assert coord in ds.coords and ds[coord].dims == ("run",)
+        assert ds.sizes["run"] >= 2
+        for v in variables:
+            assert "units" in ds[v].attrs, v
+            vals = ds[v].values
+            assert np.isfinite(vals[np.isfinite(ds["y"].values)] if ds[v].ndim == 2 else vals).all(), v
+            if ds[v].ndim == 1 and f"{v}_err" in ds:
+                err = ds[f"{v}_err"].values
+                assert np.all(np.isfinite(err) & (err >= 0)), v
+        assert np.all(ds["cpu_seconds"].values > 0) and np.all(ds["collisions"].values > 0)
+
+
+@pytest.mark.slow
+def test_tiny_fits_and_tables(tiny_run):
+    res = tiny_run / "results"
+    with xr.open_dataset(res / "fits" / "kappa_walls.nc") as w:
+        for v in ("kappa", "kappa_bottom", "kappa_top", "slope_bottom", "slope_top"):
+            assert np.all(np.isfinite(w[v].values)) and "units" in w[v].attrs
+        assert np.all(w["kappa"].values > 0)
+    with xr.open_dataset(res / "fits" / "kappa_fit.nc") as f:
+        assert np.all(np.isfinite(f["rel_residual_eq5"].values))
+        assert "c1" in f.attrs and "c2" in f.attrs
+    import pandas as pd
+    for scene in ("eos", "cooling", "conduction", "leidenfrost"):
+        df = pd.read_csv(res / "tables" / f"{scene}.csv")
+        for col in ("value", "stderr", "closure", "rel_dev", "collisions", "cpu_seconds"):
+            assert col in df, (scene, col)
+        assert np.isfinite(df["value"]).all() and (df["cpu_seconds"] > 0).all()
+        assert (res / "tables" / f"{scene}.html").stat().st_size > 500
+    evt = pd.read_csv(res / "tables" / "error_vs_time.csv")
+    assert set(evt.loc[evt["kind"] == "MD", "scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
+    assert (evt["kind"] == "solver").any()
+
+
+@pytest.mark.slow
+def test_tiny_rerun_does_nothing_and_report_builds(tiny_run):
+    res = snakemake(tiny_run, "-n", "--configfile", CONFIGS["tiny"])
+    assert res.returncode == 0 and not job_counts(res.stdout), res.stdout
+    res = snakemake(tiny_run, "--configfile", CONFIGS["tiny"], "--report", "report.html")
+    assert res.returncode == 0, res.stderr
+    assert (tiny_run / "report.html").stat().st_size > 10000
+
+
+@pytest.mark.slow
+def test_sweep_extension_reruns_only_the_new_point(tiny_run):
+    with open(CONFIGS["tiny"]) as fh:
+        nus = yaml.safe_load(fh)["eos"]["nu"]
+    cfg = write_config(tiny_run / "extended.yaml", **{"eos.nu": nus + ["0.820"]})
+    res = snakemake(tiny_run, "-n", "--configfile", cfg)
+    jobs = job_counts(res.stdout)
+    assert res.returncode == 0, res.stderr
+    assert {r: n for r, n in jobs.items() if r.startswith(("run_", "solve_"))} == {"run_eos": 1}, jobs
+    assert "nu0.820_N200_s1.nc" in res.stdout
+    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "plot_fig1", "all"}, jobs
+
+
+@pytest.mark.slow
+def test_plot_option_change_reruns_only_the_plot(tiny_run):
+    cfg = write_config(tiny_run / "plotopt.yaml", **{"plots.fig7": {"logT": False, "inset": True}})
+    res = snakemake(tiny_run, "-n", "--configfile", cfg)
+    assert job_counts(res.stdout) == {"plot_fig7": 1, "all": 1}, res.stdout
+    cfg = write_config(tiny_run / "fitopt.yaml", **{"kappa_fit.window": 0.35})
+    res = snakemake(tiny_run, "-n", "--configfile", cfg)
+    jobs = job_counts(res.stdout)
+    assert not any(r.startswith("run_") for r in jobs), jobs
+    assert {"fit_kappa", "plot_fig3", "plot_fig4"} <= set(jobs), jobs

@@ -1,0 +1,112 @@
+# Configuration, validation and path helpers shared by every rule file.
+import json
+import os
+import sys
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+# the package is installed editable (pip install -e .); the source tree works as well
+sys.path.insert(0, os.path.join(workflow.basedir, "scripts"))
+from granular.analysis import config_check, sweep  # noqa: E402
+
+validate(config, "../schemas/config.schema.yaml")
+try:
+    for _warning in config_check.check(config):
+        print(f"config warning: {_warning}", file=sys.stderr)
+except config_check.ConfigError as _exc:
+    raise WorkflowError(str(_exc)) from None
+for _fig in ("fig5", "fig7"):
+    if _fig not in config["leidenfrost"]["cases"]:
+        raise WorkflowError(f"config error: leidenfrost.cases must define '{_fig}' (the case of Fig. {_fig[-1]})")
+
+OUT = config["results"]
+PYTHON = sys.executable
+SIMULATE = os.path.join(workflow.basedir, "scripts", "simulate.py")
+SOLVE = os.path.join(workflow.basedir, "scripts", "solve_leidenfrost.py")
+MD_THREADS = int(config["md"].get("threads", 1))
+
+
+wildcard_constraints:
+    nu=r"[0-9.eE+-]+",
+    g=r"[0-9.eE+-]+|rule",
+    N=r"\d+",
+    seed=r"\d+",
+    case=r"[A-Za-z0-9]+",
+    tc=r"[0-9.eE+-]+",
+
+
+def out(path):
+    """A path under the results root."""
+    return os.path.join(OUT, path)
+
+
+def runs_of(scene, **select):
+    """Run files of ``scene`` in sweep order, optionally selected by wildcard values."""
+    return [out(p) for p in sweep.run_paths(config, scene, **select)]
+
+
+def logfile(rule, stem):
+    return out(f"logs/{rule}/{stem}.log")
+
+
+def benchfile(rule, stem):
+    return out(f"benchmarks/{rule}/{stem}.tsv")
+
+
+def plot_options(figure):
+    """Plot options of one figure: plots.common merged with plots.<figure>."""
+    plots = config.get("plots") or {}
+    return {**(plots.get("common") or {}), **(plots.get(figure) or {})}
+
+
+def wc_dict(wildcards):
+    return {k: str(v) for k, v in wildcards.items()}
+
+
+def md_runtime(scene):
+    return lambda wildcards: sweep.runtime_minutes(config, scene, wc_dict(wildcards))
+
+
+def md_mem(wildcards):
+    return sweep.mem_mb(wc_dict(wildcards))
+
+
+def md_options(scene):
+    return lambda wildcards: sweep.cli_options(config, scene, wc_dict(wildcards))
+
+
+def leidenfrost_hydro_of(case=None):
+    """Hydrodynamic solution files, one per Leidenfrost run (in run order)."""
+    sel = {} if case is None else {"case": case}
+    return [out(p.replace("runs/leidenfrost/", "hydro/")) for p in sweep.run_paths(config, "leidenfrost", **sel)]
+
+
+def leidenfrost_cases():
+    return [wc["case"] for wc in sweep.runs(config, "leidenfrost")]
+
+
+def paper_targets(case=None):
+    cases = config["leidenfrost"]["cases"]
+    t = {c: {k: float(v[k]) for k in ("R", "F", "f")} for c, v in cases.items()}
+    return t if case is None else t[case]
+
+
+def representative_runs(scene):
+    """The representative point's runs (main seed first, then the replicas)."""
+    point = config["error_vs_time"]["points"][scene]
+    key = "case" if scene == "leidenfrost" else "nu"
+    sel = {key: point}
+    if scene == "leidenfrost":
+        sel["tc"] = config["leidenfrost"]["cases"][point]["tc"][0]
+    return runs_of(scene, **sel)
+
+
+FIGURES = [out(f"figures/{name}.{ext}") for name in
+           ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time") for ext in ("png", "pdf")]
+DATASETS = [out(f"datasets/{scene}.nc") for scene in ("eos", "cooling", "conduction", "leidenfrost")]
+TABLES = [out(f"tables/{name}.{ext}") for name in
+          ("eos", "cooling", "conduction", "leidenfrost", "kappa_fit", "error_vs_time") for ext in ("csv", "html")]
+FITS = [out("fits/kappa_walls.nc"), out("fits/kappa_fit.nc")]

@@ -1,0 +1,194 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: granular-leidenfrost workflow configuration
+description: >
+  Structure and types of config/*.yaml. Every object forbids unknown keys, so a
+  typo in a key stops the workflow naming the key. Sweep values are decimal
+  strings (stable file names); their physical ranges (nu < nu_c, 0 < r <= 1, ...)
+  are checked after this schema by granular.analysis.config_check with messages
+  naming the offending entry.
+type: object
+additionalProperties: false
+required: [results, budget, md, eos, cooling, conduction, kappa_fit, leidenfrost, error_vs_time, plots]
+
+$defs:
+  decimal:
+    description: a positive decimal number written as a string, e.g. "0.870" or "1e-4"
+    type: string
+    pattern: "^[0-9]*\\.?[0-9]+([eE][-+]?[0-9]+)?$"
+  decimal_list:
+    type: array
+    items: {$ref: "#/$defs/decimal"}
+    minItems: 1
+    uniqueItems: true
+  count:
+    description: a positive integer (particles, seeds)
+    type: integer
+    minimum: 1
+  length:
+    description: collisions per particle
+    type: number
+    exclusiveMinimum: 0
+  seeds:
+    type: array
+    items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
+  range:
+    oneOf:
+      - type: "null"
+      - type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+  plot_options:
+    type: object
+    description: options of one figure (docs/workflow.md); unknown keys are typos
+    additionalProperties: false
+    properties:
+      inset: {type: boolean, description: "Fig. 4: inset with MD vs Eq. 5; Figs. 5, 7: n(y) inset"}
+      logT: {type: boolean, description: "Figs. 5, 7: logarithmic temperature axis"}
+      max_height:
+        description: "Fig. 6: crop the snapshot at this height (d); null = whole box"
+        oneOf: [{type: "null"}, {type: number, exclusiveMinimum: 0}]
+      xlim: {$ref: "#/$defs/range"}
+      ylim: {$ref: "#/$defs/range"}
+      legend_loc: {type: string}
+
+properties:
+  results:
+    type: string
+    minLength: 1
+    description: output root directory
+  budget:
+    type: object
+    additionalProperties: false
+    required: [collisions_per_cpu_second]
+    properties:
+      collisions_per_cpu_second: {type: number, exclusiveMinimum: 0}
+      runtime_safety_factor: {type: number, minimum: 1, default: 3.0}
+  md:
+    type: object
+    additionalProperties: false
+    properties:
+      blocks: {type: integer, minimum: 2, default: 20}
+      samples: {type: integer, minimum: 1, default: 10}
+      checkpoint_every: {type: number, exclusiveMinimum: 0, default: 300}
+      threads: {type: integer, minimum: 1, default: 1}
+  eos:
+    type: object
+    additionalProperties: false
+    required: [N, nu, collisions, seeds]
+    properties:
+      N: {$ref: "#/$defs/count"}
+      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      equilibrate: {type: number, minimum: 0, default: 100}
+      collisions: {$ref: "#/$defs/length"}
+      seeds: {$ref: "#/$defs/seeds"}
+      nu: {$ref: "#/$defs/decimal_list"}
+  cooling:
+    type: object
+    additionalProperties: false
+    required: [N, nu, collisions, seeds]
+    properties:
+      N: {$ref: "#/$defs/count"}
+      r: {$ref: "#/$defs/decimal", default: "0.99999"}
+      T0: {$ref: "#/$defs/decimal", default: "1"}
+      equilibrate: {type: number, minimum: 0, default: 100}
+      collisions: {$ref: "#/$defs/length"}
+      seeds: {$ref: "#/$defs/seeds"}
+      nu: {$ref: "#/$defs/decimal_list"}
+  conduction:
+    type: object
+    additionalProperties: false
+    required: [N, nu, collisions, seeds, fig3_nu]
+    properties:
+      N: {$ref: "#/$defs/count"}
+      r: {$ref: "#/$defs/decimal", default: "0.99999"}
+      T_hot: {$ref: "#/$defs/decimal", default: "3"}
+      T_cold: {$ref: "#/$defs/decimal", default: "1"}
+      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      equilibrate: {type: number, minimum: 0, default: 2000}
+      collisions: {$ref: "#/$defs/length"}
+      bins: {type: integer, minimum: 8, default: 40}
+      seeds: {$ref: "#/$defs/seeds"}
+      nu: {$ref: "#/$defs/decimal_list"}
+      g:
+        description: gravity per area fraction ("nu" -> "g"); missing points use the SPEC rule
+        type: object
+        additionalProperties: {$ref: "#/$defs/decimal"}
+        default: {}
+      fig3_nu: {$ref: "#/$defs/decimal"}
+  kappa_fit:
+    type: object
+    additionalProperties: false
+    properties:
+      window: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.25}
+      skip: {type: number, minimum: 0, default: 2.0}
+  leidenfrost:
+    type: object
+    additionalProperties: false
+    required: [cases, collisions, snapshot_case]
+    properties:
+      equilibrate: {type: number, minimum: 0, default: 5000}
+      collisions: {$ref: "#/$defs/length"}
+      bins: {type: integer, minimum: 8, default: 60}
+      snapshot_case: {type: string}
+      cases:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [R, F, f, g, r, N, T_wall, tc, seeds]
+          properties:
+            R: {$ref: "#/$defs/decimal"}
+            F: {$ref: "#/$defs/decimal"}
+            f: {$ref: "#/$defs/decimal"}
+            g: {$ref: "#/$defs/decimal"}
+            r: {$ref: "#/$defs/decimal"}
+            N: {$ref: "#/$defs/count"}
+            T_wall: {$ref: "#/$defs/decimal"}
+            tc: {$ref: "#/$defs/decimal_list"}
+            seeds: {$ref: "#/$defs/seeds"}
+  error_vs_time:
+    type: object
+    additionalProperties: false
+    required: [points]
+    properties:
+      blocks: {type: integer, minimum: 3, default: 10}
+      fractions:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        minItems: 2
+        default: [0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
+      replicas: {type: integer, minimum: 1, default: 1}
+      points:
+        type: object
+        additionalProperties: false
+        required: [eos, cooling, conduction, leidenfrost]
+        properties:
+          eos: {$ref: "#/$defs/decimal"}
+          cooling: {$ref: "#/$defs/decimal"}
+          conduction: {$ref: "#/$defs/decimal"}
+          leidenfrost: {type: string}
+      solver_levels: {type: integer, minimum: 2, default: 6}
+  plots:
+    type: object
+    additionalProperties: false
+    properties:
+      common:
+        type: object
+        additionalProperties: false
+        properties:
+          dpi: {type: integer, minimum: 30, default: 150}
+          width: {type: number, exclusiveMinimum: 0, default: 6.0}
+          height: {type: number, exclusiveMinimum: 0, default: 4.5}
+      fig1: {$ref: "#/$defs/plot_options"}
+      fig2: {$ref: "#/$defs/plot_options"}
+      fig3: {$ref: "#/$defs/plot_options"}
+      fig4: {$ref: "#/$defs/plot_options"}
+      fig5: {$ref: "#/$defs/plot_options"}
+      fig6: {$ref: "#/$defs/plot_options"}
+      fig7: {$ref: "#/$defs/plot_options"}
+      error_vs_time: {$ref: "#/$defs/plot_options"}
