@@ -136,9 +136,12 @@ text = open(log).read()
 n_jobs = len(re.findall(r"has been submitted with SLURM jobid", text))
 print(f"[slurm-test] SLURM jobs submitted: {n_jobs}; log folders: {sorted(submitted)}", file=sys.stderr)
 ok = n_jobs > 0
-for name in submitted:
-    if re.search(r"(collect|fit|plot|fig|table|all)", name) and not name.startswith("group_"):
-        print(f"[slurm-test]   cheap rule went to SLURM: {name}", file=sys.stderr)
+# Only MD runs and the hydrodynamic solver belong on compute nodes; collect,
+# fit, table and plot rules are localrules and run on the submit host.
+remote = re.compile(r"^(rule_(run_[a-z]+|solve_leidenfrost|solver_convergence)|group_.*)$")
+for name in sorted(submitted):
+    if not remote.match(name):
+        print(f"[slurm-test]   a cheap rule went to SLURM instead of running locally: {name}", file=sys.stderr)
         ok = False
 if not any(name.startswith("group_") for name in submitted):
     print("[slurm-test]   no group job was submitted (small MD points should be grouped)", file=sys.stderr)
