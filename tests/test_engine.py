@@ -128,16 +128,18 @@ def test_thermal_walls_thermalise_gas_and_no_net_flux_in_equilibrium():
 
 def test_tangential_resampling_also_thermalises():
     Tw = 1.5
-    lat = triangular(200, 0.05, walls_along="y")
+    lat = triangular(400, 0.05, walls_along="y")
     v = thermal_velocities(lat.N, 0.3, np.random.default_rng(9))
     b = Boundaries(y_low="thermal", y_high="thermal", T_y_low=Tw, T_y_high=Tw, resample_tangential=True)
     s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, seed=9)
     s.advance_by(300.0)
     Ts = []
-    for _ in range(100):
+    for _ in range(400):
         s.advance_by(3.0)
-        Ts.append(s.temperature())
-    assert np.mean(Ts) == pytest.approx(Tw, rel=0.04)
+        Ts.append(s.kinetic_energy() / s.N)  # the walls' rest frame is the reference
+    blocks = np.array(Ts).reshape(10, -1).mean(axis=1)
+    err = blocks.std(ddof=1) / np.sqrt(len(blocks))
+    assert abs(np.mean(Ts) - Tw) < 4 * err + 0.01 * Tw
 
 
 def test_same_seed_same_bits_and_different_seed_differs():

@@ -5,14 +5,19 @@ invalidation by trajectory counters):
 
 * every particle keeps its own clock ``tl`` and its state (x, y, vx, vy) at that
   clock; it is advanced only when it takes part in an event;
-* every particle holds one predicted event (pair collision, cell crossing or
+* every particle holds one predicted event (pair collision, shell exit or
   wall) and the trajectory counter of its partner at prediction time; an event
   whose partner's counter has moved on is stale and the particle is simply
   re-predicted when it pops (Lubachevsky's scheme);
 * when a particle is re-predicted, each neighbour whose own event is later than
   the new pair time takes that pair event too, which keeps the invariant that a
   particle's stored time never exceeds its true next event;
-* the minimum over particles is kept in a complete binary tournament tree.
+* the minimum over particles is kept in a complete binary tournament tree;
+* candidates come from neighbour lists: particle i keeps a list centre c_i (its
+  position when the list was built) and may move at most s along each axis
+  from it before a shell-exit event rebuilds its list; two particles can then
+  only touch if |c_i - c_j| < 1 + 2 sqrt(2) s, and the lists hold exactly those
+  pairs (kept symmetric). A grid of cells over the list centres finds them.
 
 Stability follows Bannerman, Strobl, Formella and Poeschel (2014): a pair that
 overlaps by round-off and approaches collides now, a pair that overlaps and
@@ -36,13 +41,14 @@ INF = np.inf
 
 # event kinds
 EV_PAIR = 0
-EV_CELL = 1
+EV_SHELL = 1
 EV_WALL = 2
 
 # indices into the float parameter array ``prm``
 P_LX, P_LY, P_WX, P_WY, P_G, P_R, P_TC = 0, 1, 2, 3, 4, 5, 6
 P_TW = 7  # wall temperatures at 7..10
-N_PRM = 11
+P_SHELL, P_RNL2 = 11, 12  # shell half-width s and squared list radius (1 + 2 sqrt(2) s)^2
+N_PRM = 13
 
 # indices into the accumulator array ``acc``
 A_DISSIPATED = 0  # energy lost in pair collisions
@@ -51,12 +57,12 @@ A_WALL_ENERGY = 5  # 5..8 energy given to the gas by each wall
 N_ACC = 9
 
 # indices into the counter array ``ctr``
-C_PAIR, C_EVENTS, C_STALE, C_CELL, C_WALL, C_TC_ELASTIC, C_ERROR = 0, 1, 2, 3, 4, 5, 6
+C_PAIR, C_EVENTS, C_STALE, C_REBUILD, C_WALL, C_TC_ELASTIC, C_ERROR = 0, 1, 2, 3, 4, 5, 6
 N_CTR = 8
 
 # status codes of ``run``
 ST_TIME, ST_COLLISIONS = 0, 1
-ERR_NAN, ERR_BACKWARDS, ERR_CELL_FULL = -1, -2, -3
+ERR_NAN, ERR_BACKWARDS, ERR_CELL_FULL, ERR_LIST_FULL = -1, -2, -3, -4
 
 WALL_ELASTIC, WALL_THERMAL, WALL_NONE = 0, 1, 2
 
@@ -141,55 +147,47 @@ def advance(i, t, x, y, vx, vy, tl, g, grav):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def predict(i, tnow, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-            tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-            perx, pery, grav):
+def min_image(d, L, periodic):
+    if periodic:
+        if d > 0.5 * L:
+            return d - L
+        if d < -0.5 * L:
+            return d + L
+    return d
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
+            tree, P, prm, perx, pery, grav):
     """Predict particle i's next event (i is at time tnow) and offer pair events to its neighbours."""
     Lx = prm[P_LX]
     Ly = prm[P_LY]
-    wx = prm[P_WX]
-    wy = prm[P_WY]
     g = prm[P_G]
+    s = prm[P_SHELL]
     xi = x[i]
     yi = y[i]
     vxi = vx[i]
     vyi = vy[i]
-    c = cell_of[i]
-    cx = c % ncx
-    cy = c // ncx
 
-    best = INF
-    bkind = EV_CELL
-    bdir = -1
-    bp = -1
-
-    # cell crossings along x (no gravity along x)
-    tcx, side = linear_exit(xi, vxi, cx * wx, (cx + 1) * wx)
-    if side >= 0 and (perx or (side == 0 and cx > 0) or (side == 1 and cx < ncx - 1)):
-        if tcx < best:
-            best = tcx
-            bdir = side
-    # cell crossings along y
+    # leaving the shell box around the list centre (x: straight line; y: parabola under gravity)
+    best, side = linear_exit(xi, vxi, cx0[i] - s, cx0[i] + s)
+    bkind = EV_SHELL
+    bdir = side
     if grav:
-        ylo = cy * wy
-        t_up = INF
-        if pery or cy < ncy - 1:
-            t_up = rise_time(ylo + wy - yi, vyi, g)
+        t_up = rise_time(cy0[i] + s - yi, vyi, g)
         if t_up < INF:
-            if t_up < best:
-                best = t_up
-                bdir = 3
-        elif pery or cy > 0:
-            t_dn = fall_time(yi - ylo, vyi, g)
-            if t_dn < best:
-                best = t_dn
-                bdir = 2
+            ty = t_up
+            sy = 3
+        else:
+            ty = fall_time(yi - (cy0[i] - s), vyi, g)
+            sy = 2
     else:
-        tcy, side = linear_exit(yi, vyi, cy * wy, (cy + 1) * wy)
-        if side >= 0 and (pery or (side == 0 and cy > 0) or (side == 1 and cy < ncy - 1)):
-            if tcy < best:
-                best = tcy
-                bdir = 2 + side
+        ty, sy = linear_exit(yi, vyi, cy0[i] - s, cy0[i] + s)
+        sy += 2
+    if ty < best:
+        best = ty
+        bdir = sy
+    bp = -1
 
     # walls
     if not perx:
@@ -217,59 +215,31 @@ def predict(i, tnow, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
                 bkind = EV_WALL
                 bdir = 2 + side
 
-    # neighbours in the 3x3 block of cells
-    for oy in range(-1, 2):
-        ky = cy + oy
-        sy = 0.0
-        if ky < 0:
-            if not pery:
-                continue
-            ky += ncy
-            sy = -Ly
-        elif ky >= ncy:
-            if not pery:
-                continue
-            ky -= ncy
-            sy = Ly
-        for ox in range(-1, 2):
-            kx = cx + ox
-            sx = 0.0
-            if kx < 0:
-                if not perx:
-                    continue
-                kx += ncx
-                sx = -Lx
-            elif kx >= ncx:
-                if not perx:
-                    continue
-                kx -= ncx
-                sx = Lx
-            cc = ky * ncx + kx
-            for s in range(cell_n[cc]):
-                j = cell_list[cc, s]
-                if j == i:
-                    continue
-                dtj = tnow - tl[j]
-                if grav:
-                    vyj = vy[j] - g * dtj
-                    yj = y[j] + (vy[j] - 0.5 * g * dtj) * dtj
-                else:
-                    vyj = vy[j]
-                    yj = y[j] + vyj * dtj
-                xj = x[j] + vx[j] * dtj
-                dt = pair_time(xj + sx - xi, yj + sy - yi, vx[j] - vxi, vyj - vyi)
-                if dt < INF:
-                    if dt < best:
-                        best = dt
-                        bkind = EV_PAIR
-                        bp = j
-                    tc = tnow + dt
-                    if tc < ev_t[j]:
-                        ev_t[j] = tc
-                        ev_kind[j] = EV_PAIR
-                        ev_p[j] = i
-                        ev_pc[j] = cnt[i]
-                        tree_update(tree, P, ev_t, j)
+    for q in range(nl_n[i]):
+        j = nl[i, q]
+        dtj = tnow - tl[j]
+        if grav:
+            vyj = vy[j] - g * dtj
+            yj = y[j] + (vy[j] - 0.5 * g * dtj) * dtj
+        else:
+            vyj = vy[j]
+            yj = y[j] + vyj * dtj
+        xj = x[j] + vx[j] * dtj
+        dx = min_image(xj - xi, Lx, perx)
+        dy = min_image(yj - yi, Ly, pery)
+        dt = pair_time(dx, dy, vx[j] - vxi, vyj - vyi)
+        if dt < INF:
+            if dt < best:
+                best = dt
+                bkind = EV_PAIR
+                bp = j
+            tc = tnow + dt
+            if tc < ev_t[j]:
+                ev_t[j] = tc
+                ev_kind[j] = EV_PAIR
+                ev_p[j] = i
+                ev_pc[j] = cnt[i]
+                tree_update(tree, P, ev_t, j)
 
     ev_t[i] = tnow + best
     if bkind == EV_PAIR:
@@ -282,15 +252,107 @@ def predict(i, tnow, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
     tree_update(tree, P, ev_t, i)
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def cell_index(cx, cy, ncx, ncy, wx, wy):
+    kx = min(max(int(cx / wx), 0), ncx - 1)
+    ky = min(max(int(cy / wy), 0), ncy - 1)
+    return ky * ncx + kx
+
+
+@nb.njit(cache=True, error_model="numpy")
+def link_neighbours(i, cx0, cy0, nl, nl_n, cell_of, cell_n, cell_list, ncx, ncy, prm, perx, pery, only_higher):
+    """Add every j whose list centre is within the list radius of c_i to both lists.
+
+    ``only_higher``: add only j > i (used once for all particles at start-up).
+    Returns False if a list overflows.
+    """
+    Lx = prm[P_LX]
+    Ly = prm[P_LY]
+    r2 = prm[P_RNL2]
+    cap = nl.shape[1]
+    c = cell_of[i]
+    kx0 = c % ncx
+    ky0 = c // ncx
+    for oy in range(-1, 2):
+        ky = ky0 + oy
+        if ky < 0 or ky >= ncy:
+            if not pery:
+                continue
+            ky = (ky + ncy) % ncy
+        for ox in range(-1, 2):
+            kx = kx0 + ox
+            if kx < 0 or kx >= ncx:
+                if not perx:
+                    continue
+                kx = (kx + ncx) % ncx
+            cc = ky * ncx + kx
+            for q in range(cell_n[cc]):
+                j = cell_list[cc, q]
+                if j == i or (only_higher and j < i):
+                    continue
+                dx = min_image(cx0[j] - cx0[i], Lx, perx)
+                dy = min_image(cy0[j] - cy0[i], Ly, pery)
+                if dx * dx + dy * dy < r2:
+                    if nl_n[i] >= cap or nl_n[j] >= cap:
+                        return False
+                    nl[i, nl_n[i]] = j
+                    nl_n[i] += 1
+                    nl[j, nl_n[j]] = i
+                    nl_n[j] += 1
+    return True
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def rebuild(i, x, y, cx0, cy0, nl, nl_n, cell_of, slot, cell_n, cell_list, ncx, ncy, prm, perx, pery):
+    """New list centre at i's position, new neighbour lists; returns an error code or 0."""
+    # take i out of its old neighbours' lists
+    for q in range(nl_n[i]):
+        j = nl[i, q]
+        n = nl_n[j]
+        for k in range(n):
+            if nl[j, k] == i:
+                nl[j, k] = nl[j, n - 1]
+                nl_n[j] = n - 1
+                break
+    nl_n[i] = 0
+    if perx:
+        if x[i] >= prm[P_LX]:
+            x[i] -= prm[P_LX]
+        elif x[i] < 0.0:
+            x[i] += prm[P_LX]
+    if pery:
+        if y[i] >= prm[P_LY]:
+            y[i] -= prm[P_LY]
+        elif y[i] < 0.0:
+            y[i] += prm[P_LY]
+    cx0[i] = x[i]
+    cy0[i] = y[i]
+    c = cell_of[i]
+    nc = cell_index(cx0[i], cy0[i], ncx, ncy, prm[P_WX], prm[P_WY])
+    if nc != c:
+        sl = slot[i]
+        last = cell_list[c, cell_n[c] - 1]
+        cell_list[c, sl] = last
+        slot[last] = sl
+        cell_n[c] -= 1
+        if cell_n[nc] >= cell_list.shape[1]:
+            return ERR_CELL_FULL
+        cell_list[nc, cell_n[nc]] = i
+        slot[i] = cell_n[nc]
+        cell_n[nc] += 1
+        cell_of[i] = nc
+    if not link_neighbours(i, cx0, cy0, nl, nl_n, cell_of, cell_n, cell_list, ncx, ncy, prm, perx, pery, False):
+        return ERR_LIST_FULL
+    return 0
+
+
 @nb.njit(cache=True, error_model="numpy")
 def build_cells(x, y, cell_of, slot, cell_n, cell_list, ncx, ncy, wx, wy):
-    """Assign every particle to its cell; returns False if a cell overflows."""
+    """Assign every point (x, y) to its cell; returns False if a cell overflows."""
     cell_n[:] = 0
     cap = cell_list.shape[1]
     for i in range(x.shape[0]):
-        cx = min(max(int(x[i] / wx), 0), ncx - 1)
-        cy = min(max(int(y[i] / wy), 0), ncy - 1)
-        c = cy * ncx + cx
+        c = cell_index(x[i], y[i], ncx, ncy, wx, wy)
         if cell_n[c] >= cap:
             return False
         cell_list[c, cell_n[c]] = i
@@ -310,10 +372,10 @@ def sync_all(t, x, y, vx, vy, tl, g, grav):
 @nb.njit(cache=True, error_model="numpy")
 def rebase(t, tl, ev_t, tlast):
     """Shift the time origin to t, keeping relative times (bounded round-off in long runs)."""
-    n = tl.shape[0]
-    for i in range(n):
+    for i in range(tl.shape[0]):
         tl[i] -= t
         ev_t[i] -= t
+    for i in range(tlast.shape[0]):
         tlast[i] -= t
 
 
@@ -331,12 +393,22 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
     tcon = bool(tc_on)
 
     @nb.njit(cache=True, error_model="numpy")
-    def init_events(tnow, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                    tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm):
+    def init_events(tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
+                    tree, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm):
+        """List centres at the current positions, all neighbour lists, all events. Returns an error code or 0."""
         n = x.shape[0]
         for i in range(n):
+            cx0[i] = x[i]
+            cy0[i] = y[i]
+            nl_n[i] = 0
             ev_t[i] = INF
         ev_t[n] = INF
+        if not build_cells(cx0, cy0, cell_of, slot, cell_n, cell_list, ncx, ncy, prm[P_WX], prm[P_WY]):
+            return ERR_CELL_FULL
+        for i in range(n):
+            if not link_neighbours(i, cx0, cy0, nl, nl_n, cell_of, cell_n, cell_list, ncx, ncy, prm,
+                                   perx, pery, True):
+                return ERR_LIST_FULL
         for k in range(P):
             tree[P + k] = k if k < n else n
         for node in range(P - 1, 0, -1):
@@ -344,13 +416,13 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
             b = tree[2 * node + 1]
             tree[node] = a if ev_t[a] <= ev_t[b] else b
         for i in range(n):
-            predict(i, tnow, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                    tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-                    perx, pery, grav)
+            predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
+                    tree, P, prm, perx, pery, grav)
+        return 0
 
     @nb.njit(cache=True, error_model="numpy")
-    def run(t_stop, max_pair, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt, tlast,
-            tree, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm, acc, ctr, rng):
+    def run(t_stop, max_pair, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+            cnt, tlast, tree, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm, acc, ctr, rng):
         """Process events up to time t_stop or until ctr[C_PAIR] reaches max_pair.
 
         Particles are left at their own clocks. Returns a status code.
@@ -360,7 +432,6 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
         g = prm[P_G]
         rest = prm[P_R]
         tc = prm[P_TC]
-        cap = cell_list.shape[1]
         tprev = -INF
         while True:
             i = tree[1]
@@ -378,28 +449,17 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
             tprev = t
             ctr[C_EVENTS] += 1
             kind = ev_kind[i]
+            advance(i, t, x, y, vx, vy, tl, g, grav)
             if kind == EV_PAIR:
                 j = ev_p[i]
-                advance(i, t, x, y, vx, vy, tl, g, grav)
                 if cnt[j] != ev_pc[i]:
                     ctr[C_STALE] += 1
-                    predict(i, t, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                            tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-                            perx, pery, grav)
+                    predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+                            cnt, tree, P, prm, perx, pery, grav)
                     continue
                 advance(j, t, x, y, vx, vy, tl, g, grav)
-                dx = x[j] - x[i]
-                dy = y[j] - y[i]
-                if perx:
-                    if dx > 0.5 * Lx:
-                        dx -= Lx
-                    elif dx < -0.5 * Lx:
-                        dx += Lx
-                if pery:
-                    if dy > 0.5 * Ly:
-                        dy -= Ly
-                    elif dy < -0.5 * Ly:
-                        dy += Ly
+                dx = min_image(x[j] - x[i], Lx, perx)
+                dy = min_image(y[j] - y[i], Ly, pery)
                 inv = 1.0 / np.sqrt(dx * dx + dy * dy)
                 nx = dx * inv
                 ny = dy * inv
@@ -410,69 +470,31 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
                         if t - tlast[i] < tc or t - tlast[j] < tc:
                             rr = 1.0
                             ctr[C_TC_ELASTIC] += 1
+                        tlast[i] = t
+                        tlast[j] = t
                     a = 0.5 * (1.0 + rr) * vn
                     vx[i] += a * nx
                     vy[i] += a * ny
                     vx[j] -= a * nx
                     vy[j] -= a * ny
                     acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
-                    tlast[i] = t
-                    tlast[j] = t
                     ctr[C_PAIR] += 1
                 cnt[i] += 1
                 cnt[j] += 1
-                predict(i, t, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                        tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-                        perx, pery, grav)
-                predict(j, t, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                        tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-                        perx, pery, grav)
-            elif kind == EV_CELL:
-                advance(i, t, x, y, vx, vy, tl, g, grav)
-                ctr[C_CELL] += 1
-                c = cell_of[i]
-                cx = c % ncx
-                cy = c // ncx
-                d = ev_dir[i]
-                if d == 0:
-                    cx -= 1
-                    if cx < 0:
-                        cx += ncx
-                        x[i] += Lx
-                elif d == 1:
-                    cx += 1
-                    if cx >= ncx:
-                        cx -= ncx
-                        x[i] -= Lx
-                elif d == 2:
-                    cy -= 1
-                    if cy < 0:
-                        cy += ncy
-                        y[i] += Ly
-                else:
-                    cy += 1
-                    if cy >= ncy:
-                        cy -= ncy
-                        y[i] -= Ly
-                nc = cy * ncx + cx
-                # swap-remove from the old cell, append to the new one
-                s = slot[i]
-                last = cell_list[c, cell_n[c] - 1]
-                cell_list[c, s] = last
-                slot[last] = s
-                cell_n[c] -= 1
-                if cell_n[nc] >= cap:
-                    ctr[C_ERROR] = ERR_CELL_FULL
-                    return ERR_CELL_FULL
-                cell_list[nc, cell_n[nc]] = i
-                slot[i] = cell_n[nc]
-                cell_n[nc] += 1
-                cell_of[i] = nc
-                predict(i, t, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                        tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-                        perx, pery, grav)
+                predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+                        cnt, tree, P, prm, perx, pery, grav)
+                predict(j, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+                        cnt, tree, P, prm, perx, pery, grav)
+            elif kind == EV_SHELL:
+                ctr[C_REBUILD] += 1
+                err = rebuild(i, x, y, cx0, cy0, nl, nl_n, cell_of, slot, cell_n, cell_list, ncx, ncy, prm,
+                              perx, pery)
+                if err != 0:
+                    ctr[C_ERROR] = err
+                    return err
+                predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+                        cnt, tree, P, prm, perx, pery, grav)
             else:
-                advance(i, t, x, y, vx, vy, tl, g, grav)
                 ctr[C_WALL] += 1
                 w = ev_dir[i]
                 if w == 0:
@@ -510,8 +532,60 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
                     vy[i] = sign * vn_new
                     vx[i] = vt
                 cnt[i] += 1
-                predict(i, t, x, y, vx, vy, tl, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                        tree, P, cell_of, cell_n, cell_list, ncx, ncy, prm,
-                        perx, pery, grav)
+                predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+                        cnt, tree, P, prm, perx, pery, grav)
 
     return init_events, run
+
+
+@nb.njit(cache=True, error_model="numpy")
+def min_distance_bruteforce_cells(x, y, Lx, Ly, perx, pery):
+    """Smallest centre distance over all pairs, from a fresh unit-cell grid (independent of the lists)."""
+    n = x.shape[0]
+    ncx = max(int(Lx // 1.0), 1)
+    ncy = max(int(Ly // 1.0), 1)
+    if perx and ncx < 3:
+        ncx = 1
+    if pery and ncy < 3:
+        ncy = 1
+    wx = Lx / ncx
+    wy = Ly / ncy
+    head = np.full(ncx * ncy, -1, np.int64)
+    nxt = np.full(n, -1, np.int64)
+    for i in range(n):
+        xi = x[i] % Lx if perx else x[i]
+        yi = y[i] % Ly if pery else y[i]
+        c = cell_index(xi, yi, ncx, ncy, wx, wy)
+        nxt[i] = head[c]
+        head[c] = i
+    best = INF
+    for i in range(n):
+        xi = x[i] % Lx if perx else x[i]
+        yi = y[i] % Ly if pery else y[i]
+        c = cell_index(xi, yi, ncx, ncy, wx, wy)
+        kx0 = c % ncx
+        ky0 = c // ncx
+        for oy in range(-1, 2):
+            ky = ky0 + oy
+            if ky < 0 or ky >= ncy:
+                if not pery:
+                    continue
+                ky = (ky + ncy) % ncy
+            for ox in range(-1, 2):
+                kx = kx0 + ox
+                if kx < 0 or kx >= ncx:
+                    if not perx:
+                        continue
+                    kx = (kx + ncx) % ncx
+                j = head[ky * ncx + kx]
+                while j >= 0:
+                    if j > i:
+                        dx = min_image(x[j] - x[i], Lx, perx)
+                        dy = min_image(y[j] - y[i], Ly, pery)
+                        if perx and ncx == 1:
+                            dx -= Lx * np.round(dx / Lx)
+                        d = np.sqrt(dx * dx + dy * dy)
+                        if d < best:
+                            best = d
+                    j = nxt[j]
+    return best

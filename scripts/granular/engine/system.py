@@ -14,10 +14,12 @@ from . import kernels as K
 from .rng import seed_state
 
 BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
-# a cell must be a little wider than a diameter so that round-off in a particle's
-# position can never hide a contact partner two cells away
-CELL_MIN_WIDTH = 1.0 + 1e-6
-CELL_CAPACITY = 8
+#: default half-width s of the square shell a particle may move in before its
+#: neighbour list is rebuilt (list radius 1 + 2 sqrt(2) s)
+SHELL_HALF_WIDTH = 0.2
+#: room in each neighbour list and in each cell of list centres; an overflow stops the run
+LIST_CAPACITY = 24
+CELL_CAPACITY = 16
 
 
 class SimulationError(RuntimeError):
@@ -87,13 +89,28 @@ def kernels_for(boundaries, gravity_on, tc_on):
     return _KERNEL_CACHE[key]
 
 
-def _cells(L, periodic, name):
-    n = int(np.floor(L / CELL_MIN_WIDTH))
-    if periodic and n < 3:
+def list_radius(shell):
+    return 1.0 + 2.0 * np.sqrt(2.0) * shell
+
+
+def _check_box(L, periodic, name):
+    if periodic and L < 3.0:
         raise ValueError(f"box length {name}={L:.4g}: a periodic direction needs at least 3 diameters")
     if not periodic and L <= 1.0:
         raise ValueError(f"box length {name}={L:.4g}: walls need more than one diameter between them")
-    return max(n, 1)
+
+
+def _shell_for_box(shell, Lx, Ly, perx, pery):
+    """Shrink the shell where a periodic box is too short for 3 cells of list radius."""
+    for L, per in ((Lx, perx), (Ly, pery)):
+        if per:
+            shell = min(shell, 0.999 * (L / 3.0 - 1.0) / (2.0 * np.sqrt(2.0)))
+    return shell
+
+
+def _cells(L, width, periodic):
+    n = max(int(np.floor(L / (width * (1.0 + 1e-9)))), 1)
+    return max(n, 3) if periodic else n
 
 
 @dataclass
@@ -113,6 +130,7 @@ class HardDiskSystem:
     r: float = 1.0
     tc: float = 0.0
     seed: int = 1
+    shell: float = SHELL_HALF_WIDTH
     _restored: dict = None
 
     def __post_init__(self):
@@ -135,8 +153,14 @@ class HardDiskSystem:
         if not np.all(np.isfinite(pos)) or not np.all(np.isfinite(vel)):
             raise ValueError("positions and velocities must be finite")
         self.N = n
-        self.ncx = _cells(self.Lx, b.periodic_x, "Lx")
-        self.ncy = _cells(self.Ly, b.periodic_y, "Ly")
+        _check_box(self.Lx, b.periodic_x, "Lx")
+        _check_box(self.Ly, b.periodic_y, "Ly")
+        self.shell = _shell_for_box(float(self.shell), self.Lx, self.Ly, b.periodic_x, b.periodic_y)
+        if not self.shell > 0:
+            raise ValueError(f"shell={self.shell}: the neighbour-list shell must be positive")
+        rnl = list_radius(self.shell)
+        self.ncx = _cells(self.Lx, rnl, b.periodic_x)
+        self.ncy = _cells(self.Ly, rnl, b.periodic_y)
         self.wx = self.Lx / self.ncx
         self.wy = self.Ly / self.ncy
         self._check_inside(pos)
@@ -152,6 +176,7 @@ class HardDiskSystem:
         self.prm[K.P_WX], self.prm[K.P_WY] = self.wx, self.wy
         self.prm[K.P_G], self.prm[K.P_R], self.prm[K.P_TC] = self.g, self.r, self.tc
         self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
+        self.prm[K.P_SHELL], self.prm[K.P_RNL2] = self.shell, rnl * rnl
         if self._restored is not None:
             self._load_arrays(self._restored)
             self._restored = None
@@ -161,13 +186,19 @@ class HardDiskSystem:
         self.vx = vel[:, 0].copy()
         self.vy = vel[:, 1].copy()
         self.tl = np.zeros(n)
-        self.tlast = np.full(n, -1e300)
-        self.cnt = np.zeros(n, dtype=np.int64)
+        # last-collision times are needed only by the TC model
+        self.tlast = np.full(n if self.tc_on else 1, -1e300)
+        # trajectory counters are compared for equality only, so wrapping around is harmless
+        self.cnt = np.zeros(n, dtype=np.int32)
+        self.cx0 = np.zeros(n)
+        self.cy0 = np.zeros(n)
+        self.nl = np.zeros((n, LIST_CAPACITY), dtype=np.int32)
+        self.nl_n = np.zeros(n, dtype=np.int32)
         self.ev_t = np.empty(n + 1)
         self.ev_p = np.full(n, -1, dtype=np.int32)
         self.ev_kind = np.zeros(n, dtype=np.int8)
         self.ev_dir = np.zeros(n, dtype=np.int8)
-        self.ev_pc = np.zeros(n, dtype=np.int64)
+        self.ev_pc = np.zeros(n, dtype=np.int32)
         self.tree = np.zeros(2 * P, dtype=np.int32)
         self.cell_of = np.zeros(n, dtype=np.int32)
         self.slot = np.zeros(n, dtype=np.int32)
@@ -177,15 +208,15 @@ class HardDiskSystem:
         self.ctr = np.zeros(K.N_CTR, dtype=np.int64)
         self.rng = seed_state(self.seed)
         self.time_offset = 0.0
-        if not K.build_cells(self.x, self.y, self.cell_of, self.slot, self.cell_n, self.cell_list,
-                             self.ncx, self.ncy, self.wx, self.wy):
-            raise ValueError("initial positions put more than %d disks in one cell: they overlap" % CELL_CAPACITY)
         dmin = min_pair_distance(self)
         if dmin < 1.0 - 1e-9:
             raise ValueError(f"initial positions overlap: closest pair at distance {dmin:.6g} < 1")
-        self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.ev_t, self.ev_p,
-                          self.ev_kind, self.ev_dir, self.ev_pc, self.cnt, self.tree, self.P,
-                          self.cell_of, self.cell_n, self.cell_list, self.ncx, self.ncy, self.prm)
+        err = self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0, self.nl,
+                                self.nl_n, self.ev_t, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt,
+                                self.tree, self.P, self.cell_of, self.slot, self.cell_n, self.cell_list,
+                                self.ncx, self.ncy, self.prm)
+        if err != 0:
+            raise ValueError("initial positions are too crowded for the neighbour lists (overlapping disks?)")
 
     def _check_inside(self, pos):
         b = self.boundaries
@@ -205,13 +236,14 @@ class HardDiskSystem:
 
     # -- running -------------------------------------------------------------
     def _call_run(self, t_stop, max_pair):
-        status = self._run(t_stop, max_pair, self.x, self.y, self.vx, self.vy, self.tl, self.ev_t,
-                           self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt, self.tlast,
-                           self.tree, self.P, self.cell_of, self.slot, self.cell_n, self.cell_list,
-                           self.ncx, self.ncy, self.prm, self.acc, self.ctr, self.rng)
+        status = self._run(t_stop, max_pair, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0,
+                           self.nl, self.nl_n, self.ev_t, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc,
+                           self.cnt, self.tlast, self.tree, self.P, self.cell_of, self.slot, self.cell_n,
+                           self.cell_list, self.ncx, self.ncy, self.prm, self.acc, self.ctr, self.rng)
         if status < 0:
             what = {K.ERR_NAN: "a NaN event time", K.ERR_BACKWARDS: "an event earlier than the previous one",
-                    K.ERR_CELL_FULL: "an overfull cell (overlapping disks)"}[status]
+                    K.ERR_CELL_FULL: "an overfull cell (overlapping disks)",
+                    K.ERR_LIST_FULL: "an overfull neighbour list (overlapping disks)"}[status]
             raise SimulationError(f"event loop stopped on {what} at t={self.time:.6g}")
         return status
 
@@ -277,7 +309,7 @@ class HardDiskSystem:
     def counters(self):
         c = self.ctr
         return dict(pair_collisions=int(c[K.C_PAIR]), events=int(c[K.C_EVENTS]), stale_events=int(c[K.C_STALE]),
-                    cell_crossings=int(c[K.C_CELL]), wall_events=int(c[K.C_WALL]),
+                    list_rebuilds=int(c[K.C_REBUILD]), wall_events=int(c[K.C_WALL]),
                     tc_elastic_collisions=int(c[K.C_TC_ELASTIC]))
 
     def nbytes(self):
@@ -288,6 +320,7 @@ class HardDiskSystem:
     def state_dict(self):
         d = {k: getattr(self, k).copy() for k in _ARRAYS}
         d["time_offset"] = np.array(self.time_offset)
+        d["shell"] = np.array(self.shell)
         return d
 
     def _load_arrays(self, d):
@@ -299,54 +332,15 @@ class HardDiskSystem:
     def from_state_dict(cls, d, Lx, Ly, boundaries, g, r, tc, seed):
         pos = np.column_stack((d["x"], d["y"]))
         vel = np.column_stack((d["vx"], d["vy"]))
-        return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, _restored=d)
+        return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), _restored=d)
 
 
-_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "cnt", "ev_t", "ev_p", "ev_kind", "ev_dir", "ev_pc",
-           "tree", "cell_of", "slot", "cell_n", "cell_list", "acc", "ctr", "rng")
+_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "cnt", "cx0", "cy0", "nl", "nl_n", "ev_t", "ev_p", "ev_kind",
+           "ev_dir", "ev_pc", "tree", "cell_of", "slot", "cell_n", "cell_list", "acc", "ctr", "rng")
 
 
 def min_pair_distance(system):
-    """Smallest centre distance over all pairs (via the cell lists), at the system's common time."""
+    """Smallest centre distance over all pairs at the system's common time, from a fresh grid
+    (independent of the neighbour lists, so it also checks them)."""
     b = system.boundaries
-    return K_min_distance(system.x, system.y, system.cell_of, system.cell_n, system.cell_list,
-                          system.ncx, system.ncy, system.Lx, system.Ly, b.periodic_x, b.periodic_y)
-
-
-from numba import njit  # noqa: E402
-
-
-@njit(cache=True)
-def K_min_distance(x, y, cell_of, cell_n, cell_list, ncx, ncy, Lx, Ly, perx, pery):
-    best = np.inf
-    for i in range(x.shape[0]):
-        c = cell_of[i]
-        cx = c % ncx
-        cy = c // ncx
-        for oy in range(-1, 2):
-            ky = cy + oy
-            if ky < 0 or ky >= ncy:
-                if not pery:
-                    continue
-                ky %= ncy
-            for ox in range(-1, 2):
-                kx = cx + ox
-                if kx < 0 or kx >= ncx:
-                    if not perx:
-                        continue
-                    kx %= ncx
-                cc = ky * ncx + kx
-                for s in range(cell_n[cc]):
-                    j = cell_list[cc, s]
-                    if j <= i:
-                        continue
-                    dx = x[j] - x[i]
-                    dy = y[j] - y[i]
-                    if perx:
-                        dx -= Lx * np.round(dx / Lx)
-                    if pery:
-                        dy -= Ly * np.round(dy / Ly)
-                    d = np.sqrt(dx * dx + dy * dy)
-                    if d < best:
-                        best = d
-    return best
+    return K.min_distance_bruteforce_cells(system.x, system.y, system.Lx, system.Ly, b.periodic_x, b.periodic_y)
