@@ -163,7 +163,8 @@ class HardDiskSystem:
         self.ncy = _cells(self.Ly, rnl, b.periodic_y)
         self.wx = self.Lx / self.ncx
         self.wy = self.Ly / self.ncy
-        self._check_inside(pos)
+        if self._restored is None:
+            self._check_inside(pos)  # a restored state may sit past a periodic edge until its next rebuild
         self.gravity_on = self.g > 0.0
         self.tc_on = self.tc > 0.0
         self._init_events, self._run = kernels_for(b, self.gravity_on, self.tc_on)
