@@ -32,8 +32,8 @@ from pathlib import Path
 
 # Names of quantities that depend on the machine, the clock or the invocation.
 NONDETERMINISTIC = re.compile(
-    r"(^|_)(cpu|wall|elapsed|walltime|runtime|host|hostname|created|command|"
-    r"date|timestamp|package_version|user|pid|seconds|solve_time|run_time)(_|$)",
+    r"seconds?($|_)|(cpu|wall)_?time|walltime|"
+    r"(^|_)(elapsed|runtime|run_time|solve_time|hostname|host|created|command|timestamp|date|pid)(_|$)",
     re.IGNORECASE,
 )
 SIZE_ONLY_SUFFIXES = {".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".log", ".txt", ".html"}

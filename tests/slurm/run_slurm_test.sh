@@ -12,6 +12,13 @@
 #   SLURM_TEST_LOCAL=0  skip the local reference run and the comparison
 #   SLURM_TEST_KEEP=1   keep the scratch folder (printed at the end) even on success
 #   SLURM_TEST_WORK     scratch folder (default: a new mktemp -d under /tmp)
+#   SLURM_TEST_TARGETS  space-separated targets (default: the workflow's default target, all)
+#
+# Checks: (1) every output of `snakemake --summary` exists, is non-empty and up to
+# date; (2) jobs went through SLURM, small MD points as group jobs, no cheap rule
+# (collect/fit/table/plot) was submitted; (3) the jobs used NUMBA_CACHE_DIR and
+# numba's thread count follows the job's CPUs; (4) results equal the local run's
+# bit for bit where deterministic (tests/slurm/compare_runs.py).
 # Exit status 0 only when the SLURM run succeeded, every output is there and
 # non-empty, and (unless SLURM_TEST_LOCAL=0) the comparison found no difference.
 set -euo pipefail
@@ -63,19 +70,20 @@ t_up0=$(now)
 bash "$REPO/tools/slurm/up.sh"
 t_up1=$(now)
 
-# Same numba cache for both runs, on the shared filesystem, as on a cluster.
-export NUMBA_CACHE_DIR=$WORK/numba_cache
+# Each run its own numba cache in the scratch folder (the shared filesystem, as on
+# a cluster), so the SLURM run's jobs demonstrably compile into and read from it.
 # The workflow's own source, not an installed copy elsewhere.
 export PYTHONPATH=$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}
 
 common=(--snakefile "$REPO/Snakefile" --configfile "$REPO/$CONFIG")
+read -r -a targets <<< "${SLURM_TEST_TARGETS:-}"
 
 # --- local reference run ----------------------------------------------------
 t_loc0=$(now); t_loc1=$t_loc0
 if [ "${SLURM_TEST_LOCAL:-1}" != 0 ]; then
     say "local reference run: snakemake --cores 2 ($CONFIG) in $WORK/local"
     mkdir -p "$WORK/local"
-    if ! snakemake "${common[@]}" --directory "$WORK/local" --cores 2 --nocolor \
+    if ! NUMBA_CACHE_DIR=$WORK/numba_cache_local snakemake "${common[@]}" --directory "$WORK/local" --cores 2 --nocolor "${targets[@]}" \
             > "$WORK/local.log" 2>&1; then
         tail -n 40 "$WORK/local.log" >&2
         say "FAIL: local run failed (log $WORK/local.log)"
@@ -90,10 +98,10 @@ fi
 say "SLURM run: snakemake --profile profiles/slurm ($CONFIG) in $WORK/slurm"
 mkdir -p "$WORK/slurm"
 t_sl0=$(now)
-if ! snakemake "${common[@]}" --directory "$WORK/slurm" --profile "$REPO/profiles/slurm" \
+if ! NUMBA_CACHE_DIR=$WORK/numba_cache_slurm snakemake "${common[@]}" --directory "$WORK/slurm" --profile "$REPO/profiles/slurm" \
         --slurm-status-command squeue --slurm-no-account \
         --slurm-init-seconds-before-status-checks 5 --slurm-keep-successful-logs \
-        --nocolor > "$WORK/slurm.log" 2>&1; then
+        --nocolor "${targets[@]}" > "$WORK/slurm.log" 2>&1; then
     tail -n 60 "$WORK/slurm.log" >&2
     for f in $(find "$WORK/slurm/.snakemake/slurm_logs" -name '*.log' 2>/dev/null | head -n 3); do
         echo "== $f" >&2; tail -n 30 "$f" >&2
@@ -106,7 +114,7 @@ t_sl1=$(now)
 # --- checks -------------------------------------------------------------------
 fail=0
 # 1. Every output the workflow knows of is present and non-empty, and nothing is left to do.
-snakemake "${common[@]}" --directory "$WORK/slurm" --summary --nocolor 2>/dev/null > "$WORK/summary.tsv"
+snakemake "${common[@]}" --directory "$WORK/slurm" --summary --nocolor "${targets[@]}" 2>/dev/null > "$WORK/summary.tsv"
 python3 - "$WORK/slurm" "$WORK/summary.tsv" <<'EOF' || fail=1
 import csv, os, sys
 root, summary = sys.argv[1], sys.argv[2]
@@ -149,7 +157,20 @@ if not any(name.startswith("group_") for name in submitted):
 sys.exit(0 if ok else 1)
 EOF
 
-# 3. Same seeds, same outputs as the local run.
+# 3. Numba on the compute node: the jobs wrote their kernels into NUMBA_CACHE_DIR,
+#    and numba's thread count follows the job's CPUs (the rules also export
+#    NUMBA_NUM_THREADS={threads}; here the default itself is checked under srun).
+n_cache=$(find "$WORK/numba_cache_slurm" -name '*.nbi' 2>/dev/null | wc -l)
+say "numba cache of the SLURM run: $n_cache index files in $WORK/numba_cache_slurm"
+[ "$n_cache" -gt 0 ] || { say "  the SLURM jobs did not use NUMBA_CACHE_DIR"; fail=1; }
+for c in 1 2; do
+    got=$(env -u NUMBA_NUM_THREADS srun -n1 --cpus-per-task=$c --cpu-bind=q --mem=500 \
+          python3 -c "import numba; print(numba.config.NUMBA_NUM_THREADS)" 2>&1 | tail -n1)
+    say "numba threads in a job step with --cpus-per-task=$c: $got"
+    [ "$got" = "$c" ] || fail=1
+done
+
+# 4. Same seeds, same outputs as the local run.
 if [ "${SLURM_TEST_LOCAL:-1}" != 0 ]; then
     results_dir=$(python3 -c "import yaml,sys; print(yaml.safe_load(open(sys.argv[1])).get('results', 'results'))" "$REPO/$CONFIG")
     python3 "$REPO/tests/slurm/compare_runs.py" --quiet "$WORK/local/$results_dir" "$WORK/slurm/$results_dir" >&2 || fail=1

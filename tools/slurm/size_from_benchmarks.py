@@ -14,7 +14,9 @@ rules ``run_<scene>``, the run files ``RESULTS/runs/<scene>/<stem>.nc`` (their
   interpreter, imports, numba loading or compiling);
 - ``mem_mb`` for every rule that goes to SLURM: peak RSS times ``--mem-factor``
   plus ``--mem-margin`` MB; for MD rules a line in N (``wildcards.N``) fitted
-  to the runs' peaks, so the paper's N = 40000 gets its own request;
+  to the runs' peaks, so the paper's N = 40000 gets its own request (only when
+  the benchmarks hold runs of at least two N; otherwise the rule's own request,
+  1000 MB + N/10, stays);
 - ``runtime`` (minutes) for the non-MD rules that go to SLURM (the slowest
   measured wall time times ``--time-factor`` plus 5 minutes). The MD rules'
   runtime stays the workflow's own estimate (collisions of the run /
@@ -133,10 +135,14 @@ def main(argv=None) -> int:
                 scene_over.append(max(0.0, b["s"] - cpu))
             if not ns:
                 continue
-            a, bslope = fit_line(ns, rss)
-            a_req = round_up(a * args.mem_factor + args.mem_margin, 100)
-            b_req = bslope * args.mem_factor
-            set_resources[rule] = {"mem_mb": f'"{a_req} + int({b_req:.4g} * int(wildcards.N))"'}
+            if len(set(ns)) >= 2:
+                a, bslope = fit_line(ns, rss)
+                a_req = round_up(a * args.mem_factor + args.mem_margin, 100)
+                b_req = bslope * args.mem_factor
+                set_resources[rule] = {"mem_mb": f'"{a_req} + int({b_req:.4g} * int(wildcards.N))"'}
+            else:
+                # One N only: no slope to extrapolate to other sizes; keep the rule's own request.
+                report.append(f"{rule}: runs of one N only ({ns[0]}): mem_mb left to the rule")
             cold = 0
             if scene_rates:
                 # A run that compiled the numba kernels (cold cache) spends most of its CPU
@@ -202,7 +208,8 @@ def main(argv=None) -> int:
     if args.configfile:
         block.append(f"# (groups sized for {args.configfile}, about {args.target_minutes:g} min per grouped job).")
     block += [f"#   {line}" for line in report]
-    block.append("set-resources:")
+    if set_resources:
+        block.append("set-resources:")
     for rule, res in sorted(set_resources.items()):
         block.append(f"  {rule}:")
         block += [f"    {k}: {v}" for k, v in res.items()]
