@@ -35,6 +35,7 @@ def build_parser():
     ap.add_argument("--T0", type=float, help="eos/cooling: initial temperature")
     ap.add_argument("--fit-window", dest="fit_window", type=float, help="conduction: wall-fit window, fraction of H")
     ap.add_argument("--fit-skip", dest="fit_skip", type=float, help="conduction: diameters next to each wall left out of the fit")
+    ap.add_argument("--bin-width", dest="bin_width", type=float, help="conduction/leidenfrost: profile bin width (d)")
     ap.add_argument("--resample-tangential", dest="resample_tangential", action="store_true", default=None,
                     help="thermal walls also redraw the tangential velocity")
     ap.add_argument("--checkpoint", help="checkpoint path (default OUT.ckpt.npz)")
