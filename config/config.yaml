@@ -48,7 +48,7 @@ conduction:                 # Figs. 3-4: two thermal walls under gravity
   aspect: "1"
   equilibrate: 2000         # ~ H^2 collisions per particle relax the temperature profile
   collisions: 8000
-  bins: 40
+  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   seeds: [1]
   nu: ["0.750", "0.800", "0.840", "0.860", "0.870", "0.880", "0.890", "0.898", "0.904"]
   # gravity per point; a point not listed gets g from the SPEC rule
@@ -63,7 +63,7 @@ kappa_fit:                  # analysis only: changing it reruns fits and figures
 leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravity
   equilibrate: 5000
   collisions: 20000
-  bins: 60
+  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   cases:
     # R, F, f are the paper's hydrodynamic parameters; H = sqrt(R/(1-r)), nu = f nu_c;
     # a smaller N than the paper's keeps (R, F, f) and narrows the box (L = N pi/4 / (nu H)).
@@ -94,7 +94,11 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
 error_vs_time:              # standard error against CPU time (one figure, one table)
   blocks: 10                # blocks per prefix
   fractions: [0.1, 0.15, 0.2, 0.3, 0.5, 0.7, 1.0]
-  replicas: 3               # independent seeds of each representative point (1 = block averages only)
+  replicas:                 # independent seeds of each representative point (1 = block averages only)
+    eos: 3
+    cooling: 3
+    conduction: 3
+    leidenfrost: 2
   points:                   # the representative point of each scene
     eos: "0.885"
     cooling: "0.875"

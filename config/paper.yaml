@@ -45,7 +45,7 @@ conduction:
   aspect: "1"
   equilibrate: 20000
   collisions: 40000
-  bins: 100
+  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   seeds: [1]
   nu: ["0.750", "0.780", "0.800", "0.820", "0.840", "0.850", "0.860", "0.870", "0.880", "0.890",
        "0.895", "0.898", "0.900", "0.902", "0.904"]
@@ -60,7 +60,7 @@ kappa_fit:
 leidenfrost:
   equilibrate: 20000
   collisions: 100000
-  bins: 150
+  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   cases:
     fig5:
       R: "289.3066"

@@ -41,7 +41,7 @@ conduction:
   aspect: "1"
   equilibrate: 200
   collisions: 400
-  bins: 16
+  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   seeds: [1]
   nu: ["0.800", "0.870"]
   g: {"0.800": "0.30"}   # one given g, one from the SPEC rule: both code paths run
@@ -54,7 +54,7 @@ kappa_fit:
 leidenfrost:
   equilibrate: 300
   collisions: 600
-  bins: 20
+  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   cases:
     fig5:
       R: "20"

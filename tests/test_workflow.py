@@ -75,7 +75,9 @@ def test_default_config_is_used_without_configfile(tmp_path):
     assert res.returncode == 0, res.stderr
     with open(CONFIGS["config"]) as fh:
         cfg = yaml.safe_load(fh)
-    assert job_counts(res.stdout)["run_eos"] == len(cfg["eos"]["nu"]) + cfg["error_vs_time"]["replicas"] - 1
+    rep = cfg["error_vs_time"]["replicas"]
+    rep = rep["eos"] if isinstance(rep, dict) else rep
+    assert job_counts(res.stdout)["run_eos"] == len(cfg["eos"]["nu"]) + rep - 1
 
 
 def test_lint_reports_only_missing_conda_environments(tmp_path):

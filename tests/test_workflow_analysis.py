@@ -229,7 +229,7 @@ def test_sweep_runs_and_options():
     c = _config()
     eos = sweep.runs(c, "eos")
     rep = c["error_vs_time"]["points"]["eos"]
-    assert len(eos) == len(c["eos"]["nu"]) + c["error_vs_time"]["replicas"] - 1
+    assert len(eos) == len(c["eos"]["nu"]) + sweep.replicas_for(c, "eos") - 1
     assert [w["seed"] for w in eos if w["nu"] == rep] == ["1", "2", "3"]
     cond = sweep.runs(c, "conduction")
     assert all(w["g"] == sweep.G_RULE for w in cond)

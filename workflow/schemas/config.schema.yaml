@@ -109,7 +109,8 @@ properties:
       aspect: {$ref: "#/$defs/decimal", default: "1"}
       equilibrate: {type: number, minimum: 0, default: 2000}
       collisions: {$ref: "#/$defs/length"}
-      bins: {type: integer, minimum: 8, default: 40}
+      bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
+      bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
       g:
@@ -131,7 +132,8 @@ properties:
     properties:
       equilibrate: {type: number, minimum: 0, default: 5000}
       collisions: {$ref: "#/$defs/length"}
-      bins: {type: integer, minimum: 8, default: 60}
+      bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
+      bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
       snapshot_case: {type: string}
       cases:
         type: object
@@ -162,7 +164,18 @@ properties:
         items: {type: number, exclusiveMinimum: 0, maximum: 1}
         minItems: 2
         default: [0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
-      replicas: {type: integer, minimum: 1, default: 1}
+      replicas:
+        description: independent seeds at each representative point (one number, or per scene)
+        default: 1
+        oneOf:
+          - {type: integer, minimum: 1}
+          - type: object
+            additionalProperties: false
+            properties:
+              eos: {type: integer, minimum: 1}
+              cooling: {type: integer, minimum: 1}
+              conduction: {type: integer, minimum: 1}
+              leidenfrost: {type: integer, minimum: 1}
       points:
         type: object
         additionalProperties: false

@@ -32,12 +32,18 @@ def seeds_for(config, scene, point):
         seeds = list(config[scene]["seeds"])
     evt = config["error_vs_time"]
     if evt["points"][scene] == point:
-        want = int(evt.get("replicas", 1))
+        want = replicas_for(config, scene)
         nxt = max(seeds) + 1
         while len(seeds) < want:
             seeds.append(nxt)
             nxt += 1
     return seeds
+
+
+def replicas_for(config, scene):
+    """Independent seeds wanted at ``scene``'s representative point (an int for every scene, or per scene)."""
+    rep = config["error_vs_time"].get("replicas", 1)
+    return int(rep.get(scene, 1) if isinstance(rep, dict) else rep)
 
 
 def conduction_g(config, nu):
@@ -86,7 +92,7 @@ def cli_options(config, scene, wc):
     elif scene == "conduction":
         c = config["conduction"]
         opts = ["--nu", wc["nu"], "--r", c.get("r", "0.99999"), "--T-hot", c.get("T_hot", "3"),
-                "--T-cold", c.get("T_cold", "1"), "--aspect", c.get("aspect", "1"), "--bins", c.get("bins", 40)]
+                "--T-cold", c.get("T_cold", "1"), "--aspect", c.get("aspect", "1"), *_bin_options(c)]
         if wc["g"] != G_RULE:
             opts += ["--g", wc["g"]]
     elif scene == "leidenfrost":
@@ -94,11 +100,20 @@ def cli_options(config, scene, wc):
         cc = c["cases"][wc["case"]]
         box = box_for_case(float(cc["R"]), float(cc["f"]), float(cc["r"]), int(wc["N"]))
         opts = ["--nu", f"{box['nu']:.8g}", "--aspect", f"{box['aspect']:.8g}", "--g", cc["g"], "--r", cc["r"],
-                "--T-wall", cc["T_wall"], "--tc", wc["tc"], "--bins", c.get("bins", 60)]
+                "--T-wall", cc["T_wall"], "--tc", wc["tc"], *_bin_options(c)]
     else:
         raise ValueError(f"unknown scene {scene!r}")
     opts += ["--collisions", c["collisions"], "--equilibrate", c.get("equilibrate", 0)]
     return " ".join(str(o) for o in common + opts)
+
+
+def _bin_options(c):
+    """Profile bins: a count (``bins``) or a width in diameters (``bin_width``); else the engine's default."""
+    if c.get("bins") is not None:
+        return ["--bins", c["bins"]]
+    if c.get("bin_width") is not None:
+        return ["--bin-width", c["bin_width"]]
+    return []
 
 
 def collisions(config, scene, wc):

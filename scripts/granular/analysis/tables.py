@@ -104,6 +104,10 @@ def leidenfrost_table(ds, hydros, paper_targets):
         ok = np.isfinite(d["y"].values)
         md = profile_summary(d["y"].values[ok] / float(d["Ly"]), d["n"].values[ok] * np.pi / 4.0,
                              d["n_err"].values[ok] * np.pi / 4.0 if "n_err" in d else None)
+        if "com_mean" in d:  # the engine's time average of the centre of mass, block-average error
+            H = float(d["Ly"])
+            md["com"] = float(d["com_mean"]) / H
+            md["com_err"] = float(d["com_mean_err"]) / H if "com_mean_err" in d else np.nan
         hs = profile_summary(hydros[i]["y"].values, hydros[i]["nu"].values) if hydros[i] is not None else {}
         for q in ("com", "nu_peak", "y_peak"):
             rows.append(_row("leidenfrost", q, d, md[q], md[f"{q}_err"], hs.get(q), "hydrodynamics", **common))

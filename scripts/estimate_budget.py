@@ -1,0 +1,66 @@
+"""Estimate the MD cost of a workflow configuration (collisions and CPU time per scene).
+
+    python scripts/estimate_budget.py config/config.yaml [--rate 6e5] [--cores 2]
+    python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
+
+The rate (collisions per CPU second) defaults to the config's
+``budget.collisions_per_cpu_second``; ``--from-runs`` measures it instead from
+finished run files (their collisions and cpu_seconds attributes), per scene, so
+the sizes can be recalibrated after a first run. Wall time assumes the runs
+spread evenly over ``--cores`` (no run is split); add start-up (numba cache)
+and the plots, typically a minute or two.
+"""
+import argparse
+import glob
+import os
+
+import yaml
+
+from granular.analysis import entry
+
+
+def parser():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("config")
+    p.add_argument("--rate", type=float, help="collisions per CPU second (overrides the config)")
+    p.add_argument("--from-runs", help="measure the rate per scene from run files under this folder")
+    p.add_argument("--cores", type=int, default=2)
+    return p
+
+
+def measured_rates(folder):
+    import xarray as xr
+
+    rates = {}
+    for scene in ("eos", "cooling", "conduction", "leidenfrost"):
+        coll = cpu = 0.0
+        for path in glob.glob(os.path.join(folder, scene, "*.nc")):
+            with xr.open_dataset(path) as ds:
+                coll += float(ds.attrs["collisions"])
+                cpu += float(ds.attrs["cpu_seconds"])
+        if cpu > 0:
+            rates[scene] = coll / cpu
+    return rates
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    from granular.analysis import sweep
+
+    with open(args.config) as fh:
+        config = yaml.safe_load(fh)
+    rate = args.rate or float(config["budget"]["collisions_per_cpu_second"])
+    rates = measured_rates(args.from_runs) if args.from_runs else {}
+    total = 0.0
+    print(f"{'scene':12s} {'runs':>5s} {'collisions':>12s} {'rate':>10s} {'CPU s':>9s}")
+    for scene, b in sweep.budget(config).items():
+        r = rates.get(scene, rate)
+        cpu = b["collisions"] / r
+        total += cpu
+        print(f"{scene:12s} {b['runs']:5d} {b['collisions']:12.3e} {r:10.3g} {cpu:9.0f}")
+    print(f"total CPU {total:.0f} s = {total / 3600:.2f} h; on {args.cores} cores about "
+          f"{total / args.cores / 60:.1f} min of MD")
+
+
+if __name__ == "__main__":
+    entry.run(main, globals(), lambda smk: [])
