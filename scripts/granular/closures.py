@@ -31,8 +31,10 @@ what ``NU_C - nu`` can resolve in double precision, and also for ``nu -> 0``.
 """
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
+import numba as nb
 import numpy as np
 from scipy.special import expit, log_expit
 
@@ -265,6 +267,7 @@ class ClosureState(NamedTuple):
     kappa_delta kappa(nu) * delta  (finite at close packing)
     I_delta     heat_loss_rescaled(nu) * delta
     m, dm       the switch m(nu) and d m / d chi
+    log_delta   ln(delta)
     """
     nu: np.ndarray
     delta: np.ndarray
@@ -278,6 +281,79 @@ class ClosureState(NamedTuple):
     I_delta: np.ndarray
     m: np.ndarray
     dm: np.ndarray
+    log_delta: np.ndarray
+
+
+_N_STATE = 13
+_LOG_NU_C = float(np.log(NU_C))
+_KE_PRE = 8.0 / np.pi**1.5
+_KE_B = 9.0 * np.pi / 16.0
+
+
+@nb.njit(cache=True, inline="always")
+def _expit(x):
+    if x >= 0.0:
+        return 1.0 / (1.0 + math.exp(-x))
+    e = math.exp(x)
+    return e / (1.0 + e)
+
+
+@nb.njit(cache=True, inline="always")
+def _log_expit(x):
+    if x >= 0.0:
+        return -math.log1p(math.exp(-x))
+    return x - math.log1p(math.exp(x))
+
+
+@nb.njit(cache=True)
+def state_scalar(chi):
+    """All solver closures at one logit chi (numba); see :class:`ClosureState` for the fields.
+
+    Returns the tuple (nu, delta, n_hat, log_Z, zeta, dzeta, I_over_kappa, dlog_kappa,
+    kappa_delta, I_delta, m, dm, log_delta).
+    """
+    x = _expit(chi)                      # nu / nu_c
+    nu = NU_C * x
+    delta = NU_C * _expit(-chi)
+    log_delta = _LOG_NU_C + _log_expit(-chi)
+    dnu = nu * delta / NU_C              # d nu / d chi
+    omn = 1.0 - nu
+    g = (1.0 - 7.0 * nu / 16.0) / (omn * omn)
+    gp = (25.0 - 7.0 * nu) / (16.0 * omn * omn * omn)
+    m = _expit((nu - NU_BAR) / M0)
+    mp = m * (1.0 - m) / M0
+    d2 = delta * delta
+    # pressure: delta Z and delta^2 dZ/dnu
+    dZ = delta + 2.0 * (1.0 - m) * nu * g * delta + m * (NU_C + nu)
+    d2Zp = 2.0 * ((1.0 - m) * (g + nu * gp) * d2 + m * NU_C
+                  + mp * (0.5 * (NU_C + nu) * delta - nu * g * d2))
+    log_Z = math.log(dZ) - log_delta
+    zeta = _log_expit(chi) + log_Z
+    dzeta = delta / NU_C + x * d2Zp / dZ
+    # heat loss times delta: (32/pi^1.5) nu (nu g_l) delta
+    I_delta = _C_I * nu * ((1.0 - m) * nu * g * delta + m * 0.5 * (NU_C + nu))
+    # conductivity times delta and its chi-derivative times delta
+    q = nu * g + 2.0 / 3.0
+    kE = _KE_PRE * (nu * nu * g + _KE_B * q * q / g)
+    kEp = _KE_PRE * (2.0 * nu * g + nu * nu * gp
+                     + _KE_B * (2.0 * q * (g + nu * gp) * g - q * q * gp) / (g * g))
+    kd_delta = 1.5 * NU_C * (NU_C + 2.0 * nu)
+    kappa_delta = (1.0 - m) * kE * delta + m * kd_delta
+    # delta d kappa/d chi = delta dnu [(1-m) kE' + m kd' + m' (kd - kE)], kd' = 4.5 nu_c^2/delta^2
+    dkappa_delta = ((1.0 - m) * kEp * delta * dnu + m * 4.5 * NU_C * nu
+                    + mp * dnu * (kd_delta - kE * delta))
+    return (nu, delta, x, log_Z, zeta, dzeta, I_delta / kappa_delta, dkappa_delta / kappa_delta,
+            kappa_delta, I_delta, m, mp * dnu, log_delta)
+
+
+@nb.njit(cache=True)
+def _state_array(chi):
+    out = np.empty((_N_STATE, chi.size))
+    for i in range(chi.size):
+        r = state_scalar(chi[i])
+        for k in range(_N_STATE):
+            out[k, i] = r[k]
+    return out
 
 
 def state_from_logit(chi):
@@ -286,45 +362,13 @@ def state_from_logit(chi):
     Quantities diverging as 1/delta are carried as (quantity * delta), their
     logarithms as ln(quantity * delta) - ln(delta) with ln(delta) computed from chi;
     so chi -> +inf (delta far below 1e-300) and chi -> -inf (nu -> 0) are exact limits,
-    not overflows.  Agreement with the nu-functions above is tested to 1e-12.
+    not overflows.  A numba kernel (:func:`state_scalar`) that the solver's right-hand
+    side also calls; agreement with the literal nu-functions above is tested to 1e-12.
     """
     chi = np.asarray(chi, dtype=float)
-    x = expit(chi)                      # nu / nu_c
-    nu = NU_C * x
-    delta = NU_C * expit(-chi)
-    log_delta = np.log(NU_C) + log_expit(-chi)
-    dnu = nu * delta / NU_C              # d nu / d chi
-
-    omn = 1.0 - nu
-    g = (1.0 - 7.0 * nu / 16.0) / omn**2
-    gp = (25.0 - 7.0 * nu) / (16.0 * omn**3)
-    m = expit((nu - NU_BAR) / M0)
-    mp = m * (1.0 - m) / M0
-
-    # pressure: delta Z and delta^2 dZ/dnu
-    dZ = delta + 2.0 * (1.0 - m) * nu * g * delta + m * (NU_C + nu)
-    d2Zp = 2.0 * ((1.0 - m) * (g + nu * gp) * delta**2 + m * NU_C
-                  + mp * (0.5 * (NU_C + nu) * delta - nu * g * delta**2))
-    log_Z = np.log(dZ) - log_delta
-    zeta = log_expit(chi) + log_Z
-    dzeta = delta / NU_C + x * d2Zp / dZ
-
-    # heat loss times delta: (32/pi^1.5) nu (nu g_l) delta
-    I_delta = _C_I * nu * ((1.0 - m) * nu * g * delta + m * 0.5 * (NU_C + nu))
-
-    # conductivity times delta and its chi-derivative times delta
-    kE = _kappa_enskog(nu, g)
-    q = nu * g + 2.0 / 3.0
-    kEp = 8.0 / np.pi**1.5 * (2.0 * nu * g + nu * nu * gp
-                              + 9.0 * np.pi / 16.0 * (2.0 * q * (g + nu * gp) * g - q * q * gp) / g**2)
-    kd_delta = 1.5 * NU_C * (NU_C + 2.0 * nu)
-    kappa_delta = (1.0 - m) * kE * delta + m * kd_delta
-    # delta * d kappa/d chi = delta * dnu * [(1-m) kE' + m kd' + m' (kd - kE)], kd' = 4.5 nu_c^2/delta^2
-    dkappa_delta = ((1.0 - m) * kEp * delta * dnu + m * 4.5 * NU_C * nu
-                    + mp * dnu * (kd_delta - kE * delta))
-    return ClosureState(nu=nu, delta=delta, n_hat=x, log_Z=log_Z, zeta=zeta, dzeta=dzeta,
-                        I_over_kappa=I_delta / kappa_delta, dlog_kappa=dkappa_delta / kappa_delta,
-                        kappa_delta=kappa_delta, I_delta=I_delta, m=m, dm=mp * dnu)
+    a = _state_array(np.ascontiguousarray(chi.ravel()))
+    a = a.reshape((_N_STATE,) + chi.shape)
+    return ClosureState(*(a[k] for k in range(_N_STATE)))
 
 
 # ----------------------------------------------------------------------------------

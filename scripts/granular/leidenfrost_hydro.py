@@ -51,11 +51,12 @@ import warnings
 from dataclasses import dataclass, field, asdict
 
 import numpy as np
-import scipy.sparse as sp
 from scipy.optimize import brentq
-from scipy.sparse.linalg import splu
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 
-from .closures import NU_C, N_C, logit_from_zeta, state_from_logit
+import numba as nb
+
+from .closures import NU_C, N_C, logit_from_zeta, state_from_logit, state_scalar
 
 __all__ = [
     "LeidenfrostSolution", "LeidenfrostError", "validate_parameters", "isothermal_profile",
@@ -65,10 +66,11 @@ __all__ = [
 ]
 
 # coordinate weights: ds/dy ~ ALPHA + BETA t'/(T_C + t)
-ALPHA, BETA, T_C, GAMMA = 1.0, 1.0, 1.0, 2.0
+ALPHA, BETA, GAMMA, ZETA_C = 1.0, 1.0, 1.0, 1.0
 NVAR, NPAR = 5, 2
 IY, ITH, ICHI, IG, IMU = range(NVAR)
 _EXP_MAX = 700.0
+_DEBUG = False
 
 
 class LeidenfrostError(ValueError):
@@ -146,70 +148,109 @@ def isothermal_profile(F, f, n_points=400):
 
 
 # ----------------------------------------------------------------------------------
-# the ODE system in the computational coordinate
+# the ODE system in the computational coordinate (numba kernels)
+@nb.njit(cache=True, inline="always")
+def _rhs_from_state(st, th, G, S, R, F):
+    """dZ/ds at one point given the closure state tuple of its chi (see state_scalar)."""
+    x, log_Z, zeta, dzeta, IoK, dlk, dm = st[2], st[3], st[4], st[5], st[6], st[7], st[11]
+    e = -th - log_Z
+    if e > _EXP_MAX:
+        e = _EXP_MAX
+    a = F * math.exp(e)                          # dt/dy = F / (T Z), t = ln(P0/P)
+    dze = G - a                                  # d zeta / dy
+    dchi = dze / dzeta
+    dmy = dm * dchi
+    w = (ALPHA + BETA * math.sqrt(dze * dze + 1.0) / math.sqrt(zeta * zeta + ZETA_C * ZETA_C)
+         + GAMMA * (math.sqrt(dmy * dmy + 1.0) - 1.0))
+    SJ = S / w                                   # dy/ds
+    return (SJ, -SJ * G, SJ * dchi, SJ * (1.5 * G * G - R * IoK - G * dlk * dchi), SJ * x)
+
+
+@nb.njit(cache=True)
+def _rhs_kernel(Z, S, R, F):
+    m = Z.shape[1]
+    out = np.empty((5, m))
+    for i in range(m):
+        st = state_scalar(Z[2, i])
+        r = _rhs_from_state(st, Z[1, i], Z[3, i], S, R, F)
+        for k in range(5):
+            out[k, i] = r[k]
+    return out
+
+
+@nb.njit(cache=True)
+def _rhs_jac_kernel(Z, S, R, F):
+    """Right-hand side and its Jacobians: A = df/dZ (m x 5 x 5), B = df/dp (m x 5 x 2).
+
+    The system is autonomous in y and mu (zero columns) and does not contain p0
+    (zero column); df/dS = f/S exactly; theta, chi and G columns by forward differences
+    with step sqrt(eps) (1 + |z|), the closure state being re-evaluated only for chi.
+    """
+    m = Z.shape[1]
+    f = np.empty((5, m))
+    A = np.zeros((m, 5, 5))
+    B = np.zeros((m, 5, 2))
+    eps = 1.4901161193847656e-08
+    for i in range(m):
+        th, chi, G = Z[1, i], Z[2, i], Z[3, i]
+        st = state_scalar(chi)
+        r0 = _rhs_from_state(st, th, G, S, R, F)
+        for k in range(5):
+            f[k, i] = r0[k]
+            B[i, k, 0] = r0[k] / S
+        h = eps * (1.0 + abs(th))
+        r = _rhs_from_state(st, th + h, G, S, R, F)
+        for k in range(5):
+            A[i, k, 1] = (r[k] - r0[k]) / h
+        h = eps * (1.0 + abs(chi))
+        r = _rhs_from_state(state_scalar(chi + h), th, G, S, R, F)
+        for k in range(5):
+            A[i, k, 2] = (r[k] - r0[k]) / h
+        h = eps * (1.0 + abs(G))
+        r = _rhs_from_state(st, th, G + h, S, R, F)
+        for k in range(5):
+            A[i, k, 3] = (r[k] - r0[k]) / h
+    return f, A, B
+
+
 class _Problem:
     """Right-hand side, boundary conditions and their Jacobians for given (R, F, f)."""
 
     def __init__(self, R, F, f):
         self.R, self.F, self.f = float(R), float(F), float(f)
 
+    def rhs(self, Z, p):
+        return _rhs_kernel(np.ascontiguousarray(Z), float(p[0]), self.R, self.F)
+
+    def rhs_jac(self, Z, p, f0=None):
+        """(f, df/dZ, df/dp) at every column of Z."""
+        return _rhs_jac_kernel(np.ascontiguousarray(Z), float(p[0]), self.R, self.F)
+
     def derived(self, Z, p):
+        """Closure state, t = ln(P0/P), dt/dy, ds/dy (up to S) and dchi/dy (numpy; diagnostics)."""
         th, chi, G = Z[ITH], Z[ICHI], Z[IG]
         s = state_from_logit(chi)
         t = p[1] - th - s.zeta
-        a = self.F * np.exp(np.minimum(-th - s.log_Z, _EXP_MAX))       # dt/dy = F / (T Z)
-        dchi = (G - a) / s.dzeta
+        a = self.F * np.exp(np.minimum(-th - s.log_Z, _EXP_MAX))
+        dzeta = G - a
+        dchi = dzeta / s.dzeta
         dm = s.dm * dchi
-        w = (ALPHA + BETA * a / (T_C + np.maximum(t, -0.5 * T_C))       # ds/dy up to S
+        w = (ALPHA + BETA * np.sqrt(dzeta * dzeta + 1.0) / np.sqrt(s.zeta * s.zeta + ZETA_C**2)
              + GAMMA * (np.sqrt(dm * dm + 1.0) - 1.0))
         return s, t, a, w, dchi
 
-    def rhs(self, Z, p):
-        s, t, a, w, dchi = self.derived(Z, p)
-        G = Z[IG]
-        dG = 1.5 * G * G - self.R * s.I_over_kappa - G * s.dlog_kappa * dchi
-        SJ = p[0] / w
-        out = np.empty_like(Z)
-        out[IY] = SJ
-        out[ITH] = -SJ * G
-        out[ICHI] = SJ * dchi
-        out[IG] = SJ * dG
-        out[IMU] = SJ * s.n_hat
-        return out
-
-    def rhs_jac(self, Z, p, f0=None):
-        """Forward-difference Jacobians df/dZ (5x5 per point) and df/dp (5x2 per point)."""
-        if f0 is None:
-            f0 = self.rhs(Z, p)
-        m = Z.shape[1]
-        A = np.empty((m, NVAR, NVAR))
-        B = np.empty((m, NVAR, NPAR))
-        eps = math.sqrt(np.finfo(float).eps)
-        for j in range(NVAR):
-            h = eps * (1.0 + np.abs(Z[j]))
-            Zp = Z.copy()
-            Zp[j] += h
-            A[:, :, j] = ((self.rhs(Zp, p) - f0) / h).T
-        for k in range(NPAR):
-            h = eps * (1.0 + abs(p[k]))
-            pp = p.copy()
-            pp[k] += h
-            B[:, :, k] = ((self.rhs(Z, pp) - f0) / h).T
-        return A, B
-
     def bc(self, za, zb, p):
-        s0 = state_from_logit(za[ICHI:ICHI + 1])
-        return np.array([za[IY], za[ITH], s0.zeta[0] - p[1] - za[ITH], za[IMU],
+        zeta0 = state_scalar(float(za[ICHI]))[4]
+        return np.array([za[IY], za[ITH], zeta0 - p[1] - za[ITH], za[IMU],
                          zb[IY] - 1.0, zb[IG], zb[IMU] - self.f])
 
     def bc_jac(self, za, zb, p):
         Ja = np.zeros((7, NVAR))
         Jb = np.zeros((7, NVAR))
         Jp = np.zeros((7, NPAR))
-        s0 = state_from_logit(za[ICHI:ICHI + 1])
         Ja[0, IY] = 1.0
         Ja[1, ITH] = 1.0
-        Ja[2, ICHI] = s0.dzeta[0]
+        Ja[2, ICHI] = state_scalar(float(za[ICHI]))[5]
         Ja[2, ITH] = -1.0
         Jp[2, 1] = -1.0
         Ja[3, IMU] = 1.0
@@ -221,58 +262,6 @@ class _Problem:
 
 # ----------------------------------------------------------------------------------
 # collocation
-def _midpoints(prob, x, Z, p, fZ):
-    h = np.diff(x)
-    Zm = 0.5 * (Z[:, 1:] + Z[:, :-1]) - 0.125 * h * (fZ[:, 1:] - fZ[:, :-1])
-    return h, Zm, prob.rhs(Zm, p)
-
-
-def collocation_residual(prob, x, Z, p):
-    """Hermite-Simpson (Lobatto IIIA, order 4) residuals and boundary residuals.
-
-    r_i = Z_{i+1} - Z_i - h_i/6 (f_i + 4 f_{i+1/2} + f_{i+1}),
-    Z_{i+1/2} = (Z_i + Z_{i+1})/2 - h_i/8 (f_{i+1} - f_i).  Returns the stacked vector
-    (5 per interval, then the 7 boundary conditions) and the pieces for the Jacobian.
-    """
-    fZ = prob.rhs(Z, p)
-    h, Zm, fm = _midpoints(prob, x, Z, p, fZ)
-    r = Z[:, 1:] - Z[:, :-1] - h / 6.0 * (fZ[:, :-1] + fZ[:, 1:] + 4.0 * fm)
-    bc = prob.bc(Z[:, 0], Z[:, -1], p)
-    return np.concatenate([r.T.ravel(), bc]), (fZ, h, Zm, fm)
-
-
-def _jacobian(prob, x, Z, p, parts):
-    fZ, h, Zm, fm = parts
-    N = x.size - 1
-    A, B = prob.rhs_jac(Z, p, fZ)
-    Am, Bm = prob.rhs_jac(Zm, p, fm)
-    I = np.eye(NVAR)
-    hh = h[:, None, None]
-    Ai, Ai1 = A[:-1], A[1:]
-    Bi, Bi1 = B[:-1], B[1:]
-    dZi = -I - hh / 6.0 * (Ai + 4.0 * Am @ (0.5 * I + hh / 8.0 * Ai))
-    dZi1 = I - hh / 6.0 * (Ai1 + 4.0 * Am @ (0.5 * I - hh / 8.0 * Ai1))
-    dP = -hh / 6.0 * (Bi + Bi1 + 4.0 * (Bm - hh / 8.0 * Am @ (Bi1 - Bi)))
-    nz = NVAR * (N + 1)
-    rows_blk = (NVAR * np.arange(N))[:, None, None] + np.arange(NVAR)[None, :, None]
-    cols_i = (NVAR * np.arange(N))[:, None, None] + np.arange(NVAR)[None, None, :]
-    rows = [np.broadcast_to(rows_blk, dZi.shape).ravel(), np.broadcast_to(rows_blk, dZi.shape).ravel(),
-            np.broadcast_to(rows_blk, dP.shape).ravel()]
-    cols = [np.broadcast_to(cols_i, dZi.shape).ravel(), np.broadcast_to(cols_i + NVAR, dZi.shape).ravel(),
-            np.broadcast_to(nz + np.arange(NPAR)[None, None, :], dP.shape).ravel()]
-    vals = [dZi.ravel(), dZi1.ravel(), dP.ravel()]
-    Ja, Jb, Jp = prob.bc_jac(Z[:, 0], Z[:, -1], p)
-    rb = NVAR * N + np.arange(7)
-    for Jm, c0 in ((Ja, 0), (Jb, NVAR * N), (Jp, nz)):
-        rr, cc = np.nonzero(Jm)
-        rows.append(rb[rr])
-        cols.append(c0 + cc)
-        vals.append(Jm[rr, cc])
-    n = nz + NPAR
-    return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n, n))
-
-
 def _pack(Z, p):
     return np.concatenate([Z.T.ravel(), p])
 
@@ -280,6 +269,161 @@ def _pack(Z, p):
 def _unpack(v, N):
     Z = v[:NVAR * (N + 1)].reshape(N + 1, NVAR).T.copy()
     return Z, v[NVAR * (N + 1):].copy()
+
+
+def collocation_residual(prob, x, Z, p, with_jacobian=False):
+    """Hermite-Simpson (Lobatto IIIA, order 4) residuals, boundary residuals (and Jacobian).
+
+    r_i = Z_{i+1} - Z_i - h_i/6 (f_i + 4 f_{i+1/2} + f_{i+1}),
+    Z_{i+1/2} = (Z_i + Z_{i+1})/2 - h_i/8 (f_{i+1} - f_i).  Returns the stacked vector
+    (5 per interval, then the 7 boundary conditions) and, if asked, the Jacobian as
+    blocks (d r_i/d Z_i, d r_i/d Z_{i+1}, d r_i/d p, boundary blocks) for
+    :class:`_BandSystem`.
+    """
+    h = np.diff(x)
+    if with_jacobian:
+        fZ, A, B = prob.rhs_jac(Z, p)
+    else:
+        fZ = prob.rhs(Z, p)
+    Zm = 0.5 * (Z[:, 1:] + Z[:, :-1]) - 0.125 * h * (fZ[:, 1:] - fZ[:, :-1])
+    if with_jacobian:
+        fm, Am, Bm = prob.rhs_jac(Zm, p)
+    else:
+        fm = prob.rhs(Zm, p)
+    r = Z[:, 1:] - Z[:, :-1] - h / 6.0 * (fZ[:, :-1] + fZ[:, 1:] + 4.0 * fm)
+    res = np.concatenate([r.T.ravel(), prob.bc(Z[:, 0], Z[:, -1], p)])
+    if not with_jacobian:
+        return res
+    I = np.eye(NVAR)
+    hh = h[:, None, None]
+    Ai, Ai1 = A[:-1], A[1:]
+    dZi = -I - hh / 6.0 * (Ai + 4.0 * Am @ (0.5 * I + hh / 8.0 * Ai))
+    dZi1 = I - hh / 6.0 * (Ai1 + 4.0 * Am @ (0.5 * I - hh / 8.0 * Ai1))
+    dP = -hh / 6.0 * (B[:-1] + B[1:] + 4.0 * (Bm - hh / 8.0 * Am @ (B[1:] - B[:-1])))
+    return res, (dZi, dZi1, dP) + prob.bc_jac(Z[:, 0], Z[:, -1], p)
+
+
+# Linear algebra.  The parameters (S, p0) -- and in arclength mode ln R and a running
+# sum xi of the arclength inner product -- are carried as extra unknowns at every node
+# with continuity equations, so that the Newton matrix is banded (almost block
+# diagonal) and is factorised by LAPACK's banded LU with partial pivoting (dgbtrf):
+# stable for these boundary-value problems and O(N).
+_BC_LEFT, _BC_RIGHT = (0, 1, 2, 3), (4, 5, 6)
+_BAND_PATTERNS = {}
+
+
+def _band_pattern(N, arc):
+    key = (N, arc)
+    if key in _BAND_PATTERNS:
+        return _BAND_PATTERNS[key]
+    nloc = 9 if arc else 7
+    nL = 5 if arc else 4
+    R_ = [np.array([0, 1, 2, 2, 2, 3]), ]                   # y0; theta0; (theta0, chi0, p0); mu0
+    C_ = [np.array([IY, ITH, ITH, ICHI, 6, IMU])]
+    if arc:                                                  # xi_0 - c_0 . dv_0 - c_S dS - c_p dp0
+        R_.append(np.full(8, 4))
+        C_.append(np.array([0, 1, 2, 3, 4, 5, 6, 8]))
+    i = np.arange(N)
+    r0 = nL + nloc * i
+    c0 = nloc * i
+    kk, jj = np.meshgrid(np.arange(NVAR), np.arange(NVAR), indexing="ij")
+    R_.append((r0[:, None, None] + kk).ravel())              # d r/d Z_i
+    C_.append((c0[:, None, None] + jj).ravel())
+    R_.append((r0[:, None, None] + kk).ravel())              # d r/d Z_{i+1}
+    C_.append((c0[:, None, None] + nloc + jj).ravel())
+    kk2, jj2 = np.meshgrid(np.arange(NVAR), np.arange(NPAR), indexing="ij")
+    R_.append((r0[:, None, None] + kk2).ravel())             # d r/d (S, p0) at node i
+    C_.append((c0[:, None, None] + 5 + jj2).ravel())
+    if arc:                                                  # d r/d lnR at node i
+        R_.append((r0[:, None] + np.arange(NVAR)).ravel())
+        C_.append(np.repeat(c0 + 7, NVAR))
+    ncont = 3 if arc else 2                                  # S, p0 (, lnR) continuity
+    for q in range(ncont):
+        R_.append(np.repeat(r0 + 5 + q, 2))
+        C_.append(np.stack([c0 + 5 + q, c0 + nloc + 5 + q], axis=1).ravel())
+    if arc:                                                  # xi_{i+1} - xi_i - c_{i+1} . dZ_{i+1}
+        R_.append(np.repeat(r0 + 8, 7))
+        C_.append(np.concatenate([c0[:, None] + 8, c0[:, None] + nloc + 8,
+                                  c0[:, None] + nloc + np.arange(NVAR)], axis=1).ravel())
+    rR = nL + nloc * N
+    R_.append(np.array([rR, rR + 1, rR + 2]))                # y(1); G(1); mu(1)
+    C_.append(nloc * N + np.array([IY, IG, IMU]))
+    if arc:                                                  # xi_N + tau_l dlnR = -g
+        R_.append(np.array([rR + 3, rR + 3]))
+        C_.append(np.array([nloc * N + 8, nloc * N + 7]))
+    rows, cols = np.concatenate(R_), np.concatenate(C_)
+    pat = dict(rows=rows, cols=cols, n=nloc * (N + 1), kl=int(np.max(rows - cols)),
+               ku=int(np.max(cols - rows)), nloc=nloc, nL=nL)
+    _BAND_PATTERNS[key] = pat
+    if len(_BAND_PATTERNS) > 64:
+        _BAND_PATTERNS.pop(next(iter(_BAND_PATTERNS)))
+    return pat
+
+
+class _BandSystem:
+    """LU factors of the (optionally arclength-bordered) collocation Jacobian.
+
+    ``arc = (c, tau_l, dres)``: c the weights of the arclength row on the packed
+    unknowns (Z_0..Z_N, S, p0), tau_l its ln R coefficient, dres = d residual / d ln R.
+    ``solve(res, g)`` returns d with J d = -res (and, in arclength mode,
+    c.d_v + tau_l d_lnR = -g) as a packed vector (with d lnR appended in arclength mode).
+    Raises RuntimeError if the matrix is singular.
+    """
+
+    def __init__(self, N, blocks, arc=None):
+        dZi, dZi1, dP, Ja, Jb, Jp = blocks
+        self.N, self.arc = N, arc is not None
+        self.pat = pat = _band_pattern(N, self.arc)
+        data = [np.array([Ja[0, IY], Ja[1, ITH], Ja[2, ITH], Ja[2, ICHI], Jp[2, 1], Ja[3, IMU]])]
+        if self.arc:
+            c, tau_l, dres = arc
+            cZ = c[:NVAR * (N + 1)].reshape(N + 1, NVAR)
+            data.append(np.concatenate([-cZ[0], -c[NVAR * (N + 1):], [1.0]]))
+        data += [dZi.ravel(), dZi1.ravel(), dP.ravel()]
+        if self.arc:
+            data.append(dres[:NVAR * N])
+        pm = np.tile([-1.0, 1.0], N)
+        data += [pm] * (3 if self.arc else 2)
+        if self.arc:
+            data.append(np.concatenate([-np.ones((N, 1)), np.ones((N, 1)), -cZ[1:]], axis=1).ravel())
+        data.append(np.array([Jb[4, IY], Jb[5, IG], Jb[6, IMU]]))
+        if self.arc:
+            data.append(np.array([1.0, tau_l]))
+        data = np.concatenate(data)
+        kl, ku, n = pat["kl"], pat["ku"], pat["n"]
+        ab = np.zeros((2 * kl + ku + 1, n))
+        ab[kl + ku + pat["rows"] - pat["cols"], pat["cols"]] = data
+        lu, piv, info = dgbtrf(ab, kl, ku)
+        if info != 0 or not np.all(np.isfinite(lu)):
+            raise RuntimeError("singular Jacobian")
+        self.lu, self.piv = lu, piv
+
+    def solve(self, res, g=0.0):
+        N, pat = self.N, self.pat
+        nloc, nL = pat["nloc"], pat["nL"]
+        b = np.zeros(pat["n"])
+        b[:4] = -res[NVAR * N:NVAR * N + 4]
+        idx = nL + nloc * np.arange(N)
+        b[idx[:, None] + np.arange(NVAR)] = -res[:NVAR * N].reshape(N, NVAR)
+        rR = nL + nloc * N
+        b[rR:rR + 3] = -res[NVAR * N + 4:NVAR * N + 7]
+        if self.arc:
+            b[rR + 3] = -g
+        xs, info = dgbtrs(self.lu, pat["kl"], pat["ku"], b, self.piv)
+        X = xs.reshape(N + 1, nloc)
+        out = np.concatenate([X[:, :NVAR].ravel(), X[0, 5:7]])
+        if self.arc:
+            out = np.concatenate([out, [X[0, 7]]])
+        return out
+
+
+def _lnR_derivative(prob, x, Z, p, res0):
+    """d(residual)/d(ln R) by a forward difference (R enters only the heat-loss term)."""
+    if prob.R == 0.0:
+        return np.zeros_like(res0)
+    eps = 1e-7
+    pr = _Problem(prob.R * math.exp(eps), prob.F, prob.f)
+    return (collocation_residual(pr, x, Z, p) - res0) / eps
 
 
 @dataclass
@@ -290,66 +434,91 @@ class NewtonInfo:
     step_norm: float
 
 
-def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=40, lam_min=1e-6):
+def _scaled(d, v):
+    return float(np.max(np.abs(d) / (1.0 + np.abs(v))))
+
+
+def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=30, lam_min=1e-5, arclength=None):
     """Damped Newton solve of the collocation equations on a fixed mesh.
 
     Affine-invariant damping (Deuflhard's natural monotonicity test): a step of
     length lam is accepted when the simplified correction J^-1 F(v + lam dv), computed
     with the same LU factors, is smaller in the scaled norm than (1 - lam/4) |dv|;
-    otherwise lam is reduced (predicted from the contraction, at least halved).
-    Scaled norm: max_j |dv_j| / (1 + |v_j|).  Converged when the full Newton step
-    (lam = 1) has scaled norm <= xtol.  Fails (converged=False, with the reason) when
-    lam < lam_min, after maxiter iterations, on a singular Jacobian, or when the
-    residual becomes non-finite for every damping factor.
+    otherwise lam is halved.  Scaled norm: max_j |dv_j| / (1 + |v_j|).  Converged when
+    the Newton correction has scaled norm <= xtol.  Fails (converged=False, with the
+    reason) when lam < lam_min, after maxiter iterations, on a singular Jacobian, or
+    when the residual is not finite at the starting point.
+
+    ``arclength=(lam_k, v_k, tau_v, tau_lam, ds, weight)`` turns on pseudo-arclength
+    mode: ln R becomes an unknown (returned as ``prob.R``) and the equation
+    <tau, (v - v_k, ln R - lam_k)>_w = ds is appended (bordered sparse system).
+    Returns (Z, p, prob, NewtonInfo).
     """
     N = x.size - 1
     v = _pack(Z, p)
+    lnR = math.log(prob.R) if arclength is not None else None
+
+    def system(vv, lr, jac):
+        if lr is not None and not (-700.0 < lr < 700.0):
+            return np.full(vv.size, np.inf), np.inf, None, None, prob
+        pr = prob if lr is None else _Problem(math.exp(lr), prob.F, prob.f)
+        Zc, pc = _unpack(vv, N)
+        with np.errstate(all="ignore"):
+            out = collocation_residual(pr, x, Zc, pc, with_jacobian=jac)
+            res, blocks = out if jac else (out, None)
+            g = 0.0
+            arc = None
+            if lr is not None:
+                lam_k, v_k, tau_v, tau_l, ds, wgt = arclength
+                g = float(np.dot(wgt * tau_v, vv - v_k) + tau_l * (lr - lam_k) - ds)
+                if jac:
+                    arc = (wgt * tau_v, tau_l, _lnR_derivative(pr, x, Zc, pc, res))
+        return res, g, blocks, arc, pr
+
+    def full(vv, lr):
+        return vv if lr is None else np.concatenate([vv, [lr]])
+
     lam = 1.0
     norm = np.inf
     for it in range(1, maxiter + 1):
-        Zc, pc = _unpack(v, N)
-        with np.errstate(all="ignore"):
-            F0, parts = collocation_residual(prob, x, Zc, pc)
-            if not np.all(np.isfinite(F0)):
-                return Z, p, NewtonInfo(False, it, "non-finite residual", np.inf)
-            J = _jacobian(prob, x, Zc, pc, parts)
+        F0, g0, blocks, arc, pr = system(v, lnR, True)
+        if not (np.all(np.isfinite(F0)) and np.isfinite(g0)):
+            return Z, p, prob, NewtonInfo(False, it, "non-finite residual", np.inf)
         try:
-            lu = splu(J)
-        except RuntimeError:
-            return Z, p, NewtonInfo(False, it, "singular Jacobian", np.inf)
-        dv = -lu.solve(F0)
+            lu = _BandSystem(N, blocks, arc)
+            dv = lu.solve(F0, g0)
+        except (RuntimeError, ValueError):
+            return Z, p, prob, NewtonInfo(False, it, "singular Jacobian", np.inf)
         if not np.all(np.isfinite(dv)):
-            return Z, p, NewtonInfo(False, it, "singular Jacobian", np.inf)
-        scale = 1.0 + np.abs(v)
-        norm = float(np.max(np.abs(dv) / scale))
+            return Z, p, prob, NewtonInfo(False, it, "singular Jacobian", np.inf)
+        u = full(v, lnR)
+        norm = _scaled(dv, u)
         if norm <= xtol:
-            v = v + dv
+            u = u + dv
+            v, lnR = (u, None) if lnR is None else (u[:-1], u[-1])
             Zc, pc = _unpack(v, N)
-            return Zc, pc, NewtonInfo(True, it, "converged", norm)
+            pr = prob if lnR is None else _Problem(math.exp(lnR), prob.F, prob.f)
+            return Zc, pc, pr, NewtonInfo(True, it, "converged", norm)
         lam = min(1.0, 2.0 * lam)
         while True:
-            vt = v + lam * dv
-            Zt, pt = _unpack(vt, N)
-            with np.errstate(all="ignore"):
-                Ft, _ = collocation_residual(prob, x, Zt, pt)
-            ok = np.all(np.isfinite(Ft))
+            ut = u + lam * dv
+            vt, lt = (ut, None) if lnR is None else (ut[:-1], ut[-1])
+            Ft, gt, _, _, _ = system(vt, lt, False)
+            ok = bool(np.all(np.isfinite(Ft)) and np.isfinite(gt))
             if ok:
-                dbar = -lu.solve(Ft)
-                nbar = float(np.max(np.abs(dbar) / scale))
+                dbar = lu.solve(Ft, gt)
+                nbar = _scaled(dbar, u)
                 ok = np.isfinite(nbar) and nbar <= (1.0 - 0.25 * lam) * norm
             if ok:
-                v = vt
-                if lam == 1.0 and nbar <= xtol:
-                    v = vt + dbar
-                    Zc, pc = _unpack(v, N)
-                    return Zc, pc, NewtonInfo(True, it, "converged", nbar)
+                v, lnR = vt, lt
                 break
             lam *= 0.5
             if lam < lam_min:
                 Zc, pc = _unpack(v, N)
-                return Zc, pc, NewtonInfo(False, it, "damping factor below minimum (no descent)", norm)
+                return Zc, pc, prob, NewtonInfo(False, it, "damping factor below minimum "
+                                                "(no descent)", norm)
     Zc, pc = _unpack(v, N)
-    return Zc, pc, NewtonInfo(False, maxiter, "maximum Newton iterations reached", norm)
+    return Zc, pc, prob, NewtonInfo(False, maxiter, "maximum Newton iterations reached", norm)
 
 
 def _hermite(x, Z, fZ, xq):
@@ -358,13 +527,10 @@ def _hermite(x, Z, fZ, xq):
     h = x[i + 1] - x[i]
     s = (xq - x[i]) / h
     z0, z1, d0, d1 = Z[:, i], Z[:, i + 1], fZ[:, i] * h, fZ[:, i + 1] * h
-    h00 = 2 * s**3 - 3 * s**2 + 1
-    h10 = s**3 - 2 * s**2 + s
-    h01 = -2 * s**3 + 3 * s**2
-    h11 = s**3 - s**2
-    val = h00 * z0 + h10 * d0 + h01 * z1 + h11 * d1
-    der = ((6 * s**2 - 6 * s) * z0 + (3 * s**2 - 4 * s + 1) * d0 + (-6 * s**2 + 6 * s) * z1
-           + (3 * s**2 - 2 * s) * d1) / h
+    s2, s3 = s * s, s * s * s
+    val = (2 * s3 - 3 * s2 + 1) * z0 + (s3 - 2 * s2 + s) * d0 + (-2 * s3 + 3 * s2) * z1 + (s3 - s2) * d1
+    der = ((6 * s2 - 6 * s) * z0 + (3 * s2 - 4 * s + 1) * d0 + (-6 * s2 + 6 * s) * z1
+           + (3 * s2 - 2 * s) * d1) / h
     return val, der
 
 
@@ -372,45 +538,41 @@ def estimate_mesh_error(prob, x, Z, p):
     """Relative residual of the C1 cubic interpolant per interval (scipy's solve_bvp measure).
 
     The collocation conditions make the residual r = z' - f(z) vanish at the nodes and
-    midpoints; it is sampled at the interior Lobatto points x_i + h/2 (1 +- sqrt(3/7)),
-    divided by (1 + |f|) componentwise and combined into an rms over the interval and
-    over components (5-point Lobatto quadrature).  It is O(h^3) in smooth regions.
+    the midpoints; it is sampled at the interior Lobatto points x_i + h/2 (1 +- sqrt(3/7)),
+    divided by (1 + |f|) componentwise and combined into an rms over the interval
+    (Lobatto quadrature) and the components.  It is O(h^3) in smooth regions.
     """
     with np.errstate(all="ignore"):
         fZ = prob.rhs(Z, p)
         h = np.diff(x)
         c = 0.5 * math.sqrt(3.0 / 7.0)
-        out = []
+        r2 = 0.0
         for off in (0.5 - c, 0.5 + c):
-            xq = x[:-1] + off * h
-            val, der = _hermite(x, Z, fZ, xq)
+            val, der = _hermite(x, Z, fZ, x[:-1] + off * h)
             fq = prob.rhs(val, p)
-            out.append((der - fq) / (1.0 + np.abs(fq)))
-        r2 = (49.0 / 90.0) * (out[0] ** 2 + out[1] ** 2) * 0.5
-        rms = np.sqrt(np.sum(r2, axis=0) / (49.0 / 90.0))
+            r2 = r2 + ((der - fq) / (1.0 + np.abs(fq))) ** 2
+        rms = np.sqrt(np.sum(0.5 * r2, axis=0))
     return np.where(np.isfinite(rms), rms, np.inf)
 
 
-def adapt_mesh(x, err, tol, *, order=3.0, n_min=60, n_max=20000, safety=0.5, coarsen=True):
+def adapt_mesh(x, err, tol, *, order=3.0, n_min=40, n_max=20000, safety=0.5, coarsen=True):
     """New mesh equidistributing the predicted step h_new = h (safety tol / err)^(1/order).
 
     The node density 1/h_new (piecewise constant) is smoothed so that neighbouring
     intervals differ by at most a factor 2, and new nodes are placed at equal
     increments of its integral.  Without ``coarsen`` no interval grows.  The number of
-    nodes is clipped to [n_min, n_max]; returns the new mesh (a 1-d array on [0, 1]).
+    intervals is clipped to [n_min, n_max]; returns the new mesh (on [0, 1]).
     """
     h = np.diff(x)
     e = np.maximum(err, 1e-300)
-    fac = (safety * tol / e) ** (1.0 / order)
-    fac = np.clip(fac, 0.05, 4.0 if coarsen else 1.0)
+    fac = np.clip((safety * tol / e) ** (1.0 / order), 0.05, 4.0 if coarsen else 1.0)
     rho = 1.0 / (h * fac)
     for _ in range(3):                                   # limit density jumps to x2
         rho[1:] = np.maximum(rho[1:], 0.5 * rho[:-1])
         rho[:-1] = np.maximum(rho[:-1], 0.5 * rho[1:])
     cum = np.concatenate([[0.0], np.cumsum(rho * h)])
     n_int = int(np.clip(math.ceil(cum[-1]), n_min, n_max))
-    targets = np.linspace(0.0, cum[-1], n_int + 1)
-    xn = np.interp(targets, cum, x)
+    xn = np.interp(np.linspace(0.0, cum[-1], n_int + 1), cum, x)
     xn[0], xn[-1] = 0.0, 1.0
     return xn
 
@@ -423,6 +585,13 @@ def _interpolate(prob, x, Z, p, xn):
     return val
 
 
+def _interp_linear(x, v, xn):
+    """Linear interpolation of a packed vector (tangent, previous point) to mesh xn."""
+    N = x.size - 1
+    Z, p = _unpack(v, N)
+    return _pack(np.vstack([np.interp(xn, x, Z[j]) for j in range(NVAR)]), p)
+
+
 @dataclass
 class MeshSolveInfo:
     converged: bool
@@ -432,34 +601,50 @@ class MeshSolveInfo:
     max_error: float
 
 
-def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=12, coarsen=True):
+def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=10, coarsen=True, xtol=None,
+                  arclength=None):
     """Newton on a mesh, then residual-based re-meshing, until the mesh error is below tol.
 
     Each round: :func:`newton_collocation`, :func:`estimate_mesh_error`; if the largest
-    interval error exceeds tol, :func:`adapt_mesh` and interpolate.  Fails when Newton
-    fails, when the mesh would need more than n_max nodes, or after max_mesh_iter rounds.
+    interval error exceeds tol, :func:`adapt_mesh` and interpolate (in arclength mode
+    only the first solve is in arclength mode, later ones at the R it found).  Fails when
+    Newton fails, when the mesh would need more than n_max intervals, or after
+    max_mesh_iter rounds.  Returns (x, Z, p, prob, arclength, MeshSolveInfo).
     """
     its = 0
+    emax = np.inf
+    if xtol is None:
+        xtol = max(1e-3 * tol, 1e-12)
     for k in range(1, max_mesh_iter + 1):
-        Z, p, info = newton_collocation(prob, x, Z, p)
+        Z, p, prob, info = newton_collocation(prob, x, Z, p, xtol=xtol, arclength=arclength)
         its += info.iterations
+        if _DEBUG:
+            print(f"      round {k}: N={x.size - 1} newton {info.iterations} {info.message} "
+                  f"S={p[0]:.4f} R={prob.R:.6g}", end="")
         if not info.converged:
-            return x, Z, p, MeshSolveInfo(False, "Newton: " + info.message, its, k, np.inf)
+            return x, Z, p, prob, arclength, MeshSolveInfo(False, "Newton: " + info.message, its, k,
+                                                           np.inf)
         err = estimate_mesh_error(prob, x, Z, p)
         emax = float(np.max(err))
+        if _DEBUG:
+            print(f" err {emax:.3g}")
         if emax <= tol:
-            return x, Z, p, MeshSolveInfo(True, "converged", its, k, emax)
+            return x, Z, p, prob, arclength, MeshSolveInfo(True, "converged", its, k, emax)
         if x.size - 1 >= n_max:
-            return x, Z, p, MeshSolveInfo(False, f"mesh would exceed {n_max} intervals", its, k, emax)
+            break
         xn = adapt_mesh(x, err, tol, n_max=n_max, coarsen=coarsen)
+        # re-solve on the new mesh at the R just found: a small, purely discretisation
+        # change, whereas keeping the arclength constraint would let the point slide along
+        # a steep branch and the mesh chase it
+        arclength = None
         Z = _interpolate(prob, x, Z, p, xn)
         x = xn
-    return x, Z, p, MeshSolveInfo(False, f"mesh not adapted after {max_mesh_iter} rounds",
-                                  its, max_mesh_iter, emax)
+    return x, Z, p, prob, arclength, MeshSolveInfo(
+        False, f"mesh error {emax:.2g} > tol after {k} rounds (at most {n_max} intervals)", its, k, emax)
 
 
 # ----------------------------------------------------------------------------------
-# initial guess and continuation
+# continuation in R
 def _guess_from_isothermal(prob, n_points=400):
     iso = isothermal_profile(prob.F, prob.f, n_points)
     y, chi, mu, p0 = iso["y"], iso["chi"], iso["mu"], iso["p0"]
@@ -473,81 +658,435 @@ def _guess_from_isothermal(prob, n_points=400):
     return x[keep], Z[:, keep], p
 
 
+def _arc_weight(v):
+    # weights of the arclength inner product: relative changes, averaged over the unknowns
+    return 1.0 / ((1.0 + np.abs(v)) ** 2 * v.size)
+
+
+def _tangent(prob, x, Z, p, tau_old):
+    """Unit tangent (dv, d lnR) of the solution branch, oriented along tau_old.
+
+    Solves [[J, dF/dlnR], [w tau_v_old, tau_l_old]] t = [0, 1]; with tau_old = (0, 1)
+    this is the natural-parameter tangent dv/dlnR.  Normalised in the arclength norm.
+    """
+    res, blocks = collocation_residual(prob, x, Z, p, with_jacobian=True)
+    dres = _lnR_derivative(prob, x, Z, p, res)
+    v = _pack(Z, p)
+    wgt = _arc_weight(v)
+    tv_old, tl_old = tau_old
+    lu = _BandSystem(x.size - 1, blocks, (wgt * tv_old, tl_old, dres))
+    t = lu.solve(np.zeros_like(res), -1.0)
+    tv, tl = t[:-1], t[-1]
+    nrm = math.sqrt(float(np.dot(wgt * tv, tv)) + tl * tl)
+    return tv / nrm, tl / nrm
+
+
 @dataclass
 class ContinuationInfo:
     converged: bool
     message: str
     steps: int
     failed_steps: int
-    R_reached: float
     newton_iterations: int
+    R_reached: float
+    folds: list = field(default_factory=list)
 
 
-def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=400,
-                      min_step=1e-3, time_limit=None):
-    """Natural-parameter continuation in ln R from the exact isothermal profile (R = 0).
+def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=2000,
+                      ds_min=1e-6, time_limit=None):
+    """Pseudo-arclength continuation in ln R from the exact isothermal (R = 0) profile.
 
-    The first target is min(R, R_start), solved from the R = 0 profile; then ln R is
-    advanced with a step that doubles after easy solves (<= 6 Newton iterations) and
-    is cut to 0.4x after a failed one, with a secant predictor from the last two
-    solutions (falling back to the last solution when the secant guess fails).
-    Each step is :func:`solve_on_mesh` at tolerance ``tol`` with coarsening allowed.
-    Fails when the step falls below ``min_step`` (in ln R), after ``max_steps`` steps,
-    or after ``time_limit`` seconds; the last converged state is returned with R_reached.
-    Returns (x, Z, p, ContinuationInfo).
+    The branch is started at min(R, R_start) by Newton from the R = 0 profile.  Each
+    step predicts along the unit tangent (arclength norm: rms relative change of the
+    unknowns plus the change of ln R), corrects with :func:`newton_collocation` in
+    arclength mode (ln R free, bordered system) and re-meshes (:func:`solve_on_mesh`).
+    Arclength rather than natural continuation is needed: for (F, f) = (0.1414, 0.433)
+    the branch is nearly vertical near R = 199, where the lid region empties and
+    the density there crosses the flat part of the equation of state; a turn of the
+    branch (fold, several steady states) is detected as a sign change of d lnR/ds and
+    recorded.  The step length ds doubles after corrections in <= 3 Newton iterations
+    and is cut by 0.35 after a failure.  The last step is aimed at ln R exactly and
+    solved in natural mode at the target.
+    Fails when ds < ds_min, after max_steps steps or after time_limit seconds; the last
+    converged state is returned with R_reached.  Returns (x, Z, p, ContinuationInfo).
     """
-    t_start = time.perf_counter()
-    prob0 = _Problem(0.0, F, f)
-    x, Z, p = _guess_from_isothermal(prob0)
-    x, Z, p, info = solve_on_mesh(prob0, x, Z, p, tol, n_max=n_max)
-    newton_total = info.newton_iterations
+    t0 = time.perf_counter()
+    newton = steps = failed = 0
+    folds = []
+    R1 = min(R, R_start)
+    prob = _Problem(0.0, F, f)
+    x, Z, p = _guess_from_isothermal(prob)
+    x, Z, p, prob, _, info = solve_on_mesh(prob, x, Z, p, tol, n_max=n_max)
+    newton += info.newton_iterations
     if not info.converged:
-        return x, Z, p, ContinuationInfo(False, "isothermal start: " + info.message, 0, 1, 0.0,
-                                         newton_total)
+        return x, Z, p, ContinuationInfo(False, "isothermal (R = 0) start: " + info.message, 0, 1,
+                                         newton, 0.0)
     if R == 0.0:
-        return x, Z, p, ContinuationInfo(True, "converged", 0, 0, 0.0, newton_total)
-    lr_target = math.log(R)
-    lr = None                     # ln R of the current solution (None: R = 0)
-    prev = None                   # (lr, x, Z, p) of the solution before
-    step = 1.0
-    steps = failed = 0
+        return x, Z, p, ContinuationInfo(True, "converged", 0, 0, newton, 0.0)
+    while True:                                          # the start of the branch
+        xs, Zs, ps, prob_s, _, info = solve_on_mesh(_Problem(R1, F, f), x, Z, p, tol, n_max=n_max)
+        newton += info.newton_iterations
+        steps += 1
+        if info.converged:
+            x, Z, p, prob = xs, Zs, ps, prob_s
+            break
+        failed += 1
+        R1 *= 0.1
+        if R1 < 1e-6:
+            return x, Z, p, ContinuationInfo(False, "no solution near R = 0 could be continued: "
+                                             + info.message, steps, failed, newton, 0.0)
+    lam, lam_t = math.log(R1), math.log(R)
+    if lam >= lam_t:
+        return x, Z, p, ContinuationInfo(True, "converged", steps, failed, newton, R)
+    tau = _tangent(prob, x, Z, p, (np.zeros(NVAR * x.size + NPAR), 1.0))
+    ds = min(0.5, lam_t - lam)
     while steps < max_steps:
-        if time_limit is not None and time.perf_counter() - t_start > time_limit:
-            return x, Z, p, ContinuationInfo(False, f"time limit {time_limit:g} s reached", steps,
-                                             failed, 0.0 if lr is None else math.exp(lr),
-                                             newton_total)
-        lr_new = min(math.log(min(R, R_start)) if lr is None else lr + step, lr_target)
-        prob = _Problem(math.exp(lr_new), F, f)
-        guesses = []
-        if prev is not None:
-            Zp = _interpolate(_Problem(math.exp(prev[0]), F, f), prev[1], prev[2], prev[3], x)
-            c = (lr_new - lr) / (lr - prev[0])
-            guesses.append((Z + c * (Z - Zp), p + c * (p - prev[3])))
-        guesses.append((Z, p))
-        ok = False
-        for Zg, pg in guesses:
-            steps += 1
-            xn, Zn, pn, info = solve_on_mesh(prob, x, Zg, pg, tol, n_max=n_max)
-            newton_total += info.newton_iterations
-            if info.converged:
-                ok = True
-                break
-            failed += 1
-        if ok:
-            prev = None if lr is None else (lr, x, Z, p)
-            x, Z, p, lr = xn, Zn, pn, lr_new
-            if lr >= lr_target:
-                return x, Z, p, ContinuationInfo(True, "converged", steps, failed, R, newton_total)
-            step *= 2.0 if info.newton_iterations <= 6 * info.mesh_iterations else 1.0
+        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            return x, Z, p, ContinuationInfo(False, f"time limit of {time_limit:g} s reached at "
+                                             f"R = {math.exp(lam):.6g}", steps, failed, newton,
+                                             math.exp(lam), folds)
+        steps += 1
+        v = _pack(Z, p)
+        tv, tl = tau
+        final = tl > 0 and lam + ds * tl >= lam_t
+        if final:                                        # land on the target in natural mode
+            dsf = (lam_t - lam) / tl
+            Zg, pg = _unpack(v + dsf * tv, x.size - 1)
+            xn, Zn, pn, prn, _, info = solve_on_mesh(_Problem(R, F, f), x, Zg, pg, tol, n_max=n_max)
         else:
-            if lr is None:
-                R_start = math.exp(math.log(min(R, R_start)) - 2.0)
-                if R_start < 1e-8:
-                    break
-                continue
-            step *= 0.4
-            if step < min_step:
+            Zg, pg = _unpack(v + ds * tv, x.size - 1)
+            arc = (lam, v, tv, tl, ds, _arc_weight(v))
+            prg = _Problem(math.exp(lam + ds * tl), F, f)
+            xn, Zn, pn, prn, _, info = solve_on_mesh(prg, x, Zg, pg, tol, n_max=n_max, arclength=arc)
+        newton += info.newton_iterations
+        if _DEBUG:
+            print(f"  step {steps} R={prn.R:.6g} ds={ds:.3g} tau_l={tl:.3g} final={final} "
+                  f"conv={info.converged} newton={info.newton_iterations} nodes={xn.size} {info.message}")
+        if not info.converged:
+            failed += 1
+            ds = 0.35 * (dsf if final else ds)
+            if ds < ds_min:
                 break
+            continue
+        if final:
+            return xn, Zn, pn, ContinuationInfo(True, "converged", steps, failed, newton, R, folds)
+        tau_old = (_interp_linear(x, tv, xn), tl) if xn.size != x.size or np.any(xn != x) else tau
+        x, Z, p, prob = xn, Zn, pn, prn
+        lam = math.log(prob.R)
+        tau = _tangent(prob, x, Z, p, tau_old)
+        if tau[1] * tl < 0:
+            folds.append(prob.R)
+        per_mesh = info.newton_iterations / info.mesh_iterations
+        ds *= 2.0 if per_mesh <= 3 else (1.3 if per_mesh <= 5 else (1.0 if per_mesh <= 8 else 0.7))
+        ds = min(ds, 2.0)
     return x, Z, p, ContinuationInfo(False, "continuation in R stalled (step below minimum or too "
-                                     "many steps)", steps, failed, 0.0 if lr is None else math.exp(lr),
-                                     newton_total)
+                                     f"many steps) at R = {math.exp(lam):.6g}", steps, failed, newton,
+                                     math.exp(lam), folds)
+
+
+# ----------------------------------------------------------------------------------
+# profiles, verification, error estimate
+_LOBATTO_S = np.array([0.0, 0.5 - 0.5 * math.sqrt(3.0 / 7.0), 0.5, 0.5 + 0.5 * math.sqrt(3.0 / 7.0), 1.0])
+_LOBATTO_W = 0.5 * np.array([1.0 / 10.0, 49.0 / 90.0, 32.0 / 45.0, 49.0 / 90.0, 1.0 / 10.0])
+
+
+def _derived_profiles(prob, Z, p):
+    """Physical profiles from the unknowns (numpy, any set of points)."""
+    s = state_from_logit(Z[ICHI])
+    th = Z[ITH]
+    log_P = th + s.zeta
+    log_kT15 = np.log(s.kappa_delta) - s.log_delta + 1.5 * th       # ln(kappa T^1.5)
+    log_IT15 = np.log(np.maximum(s.I_delta, 1e-300)) - s.log_delta + 1.5 * th
+    with np.errstate(over="ignore", under="ignore"):
+        return dict(y=Z[IY], mu=Z[IMU], theta=th, T=np.exp(th), nu=s.nu, gap=s.delta, n=s.n_hat,
+                    log_P=log_P, P=np.exp(log_P), G=Z[IG], q=np.exp(log_kT15) * Z[IG],
+                    IT15=np.where(s.I_delta > 0, np.exp(log_IT15), 0.0), exp_arg=-th - s.log_Z)
+
+
+def _lobatto_sample(prob, x, Z, p):
+    """The solution at 5 Lobatto points of every interval (nodes shared), with dy/ds."""
+    h = np.diff(x)
+    xs = (x[:-1, None] + h[:, None] * _LOBATTO_S[None, :]).ravel()
+    fZ = prob.rhs(Z, p)
+    Zs, _ = _hermite(x, Z, fZ, xs)
+    fs = prob.rhs(Zs, p)
+    w = (h[:, None] * _LOBATTO_W[None, :]).ravel()
+    return xs, Zs, fs, w
+
+
+def verify_solution(prob, x, Z, p):
+    """Check a collocation solution against the original equations in integrated form.
+
+    Independent of the transformed unknowns (quadrature with 5-point Gauss-Lobatto on
+    every mesh interval, exact for degree 7):
+
+    * ``mass``: |integral n dy - f| / f;
+    * ``hydrostatics``: max over the nodes of |P_EOS - (P(0) - F integral_0^y n dy)| / P(0),
+      P_EOS = n T Z(nu) from the unknowns (dP/dy = -F n integrated);
+    * ``heat``: max over the nodes of |q(y) - R integral_y^1 I T^1.5 dy| / q(0), with
+      q = kappa T^1.5 G the flux (the heat equation integrated from the insulating lid;
+      at y = 0 this is the global energy balance);
+    * ``bc``: largest violation of T(0) = 1, q(1) = 0, y(1) = 1;
+    * ``collocation``: largest relative residual of the interpolant (as solve_bvp).
+    Returns a dict of these numbers.
+    """
+    N = x.size - 1
+    xs, Zs, fs, w = _lobatto_sample(prob, x, Z, p)
+    d = _derived_profiles(prob, Zs, p)
+    dy = fs[IY] * w                                       # dy = (dy/ds) ds, per sample weight
+    m = d["n"] * dy
+    # cumulative integrals to the nodes: sum over complete intervals
+    per_int = m.reshape(N, 5).sum(axis=1)
+    mu_nodes = np.concatenate([[0.0], np.cumsum(per_int)])
+    mass = float(mu_nodes[-1])
+    dn = _derived_profiles(prob, Z, p)
+    P0 = float(dn["P"][0])
+    hyd = float(np.max(np.abs(dn["P"] - (P0 - prob.F * mu_nodes))) / P0)
+    loss = (prob.R * d["IT15"] * dy).reshape(N, 5).sum(axis=1)
+    from_top = np.concatenate([np.cumsum(loss[::-1])[::-1], [0.0]])
+    q = dn["q"]
+    q0 = float(q[0])
+    if prob.R > 0.0 and q0 > 0.0:
+        heat = float(np.max(np.abs(q - from_top)) / q0)
+    else:
+        heat = float(np.max(np.abs(q)))
+    bc = float(max(abs(Z[ITH, 0]), abs(q[-1]) / max(q0, 1e-300) if q0 > 0 else abs(Z[IG, -1]),
+                   abs(Z[IY, -1] - 1.0)))
+    coll = float(np.max(estimate_mesh_error(prob, x, Z, p)))
+    return dict(mass=abs(mass - prob.f) / prob.f, hydrostatics=hyd, heat=heat, bc=bc,
+                collocation=coll, mass_integral=mass, heat_flux_wall=q0,
+                heat_loss_integral=float(from_top[0]))
+
+
+def _compare_in_s(a, b):
+    """Differences of solution a from solution b at b's nodes (same coordinate s)."""
+    (pa, xa, Za, ppa), (pb, xb, Zb, ppb) = a, b
+    fa = pa.rhs(Za, ppa)
+    Zai, _ = _hermite(xa, Za, fa, xb)
+    na = state_from_logit(Zai[ICHI]).n_hat
+    nb = state_from_logit(Zb[ICHI]).n_hat
+    qa = _derived_profiles(pa, Za[:, :1], ppa)["q"][0]
+    qb = _derived_profiles(pb, Zb[:, :1], ppb)["q"][0]
+    comp = dict(theta=float(np.max(np.abs(Zai[ITH] - Zb[ITH]))),
+                y=float(np.max(np.abs(Zai[IY] - Zb[IY]))),
+                n=float(np.max(np.abs(na - nb))),
+                heat_flux_wall=float(abs(qa - qb) / max(abs(qb), 1e-300)) if qb != 0 else float(abs(qa)),
+                log_P_lid=float(abs((ppa[1] - _log_pressure_drop(pa, Za, ppa)) - (ppb[1] - _log_pressure_drop(pb, Zb, ppb)))
+                                / max(1.0, abs(ppb[1] - _log_pressure_drop(pb, Zb, ppb)))))
+    return comp
+
+
+def _log_pressure_drop(prob, Z, p):
+    """t(1) = ln(P(0) / P_lid) of a solution."""
+    s = state_from_logit(Z[ICHI, -1:])
+    return float(p[1] - Z[ITH, -1] - s.zeta[0])
+
+
+def _refine(x):
+    return np.sort(np.concatenate([x, 0.5 * (x[1:] + x[:-1])]))
+
+
+# ----------------------------------------------------------------------------------
+# the result and the driver
+@dataclass
+class LeidenfrostSolution:
+    """A static Leidenfrost profile and its diagnostics (dimensionless units of Eq. 8).
+
+    Units: y in H; n in n_c = 4 nu_c/(pi d^2); T in T_b; P in n_c T_b; the upward heat
+    flux q = -kappa(nu) T^1/2 dT/dy in T_b^1.5 m^-1/2 / (d H) (physical flux
+    = q T_b^1.5 / (d H) for m = 1).  Profiles are given at the collocation nodes (wall to
+    lid, non-uniform, refined at the layers); :meth:`at` evaluates them at any heights.
+    ``gap`` = nu_c - nu carries the relative precision that ``nu`` cannot near close
+    packing; ``log_P``/``log_P_lid`` stay finite when P underflows in the near vacuum.
+
+    Diagnostics: ``converged`` (all checks passed) and ``message``; ``residual`` (largest
+    relative collocation residual); ``verification`` (see :func:`verify_solution`);
+    ``mesh_size``; ``error_estimate`` (max of the components in ``error_components``:
+    differences to the solve on the mesh with every interval halved, in ln T, y and n
+    at equal computational coordinate and relative in the wall heat flux -- about the
+    error of the unrefined solution; the returned, refined one is more accurate);
+    ``run_time`` (s, wall clock); ``nu_max`` and ``y_nu_max``; ``y_cluster_top`` (the
+    height above the density maximum where nu first falls below nu_max / 2, 1 if it never
+    does); ``P_lid``/``log_P_lid``; ``continuation`` (steps, failures, Newton iterations,
+    folds: values of R where the solution branch turns); ``warnings``.
+    """
+    R: float
+    F: float
+    f: float
+    converged: bool
+    message: str
+    y: np.ndarray = None
+    n: np.ndarray = None
+    nu: np.ndarray = None
+    gap: np.ndarray = None
+    T: np.ndarray = None
+    log_T: np.ndarray = None
+    P: np.ndarray = None
+    log_P: np.ndarray = None
+    q: np.ndarray = None
+    mu: np.ndarray = None
+    heat_flux_wall: float = math.nan
+    P_wall: float = math.nan
+    P_lid: float = math.nan
+    log_P_lid: float = math.nan
+    nu_max: float = math.nan
+    gap_min: float = math.nan
+    y_nu_max: float = math.nan
+    y_cluster_top: float = math.nan
+    T_min: float = math.nan
+    residual: float = math.nan
+    verification: dict = field(default_factory=dict)
+    mesh_size: int = 0
+    error_estimate: float = math.nan
+    error_components: dict = field(default_factory=dict)
+    run_time: float = math.nan
+    tol: float = math.nan
+    continuation: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    _state: tuple = field(default=None, repr=False)
+
+    def at(self, y):
+        """Profiles (dict of arrays: y, n, nu, gap, T, log_T, P, log_P, q) at heights y in [0, 1]."""
+        if self._state is None:
+            raise RuntimeError("no profile: the solve did not converge")
+        prob, x, Z, p = self._state
+        yq = np.clip(np.asarray(y, dtype=float), 0.0, 1.0)
+        fZ = prob.rhs(Z, p)
+        ynodes = Z[IY]
+        i = np.clip(np.searchsorted(ynodes, yq, side="right") - 1, 0, x.size - 2)
+        lo, hi = x[i].copy(), x[i + 1].copy()
+        for _ in range(60):                                # bisection on the monotone y(s)
+            mid = 0.5 * (lo + hi)
+            ym, _ = _hermite(x, Z[IY:IY + 1], fZ[IY:IY + 1], mid)
+            left = ym[0] < yq
+            lo = np.where(left, mid, lo)
+            hi = np.where(left, hi, mid)
+        Zq, _ = _hermite(x, Z, fZ, 0.5 * (lo + hi))
+        d = _derived_profiles(prob, Zq, p)
+        return dict(y=yq, n=d["n"], nu=d["nu"], gap=d["gap"], T=d["T"], log_T=d["theta"],
+                    P=d["P"], log_P=d["log_P"], q=d["q"])
+
+    def raise_if_failed(self):
+        """Raise LeidenfrostConvergenceError unless the solve converged."""
+        if not self.converged:
+            raise LeidenfrostConvergenceError(self.message, self)
+        return self
+
+
+class LeidenfrostConvergenceError(RuntimeError):
+    """No verified static solution was found; ``.solution`` holds the diagnostics."""
+
+    def __init__(self, message, solution):
+        super().__init__(message)
+        self.solution = solution
+
+
+# acceptance thresholds of the verification (relative); chosen two to three orders of
+# magnitude above what converged solutions give, far below what a wrong one gives
+_VERIFY_FACTOR = 1e3
+
+
+def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
+                      estimate_error=True, time_limit=300.0, raise_on_failure=True):
+    """Solve the static granular Leidenfrost equations (paper Eq. 8) for (R, F, f).
+
+    Method (see the module docstring): pseudo-arclength continuation in ln R from the
+    exact isothermal profile (:func:`continuation_in_R`, tolerance ``continuation_tol``),
+    then an adaptive collocation solve at R to the relative residual ``tol``
+    (:func:`solve_on_mesh`), then a Newton solve on the mesh with every interval halved
+    (its difference to the first gives ``error_estimate``; the refined solution is the
+    one returned) and :func:`verify_solution` on the original equations.
+
+    Tolerances: ``tol`` bounds the rms relative residual of the collocation interpolant
+    in every mesh interval (scipy solve_bvp's measure); the solution error it implies is
+    reported, not assumed (``error_estimate``; see docs/hydrodynamics.md for measured
+    error against run time).
+
+    Failure modes -- all reported in ``converged``/``message``, never as a silent profile:
+    bad input (LeidenfrostError naming the parameter, raised before any work); the
+    continuation stalls (step below minimum, e.g. at a fold it cannot pass) or exceeds
+    ``time_limit`` s; the mesh would need more than ``n_max`` intervals; Newton fails on
+    the refined mesh; the verification residuals exceed 1000 x tol (or 1e-8); the
+    temperature leaves the double-precision range (T below ~1e-300).
+    With ``raise_on_failure`` (default) a failure raises LeidenfrostConvergenceError
+    carrying the diagnostics; otherwise the returned object has converged=False.
+    Solutions that converge but are physically doubtful (gap to close packing below
+    1e-12; a folded branch, i.e. several steady states) carry ``warnings``.
+    """
+    R, F, f = validate_parameters(R, F, f)
+    t0 = time.perf_counter()
+    tol = float(tol)
+    if not (0.0 < tol < 1.0):
+        raise LeidenfrostError(f"tol must satisfy 0 < tol < 1; got {tol!r}")
+    ctol = max(float(continuation_tol), tol)
+
+    def fail(msg, cont=None):
+        sol = LeidenfrostSolution(R=R, F=F, f=f, converged=False, message=msg, tol=tol,
+                                  run_time=time.perf_counter() - t0,
+                                  continuation={} if cont is None else asdict(cont))
+        if raise_on_failure:
+            raise LeidenfrostConvergenceError(msg, sol)
+        return sol
+
+    x, Z, p, cinfo = continuation_in_R(R, F, f, tol=ctol, n_max=n_max, time_limit=time_limit)
+    if not cinfo.converged:
+        return fail("continuation failed: " + cinfo.message, cinfo)
+    prob = _Problem(R, F, f)
+    x, Z, p, prob, _, info = solve_on_mesh(prob, x, Z, p, tol, n_max=n_max, coarsen=True)
+    if not info.converged:
+        return fail(f"final solve at tol {tol:g} failed: " + info.message, cinfo)
+    err_comp = {}
+    if estimate_error:
+        xr = _refine(x)
+        Zr = _interpolate(prob, x, Z, p, xr)
+        Zr, pr, prob, ninfo = newton_collocation(prob, xr, Zr, p.copy(), xtol=max(1e-6 * tol, 1e-13))
+        if not ninfo.converged:
+            return fail("solve on the refined mesh (error estimate) failed: " + ninfo.message, cinfo)
+        err_comp = _compare_in_s((prob, x, Z, p), (prob, xr, Zr, pr))
+        x, Z, p = xr, Zr, pr
+    ver = verify_solution(prob, x, Z, p)
+    d = _derived_profiles(prob, Z, p)
+    warn = []
+    problems = []
+    limit = max(_VERIFY_FACTOR * tol, 1e-8)
+    for key in ("mass", "hydrostatics", "heat", "bc"):
+        if not (ver[key] <= limit):
+            problems.append(f"{key} residual {ver[key]:.3g} > {limit:.3g}")
+    if not (ver["collocation"] <= 10.0 * tol):
+        problems.append(f"collocation residual {ver['collocation']:.3g} > 10 tol")
+    if np.any(d["exp_arg"] >= _EXP_MAX) or np.any(~np.isfinite(Z)):
+        problems.append("temperature outside the double-precision range (T Z below 1e-304)")
+    if problems:
+        return fail("verification failed: " + "; ".join(problems), cinfo)
+
+    xs, Zs, fs, _ = _lobatto_sample(prob, x, Z, p)
+    ds_ = _derived_profiles(prob, Zs, p)
+    k = int(np.argmax(ds_["nu"]))
+    nu_max = float(ds_["nu"][k])
+    gap_min = float(ds_["gap"][k])
+    below = np.nonzero(ds_["nu"][k:] < 0.5 * nu_max)[0]
+    if below.size:
+        j = k + int(below[0])
+        nu1, nu2 = ds_["nu"][j - 1], ds_["nu"][j]
+        y1, y2 = ds_["y"][j - 1], ds_["y"][j]
+        y_top = float(y1 + (0.5 * nu_max - nu1) * (y2 - y1) / (nu2 - nu1))
+    else:
+        y_top = 1.0
+    log_P_lid = float(d["log_P"][-1])
+    if gap_min < 1e-12:
+        warn.append(f"the cluster comes within {gap_min:.3g} of close packing (< 1e-12): a "
+                    "mathematical solution of the model, physically meaningless there")
+    if cinfo.folds:
+        warn.append("the solution branch folds at R = " + ", ".join(f"{r:.6g}" for r in cinfo.folds)
+                    + ": several steady states exist; this is the one continued from R = 0")
+    err = max(err_comp.values()) if err_comp else math.nan
+    return LeidenfrostSolution(
+        R=R, F=F, f=f, converged=True, message="converged", y=d["y"], n=d["n"], nu=d["nu"],
+        gap=d["gap"], T=d["T"], log_T=d["theta"], P=d["P"], log_P=d["log_P"], q=d["q"],
+        mu=d["mu"], heat_flux_wall=float(d["q"][0]), P_wall=float(d["P"][0]),
+        P_lid=float(math.exp(log_P_lid)) if log_P_lid > -745 else 0.0, log_P_lid=log_P_lid,
+        nu_max=nu_max, gap_min=gap_min, y_nu_max=float(ds_["y"][k]), y_cluster_top=y_top,
+        T_min=float(np.min(d["T"])), residual=ver["collocation"], verification=ver,
+        mesh_size=int(x.size), error_estimate=err, error_components=err_comp,
+        run_time=time.perf_counter() - t0, tol=tol, continuation=asdict(cinfo), warnings=warn,
+        _state=(prob, x, Z, p))
