@@ -112,12 +112,13 @@ def isothermal_profile(F, f, n_points=400):
     Pressure is the variable: on a grid uniform in ln P between P_lid and
     P_0 = P_lid + F f, nu follows from the inverted equation of state and the
     height from y = integral dmu / n with mu = (P_0 - P)/F (trapezoid rule on the
-    ln P grid, refined until y is stable to 1e-9); P_lid is found by Brent's method
-    on ln P_lid so that y(lid) = 1.  F = 0 gives the uniform state nu = f nu_c.
+    ln P grid; a grid uniform in mass when ln(P_0/P_lid) < 1), and P_lid is found by
+    Brent's method on ln P_lid so that y(lid) = 1, bracketed by n(lid) <= f <= n(0).
+    F = 0 gives the uniform state nu = f nu_c.
 
-    Returns dict with y, chi, mu, P (arrays, wall to lid) and p0 = ln P_0.
-    Accuracy ~1e-8 in y at n_points = 400 (the guess for the BVP; the R -> 0
-    test uses an independent ODE integration).
+    Returns dict with y, chi, mu, P (arrays, wall to lid) and p0 = ln P_0.  It is the
+    starting guess of the BVP (trapezoid rule, accuracy ~1e-5 at n_points = 400); the
+    R -> 0 test compares the BVP solution with an independent ODE integration.
     """
     F, f = float(F), float(f)
     if F == 0.0:
@@ -132,18 +133,28 @@ def isothermal_profile(F, f, n_points=400):
     def profile(lp_lid):
         p_lid = math.exp(lp_lid)
         P0 = p_lid + F * f
-        lam = math.log(P0 / p_lid)
-        psi = math.log(P0) - u * lam
-        chi = logit_from_zeta(psi)
-        n = state_from_logit(chi).n_hat
-        mu = -np.expm1(psi - math.log(P0)) * P0 / F            # (P0 - P)/F, no cancellation
-        dmu = np.diff(mu)
-        y = np.concatenate([[0.0], np.cumsum(0.5 * (1.0 / n[1:] + 1.0 / n[:-1]) * dmu)])
-        return y, chi, mu, np.exp(psi), math.log(P0)
+        lam = math.log1p(F * f / p_lid)
+        if lam > 1.0:              # strong stratification: a grid uniform in ln P
+            psi = math.log(P0) - u * lam
+            mu = -np.expm1(psi - math.log(P0)) * P0 / F          # (P0 - P)/F, no cancellation
+        else:                      # weak: a grid uniform in mass (ln P would lose digits)
+            mu = f * u
+            psi = np.log(p_lid + F * (f - mu))
+        n = state_from_logit(logit_from_zeta(psi)).n_hat
+        y = np.concatenate([[0.0], np.cumsum(0.5 * (1.0 / n[1:] + 1.0 / n[:-1]) * np.diff(mu))])
+        return y, logit_from_zeta(psi), mu, np.exp(psi), math.log(P0)
 
-    lo, hi = -80.0, 30.0
-    lp = brentq(lambda a: profile(a)[0][-1] - 1.0, lo, hi, xtol=1e-13, rtol=1e-13)
+    # n decreases with height and averages f, so n(lid) <= f <= n(0): P_lid lies below
+    # P(n = f) (where y(lid) <= 1) and above P(n = f) - F f (where y(lid) >= 1)
+    chi_f = math.log(f / (1.0 - f))
+    s_f = state_from_logit(np.array([chi_f]))
+    P_f = float(s_f.n_hat[0] * math.exp(s_f.log_Z[0]))
+    hi = math.log(P_f)
+    lo = math.log(P_f - F * f) if P_f > 2.0 * F * f else math.log(P_f) - 2.0 * F - 50.0
+    lp = brentq(lambda a: profile(a)[0][-1] - 1.0, lo, hi, xtol=1e-15, rtol=1e-15)
     y, chi, mu, P, p0 = profile(lp)
+    if not abs(y[-1] - 1.0) < 1e-6:
+        raise RuntimeError(f"isothermal profile: lid height {y[-1]!r} instead of 1")
     return dict(y=y / y[-1], chi=chi, mu=mu, P=P, p0=p0)
 
 
@@ -607,7 +618,7 @@ def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=10, coarsen=
 
     Each round: :func:`newton_collocation`, :func:`estimate_mesh_error`; if the largest
     interval error exceeds tol, :func:`adapt_mesh` and interpolate (in arclength mode
-    only the first solve is in arclength mode, later ones at the R it found).  Fails when
+    later solves keep R free on the hyperplane through the point found).  Fails when
     Newton fails, when the mesh would need more than n_max intervals, or after
     max_mesh_iter rounds.  Returns (x, Z, p, prob, arclength, MeshSolveInfo).
     """
@@ -633,11 +644,16 @@ def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=10, coarsen=
         if x.size - 1 >= n_max:
             break
         xn = adapt_mesh(x, err, tol, n_max=n_max, coarsen=coarsen)
-        # re-solve on the new mesh at the R just found: a small, purely discretisation
-        # change, whereas keeping the arclength constraint would let the point slide along
-        # a steep branch and the mesh chase it
-        arclength = None
-        Z = _interpolate(prob, x, Z, p, xn)
+        Zn = _interpolate(prob, x, Z, p, xn)
+        if arclength is not None:
+            # re-solve on the new mesh on the hyperplane through the point just found
+            # (ds = 0): keeping the old anchor would let the point slide along a steep
+            # branch and the mesh chase it, and a natural solve at fixed R is
+            # ill-conditioned where the branch is nearly vertical
+            tau_v = _interp_linear(x, arclength[2], xn)
+            v_new = _pack(Zn, p)
+            arclength = (math.log(prob.R), v_new, tau_v, arclength[3], 0.0, _arc_weight(v_new))
+        Z = Zn
         x = xn
     return x, Z, p, prob, arclength, MeshSolveInfo(
         False, f"mesh error {emax:.2g} > tol after {k} rounds (at most {n_max} intervals)", its, k, emax)
@@ -705,8 +721,9 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     the density there crosses the flat part of the equation of state; a turn of the
     branch (fold, several steady states) is detected as a sign change of d lnR/ds and
     recorded.  The step length ds doubles after corrections in <= 3 Newton iterations
-    and is cut by 0.35 after a failure.  The last step is aimed at ln R exactly and
-    solved in natural mode at the target.
+    and is cut by 0.35 after a failure.  A step reaching or passing the target is
+    refined by a secant iteration on ds until ln R matches it to 1e-10, then polished by
+    a natural solve at R itself.
     Fails when ds < ds_min, after max_steps steps or after time_limit seconds; the last
     converged state is returned with R_reached.  Returns (x, Z, p, ContinuationInfo).
     """
@@ -740,39 +757,63 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
         return x, Z, p, ContinuationInfo(True, "converged", steps, failed, newton, R)
     tau = _tangent(prob, x, Z, p, (np.zeros(NVAR * x.size + NPAR), 1.0))
     ds = min(0.5, lam_t - lam)
+
+    def arc_step(x, Z, p, lam, tau, ds):
+        v = _pack(Z, p)
+        Zg, pg = _unpack(v + ds * tau[0], x.size - 1)
+        arc = (lam, v, tau[0], tau[1], ds, _arc_weight(v))
+        prg = _Problem(math.exp(min(lam + ds * tau[1], 700.0)), F, f)
+        return solve_on_mesh(prg, x, Zg, pg, tol, n_max=n_max, arclength=arc)
+
     while steps < max_steps:
         if time_limit is not None and time.perf_counter() - t0 > time_limit:
             return x, Z, p, ContinuationInfo(False, f"time limit of {time_limit:g} s reached at "
                                              f"R = {math.exp(lam):.6g}", steps, failed, newton,
                                              math.exp(lam), folds)
         steps += 1
-        v = _pack(Z, p)
         tv, tl = tau
-        final = tl > 0 and lam + ds * tl >= lam_t
-        if final:                                        # land on the target in natural mode
-            dsf = (lam_t - lam) / tl
-            Zg, pg = _unpack(v + dsf * tv, x.size - 1)
-            xn, Zn, pn, prn, _, info = solve_on_mesh(_Problem(R, F, f), x, Zg, pg, tol, n_max=n_max)
-        else:
-            Zg, pg = _unpack(v + ds * tv, x.size - 1)
-            arc = (lam, v, tv, tl, ds, _arc_weight(v))
-            prg = _Problem(math.exp(lam + ds * tl), F, f)
-            xn, Zn, pn, prn, _, info = solve_on_mesh(prg, x, Zg, pg, tol, n_max=n_max, arclength=arc)
+        if tl > 0 and lam + ds * tl > lam_t:
+            ds = (lam_t - lam) / tl                      # aim at the target
+        xn, Zn, pn, prn, _, info = arc_step(x, Z, p, lam, tau, ds)
         newton += info.newton_iterations
         if _DEBUG:
-            print(f"  step {steps} R={prn.R:.6g} ds={ds:.3g} tau_l={tl:.3g} final={final} "
+            print(f"  step {steps} R={prn.R:.6g} ds={ds:.3g} tau_l={tl:.3g} "
                   f"conv={info.converged} newton={info.newton_iterations} nodes={xn.size} {info.message}")
         if not info.converged:
             failed += 1
-            ds = 0.35 * (dsf if final else ds)
+            ds *= 0.35
             if ds < ds_min:
                 break
             continue
-        if final:
-            return xn, Zn, pn, ContinuationInfo(True, "converged", steps, failed, newton, R, folds)
+        ln = math.log(prn.R)
+        if ln >= lam_t - 1e-12 * max(1.0, abs(lam_t)):
+            # landed on or beyond the target: secant in ds between this point and the
+            # last one until ln R hits the target, then a natural solve at R itself
+            lo, l_lo, hi, l_hi = 0.0, lam, ds, ln
+            for _ in range(12):
+                if abs(l_hi - lam_t) <= 1e-10 * max(1.0, abs(lam_t)):
+                    break
+                dst = lo + (lam_t - l_lo) * (hi - lo) / (l_hi - l_lo)
+                xt, Zt, pt, prt, _, it = arc_step(x, Z, p, lam, tau, dst)
+                newton += it.newton_iterations
+                steps += 1
+                if not it.converged:
+                    break
+                lt = math.log(prt.R)
+                if lt >= lam_t:
+                    hi, l_hi, xn, Zn, pn = dst, lt, xt, Zt, pt
+                else:
+                    lo, l_lo = dst, lt
+                    xn, Zn, pn = xt, Zt, pt
+            xf, Zf, pf, prf, _, info = solve_on_mesh(_Problem(R, F, f), xn, Zn, pn, tol, n_max=n_max)
+            newton += info.newton_iterations
+            if info.converged:
+                return xf, Zf, pf, ContinuationInfo(True, "converged", steps, failed, newton, R, folds)
+            return x, Z, p, ContinuationInfo(False, "solve at the target R after continuation failed: "
+                                             + info.message, steps, failed + 1, newton,
+                                             math.exp(lam), folds)
         tau_old = (_interp_linear(x, tv, xn), tl) if xn.size != x.size or np.any(xn != x) else tau
-        x, Z, p, prob = xn, Zn, pn, prn
-        lam = math.log(prob.R)
+        x, Z, p, prob, lam = xn, Zn, pn, prn, ln
         tau = _tangent(prob, x, Z, p, tau_old)
         if tau[1] * tl < 0:
             folds.append(prob.R)
@@ -991,7 +1032,9 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     """Solve the static granular Leidenfrost equations (paper Eq. 8) for (R, F, f).
 
     Method (see the module docstring): pseudo-arclength continuation in ln R from the
-    exact isothermal profile (:func:`continuation_in_R`, tolerance ``continuation_tol``),
+    exact isothermal profile (:func:`continuation_in_R` at the mesh tolerance
+    ``continuation_tol``, independent of ``tol``: coarser continuation meshes make the
+    Newton corrections less reliable),
     then an adaptive collocation solve at R to the relative residual ``tol``
     (:func:`solve_on_mesh`), then a Newton solve on the mesh with every interval halved
     (its difference to the first gives ``error_estimate``; the refined solution is the
@@ -1018,7 +1061,7 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     tol = float(tol)
     if not (0.0 < tol < 1.0):
         raise LeidenfrostError(f"tol must satisfy 0 < tol < 1; got {tol!r}")
-    ctol = max(float(continuation_tol), tol)
+    ctol = float(continuation_tol)
 
     def fail(msg, cont=None):
         sol = LeidenfrostSolution(R=R, F=F, f=f, converged=False, message=msg, tol=tol,
@@ -1090,3 +1133,112 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
         mesh_size=int(x.size), error_estimate=err, error_components=err_comp,
         run_time=time.perf_counter() - t0, tol=tol, continuation=asdict(cinfo), warnings=warn,
         _state=(prob, x, Z, p))
+
+
+# ----------------------------------------------------------------------------------
+# the MD comparison and output
+def params_from_md_run(run):
+    """(R, F, f) of a finished Leidenfrost MD run (path or xarray Dataset; docs/run-outputs.md).
+
+    Uses the run's measured ``R``, ``F``, ``f`` (variables or attributes); where they are
+    missing they are derived from the run itself: R = (1 - r) H^2, F = g H / T_b with T_b
+    the measured gas temperature next to the wall (variable ``T_b``, not the wall
+    setting), f = nu / nu_c, H = ``Ly`` (d = m = 1).  When both are present they must
+    agree to 1e-6 relative, else ValueError.  Returns a dict with R, F, f and the MD
+    provenance used (T_b, T_b_err, H, g, r, N, seed, tc where present).
+    """
+    import xarray as xr
+
+    ds = run
+    close = False
+    if not isinstance(run, xr.Dataset):
+        ds = xr.open_dataset(run)
+        close = True
+    try:
+        def get(name):
+            if name in ds.variables:
+                return float(np.asarray(ds[name].values).ravel()[0])
+            if name in ds.attrs:
+                return float(ds.attrs[name])
+            return None
+
+        scene = ds.attrs.get("scene")
+        if scene is not None and str(scene) != "leidenfrost":
+            raise ValueError(f"run is a {scene!r} run, not a leidenfrost run")
+        info = {k: get(k) for k in ("T_b", "T_b_err", "g", "r", "N", "seed", "tc")}
+        info["H"] = get("Ly")
+        nu = get("nu")
+        derived = {}
+        if None not in (info["r"], info["H"]):
+            derived["R"] = (1.0 - info["r"]) * info["H"] ** 2
+        if None not in (info["g"], info["H"], info["T_b"]) and info["T_b"] > 0:
+            derived["F"] = info["g"] * info["H"] / info["T_b"]
+        if nu is not None:
+            derived["f"] = nu / NU_C
+        out = {}
+        for k in ("R", "F", "f"):
+            v = get(k)
+            if v is None:
+                if k not in derived:
+                    raise ValueError(f"run has no {k!r} and it cannot be derived from its attributes")
+                v = derived[k]
+            elif k in derived and not math.isclose(v, derived[k], rel_tol=1e-6, abs_tol=1e-12):
+                raise ValueError(f"run's {k} = {v!r} disagrees with the value {derived[k]!r} derived "
+                                 "from its own attributes")
+            out[k] = v
+        out.update({k: v for k, v in info.items() if v is not None})
+        return out
+    finally:
+        if close:
+            ds.close()
+
+
+def solve_md_run(run, **kwargs):
+    """Solve the hydrodynamics with the (R, F, f) measured in an MD run: (solution, params)."""
+    params = params_from_md_run(run)
+    return solve_leidenfrost(params["R"], params["F"], params["f"], **kwargs), params
+
+
+def solution_to_dataset(sol, n_uniform=1001, provenance=None):
+    """xarray Dataset of a solution: node profiles (dim ``node``), a uniform-y resampling
+    (dim ``y_uniform``), scalars and diagnostics as attributes, units on every variable."""
+    import json
+
+    import xarray as xr
+
+    from . import __version__
+
+    units = dict(y="H", n="n_c = 4 nu_c/(pi d^2)", nu="1", gap="1", T="T_b", log_T="1",
+                 P="n_c T_b", log_P="1", q="T_b^1.5 m^-0.5 d^-1 H^-1")
+    names = dict(y="height", n="number density", nu="area fraction", gap="nu_c - nu",
+                 T="granular temperature", log_T="ln T", P="pressure", log_P="ln P",
+                 q="upward heat flux -kappa T^1/2 dT/dy")
+    data = {}
+    attrs = dict(R=sol.R, F=sol.F, f=sol.f, converged=int(sol.converged), message=sol.message,
+                 package_version=__version__, solver="granular.leidenfrost_hydro.solve_leidenfrost",
+                 tol=sol.tol, run_time_seconds=sol.run_time,
+                 created=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+    if sol.converged:
+        for k in units:
+            data[k] = xr.Variable(("node",), np.asarray(getattr(sol, k)),
+                                  attrs=dict(units=units[k], long_name=names[k]))
+        yu = np.linspace(0.0, 1.0, int(n_uniform))
+        prof = sol.at(yu)
+        for k in units:
+            data[k + "_uniform"] = xr.Variable(("y_uniform",), prof[k],
+                                               attrs=dict(units=units[k], long_name=names[k] +
+                                                          " on a uniform grid in y"))
+        for k in ("heat_flux_wall", "P_wall", "P_lid", "log_P_lid", "nu_max", "gap_min", "y_nu_max",
+                  "y_cluster_top", "T_min", "residual", "error_estimate", "mesh_size"):
+            attrs[k] = getattr(sol, k)
+        attrs["verification"] = json.dumps(sol.verification)
+        attrs["error_components"] = json.dumps(sol.error_components)
+        attrs["warnings"] = json.dumps(sol.warnings)
+    attrs["continuation"] = json.dumps(sol.continuation)
+    if provenance:
+        attrs.update({k: (json.dumps(v) if isinstance(v, (dict, list)) else v)
+                      for k, v in provenance.items()})
+    ds = xr.Dataset(data, attrs=attrs)
+    if "y" in ds:
+        ds = ds.assign_coords(node=np.arange(ds.sizes["node"]))
+    return ds

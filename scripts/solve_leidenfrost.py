@@ -1,0 +1,118 @@
+"""Solve the static granular Leidenfrost hydrodynamics (paper Eqs. 8) and write a netCDF profile.
+
+    python scripts/solve_leidenfrost.py --R 289.3066 --F 0.6793 --f 0.5543 --out profile.nc
+    python scripts/solve_leidenfrost.py --from-run results/runs/leidenfrost/RUN.nc --out hydro.nc
+
+With ``--from-run`` the (R, F, f) measured in a finished Leidenfrost MD run are used
+(T_b = the gas temperature measured next to the wall; docs/run-outputs.md); explicit
+--R/--F/--f override single values.  The output holds the profiles at the solver's
+nodes (dim ``node``: y, n, nu, gap, T, log_T, P, log_P, q) and on a uniform grid
+(dim ``y_uniform``), with units, and the parameters, diagnostics (converged, residual,
+verification, error estimate, mesh size, run time) and provenance as attributes.
+It is written atomically (temporary name, then rename).  A solve that does not
+converge still writes the file (converged = 0, message says why, no profiles) and
+exits with status 2; bad input exits with status 1 before any work.
+
+Under Snakemake's ``script:`` directive: input ``run`` (optional), output[0], params
+``R``, ``F``, ``f``, ``tol`` (optional), log[0] (optional).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+import time
+
+
+def parser():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--R", type=float, help="heat-loss parameter R = (1 - r) H^2 / d^2 (>= 0)")
+    p.add_argument("--F", type=float, help="gravity parameter F = m g H / T_b (>= 0)")
+    p.add_argument("--f", type=float, help="filling f = mean(nu) / nu_c, 0 < f < 1")
+    p.add_argument("--from-run", dest="from_run", help="Leidenfrost MD run (netCDF) to take R, F, f from")
+    p.add_argument("--tol", type=float, default=1e-6, help="collocation residual tolerance (default 1e-6)")
+    p.add_argument("--n-uniform", type=int, default=1001, help="points of the uniform-y resampling")
+    p.add_argument("--time-limit", type=float, default=300.0, help="give up after this many seconds")
+    p.add_argument("--out", required=True, help="output netCDF path")
+    return p
+
+
+def _write_atomic(ds, path):
+    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
+    tmp = f"{path}.tmp{os.getpid()}"
+    try:
+        ds.to_netcdf(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    from granular import leidenfrost_hydro as lh
+
+    provenance = {"command": " ".join(["python", "scripts/solve_leidenfrost.py"]
+                                      + [shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:])])}
+    params = {}
+    try:
+        if args.from_run:
+            params = lh.params_from_md_run(args.from_run)
+            provenance["md_run"] = os.path.abspath(args.from_run)
+            provenance["md_params"] = {k: v for k, v in params.items() if k not in ("R", "F", "f")}
+        for k in ("R", "F", "f"):
+            if getattr(args, k) is not None:
+                params[k] = getattr(args, k)
+        missing = [k for k in ("R", "F", "f") if k not in params]
+        if missing:
+            raise lh.LeidenfrostError("missing parameter(s) " + ", ".join(missing)
+                                      + ": give --R/--F/--f or --from-run")
+        R, F, f = lh.validate_parameters(params["R"], params["F"], params["f"])
+    except (ValueError, FileNotFoundError, OSError) as exc:
+        print(f"solve_leidenfrost: error: {exc}", file=sys.stderr)
+        return 1
+    print(f"solving R = {R:.8g}, F = {F:.8g}, f = {f:.8g} (tol {args.tol:g})", file=sys.stderr)
+    t0 = time.perf_counter()
+    sol = lh.solve_leidenfrost(R, F, f, tol=args.tol, time_limit=args.time_limit, raise_on_failure=False)
+    ds = lh.solution_to_dataset(sol, n_uniform=args.n_uniform, provenance=provenance)
+    _write_atomic(ds, args.out)
+    dt = time.perf_counter() - t0
+    if sol.converged:
+        print(f"converged in {dt:.2f} s: {sol.mesh_size} nodes, residual {sol.residual:.2g}, "
+              f"error estimate {sol.error_estimate:.2g}, nu_max {sol.nu_max:.6f} at y = "
+              f"{sol.y_nu_max:.4f}, cluster top y = {sol.y_cluster_top:.4f}, ln P_lid = "
+              f"{sol.log_P_lid:.6g}, wall heat flux {sol.heat_flux_wall:.6g}", file=sys.stderr)
+        for w in sol.warnings:
+            print("warning: " + w, file=sys.stderr)
+        print(f"wrote {args.out}", file=sys.stderr)
+        return 0
+    print(f"NOT CONVERGED after {dt:.2f} s: {sol.message}; wrote diagnostics to {args.out}",
+          file=sys.stderr)
+    return 2
+
+
+def _argv_from_snakemake(smk):
+    argv = ["--out", str(smk.output[0])]
+    if "run" in smk.input.keys():
+        argv += ["--from-run", str(smk.input.run)]
+    for k in ("R", "F", "f", "tol"):
+        if k in smk.params.keys():
+            argv += [f"--{k}", str(smk.params[k])]
+    return argv
+
+
+if __name__ == "__main__":
+    if "snakemake" in globals():
+        smk = globals()["snakemake"]
+        log = smk.log[0] if len(smk.log) else None
+        if log:
+            os.makedirs(os.path.dirname(os.path.abspath(log)) or ".", exist_ok=True)
+            sys.stderr = sys.stdout = open(log, "w", buffering=1)
+        code = main(_argv_from_snakemake(smk))
+        if code == 1:
+            raise SystemExit(code)
+    else:
+        raise SystemExit(main())
