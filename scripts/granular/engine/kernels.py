@@ -450,41 +450,39 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
             ctr[C_EVENTS] += 1
             kind = ev_kind[i]
             advance(i, t, x, y, vx, vy, tl, g, grav)
+            # every event ends with new predictions for i and, after a real collision, its partner j;
+            # one call site keeps the inlined predict (and the compile time) single
+            j = -1
             if kind == EV_PAIR:
                 j = ev_p[i]
                 if cnt[j] != ev_pc[i]:
                     ctr[C_STALE] += 1
-                    predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
-                            cnt, tree, P, prm, perx, pery, grav)
-                    continue
-                advance(j, t, x, y, vx, vy, tl, g, grav)
-                dx = min_image(x[j] - x[i], Lx, perx)
-                dy = min_image(y[j] - y[i], Ly, pery)
-                inv = 1.0 / np.sqrt(dx * dx + dy * dy)
-                nx = dx * inv
-                ny = dy * inv
-                vn = (vx[j] - vx[i]) * nx + (vy[j] - vy[i]) * ny
-                if vn < 0.0:
-                    rr = rest
-                    if tcon:
-                        if t - tlast[i] < tc or t - tlast[j] < tc:
-                            rr = 1.0
-                            ctr[C_TC_ELASTIC] += 1
-                        tlast[i] = t
-                        tlast[j] = t
-                    a = 0.5 * (1.0 + rr) * vn
-                    vx[i] += a * nx
-                    vy[i] += a * ny
-                    vx[j] -= a * nx
-                    vy[j] -= a * ny
-                    acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
-                    ctr[C_PAIR] += 1
-                cnt[i] += 1
-                cnt[j] += 1
-                predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
-                        cnt, tree, P, prm, perx, pery, grav)
-                predict(j, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
-                        cnt, tree, P, prm, perx, pery, grav)
+                    j = -1
+                if j >= 0:
+                    advance(j, t, x, y, vx, vy, tl, g, grav)
+                    dx = min_image(x[j] - x[i], Lx, perx)
+                    dy = min_image(y[j] - y[i], Ly, pery)
+                    inv = 1.0 / np.sqrt(dx * dx + dy * dy)
+                    nx = dx * inv
+                    ny = dy * inv
+                    vn = (vx[j] - vx[i]) * nx + (vy[j] - vy[i]) * ny
+                    if vn < 0.0:
+                        rr = rest
+                        if tcon:
+                            if t - tlast[i] < tc or t - tlast[j] < tc:
+                                rr = 1.0
+                                ctr[C_TC_ELASTIC] += 1
+                            tlast[i] = t
+                            tlast[j] = t
+                        a = 0.5 * (1.0 + rr) * vn
+                        vx[i] += a * nx
+                        vy[i] += a * ny
+                        vx[j] -= a * nx
+                        vy[j] -= a * ny
+                        acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
+                        ctr[C_PAIR] += 1
+                    cnt[i] += 1
+                    cnt[j] += 1
             elif kind == EV_SHELL:
                 ctr[C_REBUILD] += 1
                 err = rebuild(i, x, y, cx0, cy0, nl, nl_n, cell_of, slot, cell_n, cell_list, ncx, ncy, prm,
@@ -492,8 +490,6 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
                 if err != 0:
                     ctr[C_ERROR] = err
                     return err
-                predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
-                        cnt, tree, P, prm, perx, pery, grav)
             else:
                 ctr[C_WALL] += 1
                 w = ev_dir[i]
@@ -532,7 +528,11 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
                     vy[i] = sign * vn_new
                     vx[i] = vt
                 cnt[i] += 1
-                predict(i, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
+            for q in range(2):
+                k = i if q == 0 else j
+                if k < 0:
+                    break
+                predict(k, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
                         cnt, tree, P, prm, perx, pery, grav)
 
     return init_events, run
