@@ -62,8 +62,8 @@ kappa_fit:                  # analysis only: changing it reruns fits and figures
 
 leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravity
   equilibrate: 5000
-  collisions: 20000
-  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
+  collisions: 50000
+  bin_width: 2.0            # 2 d: the first bin (T_b) holds enough gas particles
   cases:
     # R, F, f are the paper's hydrodynamic parameters; H = sqrt(R/(1-r)), nu = f nu_c;
     # a smaller N than the paper's keeps (R, F, f) and narrows the box (L = N pi/4 / (nu H)).
@@ -76,7 +76,7 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       g: "1"
       r: "0.98815"
       N: 3000
-      T_wall: "230"
+      T_wall: "382"          # T_b/T_wall = 0.602 measured at T_wall = 230 (N = 3000): 230/0.602
       tc: ["0"]
       seeds: [1]
     fig7:
@@ -86,7 +86,7 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       g: "0.00067"
       r: "0.992"
       N: 3000
-      T_wall: "1.005"
+      T_wall: "1.72"         # measured (N = 3000): T_b/T_wall = 0.576, F = 0.1435 +- 0.0067
       tc: ["0"]
       seeds: [1]
   snapshot_case: fig7       # Fig. 6 draws the final configuration of this case
@@ -104,7 +104,7 @@ error_vs_time:              # standard error against CPU time (one figure, one t
     cooling: "0.875"
     conduction: "0.870"
     leidenfrost: fig7
-  solver_levels: 6          # solver accuracy levels for the solver's error against solve time
+  solver_levels: 5          # solver accuracy levels for the solver's error against solve time
 
 plots:                      # plotting options: a change reruns only that figure
   common:
@@ -115,7 +115,7 @@ plots:                      # plotting options: a change reruns only that figure
   fig2: {}
   fig3: {}
   fig4: {inset: true}
-  fig5: {logT: true, inset: true}
+  fig5: {logT: true, inset: false}   # inset: true = the paper's layout (n(y) inside the T(y) axes)
   fig6: {max_height: null}  # crop the snapshot at this height (d); null = whole box
-  fig7: {logT: true, inset: true}
+  fig7: {logT: true, inset: false}
   error_vs_time: {}

@@ -60,7 +60,7 @@ kappa_fit:
 leidenfrost:
   equilibrate: 20000
   collisions: 100000
-  bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
+  bin_width: 2.0
   cases:
     fig5:
       R: "289.3066"
@@ -69,7 +69,7 @@ leidenfrost:
       g: "1"
       r: "0.98815"
       N: 10000
-      T_wall: "230"
+      T_wall: "382"          # T_b/T_wall = 0.602 measured at T_wall = 230 (N = 3000): 230/0.602
       tc: ["0"]
       seeds: [1]
     fig7:
@@ -79,7 +79,7 @@ leidenfrost:
       g: "0.00067"
       r: "0.992"
       N: 7500
-      T_wall: "1.005"
+      T_wall: "1.72"         # measured (N = 3000): T_b/T_wall = 0.576, F = 0.1435 +- 0.0067
       tc: ["0"]
       seeds: [1]
   snapshot_case: fig7
@@ -104,7 +104,7 @@ plots:
   fig2: {}
   fig3: {}
   fig4: {inset: true}
-  fig5: {logT: true, inset: true}
+  fig5: {logT: true, inset: false}   # inset: true = the paper's layout (n(y) inside the T(y) axes)
   fig6: {max_height: null}
-  fig7: {logT: true, inset: true}
+  fig7: {logT: true, inset: false}
   error_vs_time: {}

@@ -4,10 +4,18 @@
         --out results/error_vs_time/solver.csv
 
 Solves the Leidenfrost problem with the (R, F, f) measured in ``--run`` at
-``--levels`` mesh tolerances tol = 1e-2 ... 1e-(levels+1) and takes the finest
-solve as the reference; the error of a level is the largest relative
-difference of T and of n from the reference, on the reference's grid. Rows:
-case, level, tol, nodes, solve_seconds (median of --repeat solves), error, converged.
+``--levels`` collocation tolerances tol = 1e-2 ... 1e-(levels+1) (continuation
+at max(tol, 1e-4), no refined-mesh error estimate: this study measures the
+error directly) and once more, as the reference, at tol/10 of the finest level
+(tol/3 or the finest level itself if that fails) with the solver's default
+continuation and its refined mesh (one more halving of every interval). The error of a
+level is ``leidenfrost_hydro.profile_difference`` against the reference:
+max(max |ln T - ln T_ref|, integral |n - n_ref| dy / f, relative wall heat flux).
+Solve time = median CPU seconds of ``--repeat`` solves (the continuation from the
+isothermal profile is included: it is part of every solve).
+
+Rows: case, level, tol, continuation_tol, nodes, solve_seconds, error, error_log_T,
+error_n_L1, error_heat_flux, converged, R, F, f.
 """
 import argparse
 import os
@@ -23,52 +31,61 @@ def parser():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--run", required=True, help="Leidenfrost MD run (its R, F, f are solved)")
     p.add_argument("--levels", type=int, default=6)
-    p.add_argument("--repeat", type=int, default=3, help="solves per level; the median time is reported")
+    p.add_argument("--repeat", type=int, default=3, help="solves per level; the median CPU time is reported")
     p.add_argument("--case", default="")
     p.add_argument("--out", required=True)
     return p
 
 
-def _profiles(sol):
-    """(y, T, n) arrays of a solution object or dataset."""
-    get = (lambda k: np.asarray(sol[k].values)) if hasattr(sol, "data_vars") else (lambda k: np.asarray(getattr(sol, k)))
-    return get("y"), get("T"), get("n")
+def _timed_solve(lh, R, F, f, repeat, **kw):
+    times, sol = [], None
+    for _ in range(max(1, repeat)):
+        t0 = time.process_time()
+        sol = lh.solve_leidenfrost(R, F, f, raise_on_failure=False, **kw)
+        times.append(time.process_time() - t0)
+        if not sol.converged:
+            break
+    return sol, float(np.median(times))
 
 
 def main(argv=None):
     args = parser().parse_args(argv)
     from granular import leidenfrost_hydro as lh
-    from granular.analysis import runio
 
-    ds = runio.open_run(args.run)
-    R, F, f = float(ds["R"]), float(ds["F"]), float(ds["f"])
+    p = lh.params_from_md_run(args.run)
+    R, F, f = float(p["R"]), float(p["F"]), float(p["f"])
+    case = args.case or os.path.basename(args.run)
     tols = [10.0 ** -(k + 2) for k in range(args.levels)]
-    sols, times = [], []
-    for tol in tols:
-        elapsed = []
-        for _ in range(max(1, args.repeat)):
-            t0 = time.process_time()
-            sol = lh.solve_leidenfrost(R, F, f, tol=tol)
-            elapsed.append(time.process_time() - t0)
-        sols.append(sol)
-        times.append(float(np.median(elapsed)))
-        print(f"tol {tol:.0e}: {np.median(elapsed):.3g} CPU s, {len(_profiles(sol)[0])} nodes")
-    yr, Tr, nr = _profiles(sols[-1])
+    for ref_tol in (tols[-1] / 10, tols[-1] / 3, tols[-1]):  # the finest tolerance that converges
+        ref, ref_time = _timed_solve(lh, R, F, f, 1, tol=ref_tol)
+        if ref.converged:
+            break
+        print(f"reference at tol {ref_tol:g} failed ({ref.message}); trying a coarser one")
+    else:
+        raise SystemExit(f"no reference solve converged: {ref.message}")
+    print(f"{case}: R = {R:.6g}, F = {F:.6g}, f = {f:.6g}; reference tol {ref_tol:g}: "
+          f"{ref.mesh_size} nodes, {ref_time:.2f} CPU s")
     rows = []
-    for k, (tol, sol, t) in enumerate(zip(tols, sols, times)):
-        y, T, n = _profiles(sol)
-        Ti = np.exp(np.interp(yr, y, np.log(T)))  # T spans decades: interpolate its logarithm
-        ni = np.interp(yr, y, n)
-        err = float(max(np.max(np.abs(Ti / Tr - 1)), np.max(np.abs(ni - nr)) / np.max(nr)))
-        rows.append({"case": args.case or os.path.basename(args.run), "level": k, "tol": tol, "nodes": len(y),
-                     "solve_seconds": t, "error": err if k < len(tols) - 1 else 0.0,
-                     "converged": int(bool(getattr(sol, "converged", True))),
-                     "R": R, "F": F, "f": f})
+    for k, tol in enumerate(tols):
+        ctol = max(tol, 1e-4)
+        sol, dt = _timed_solve(lh, R, F, f, args.repeat, tol=tol, continuation_tol=ctol, estimate_error=False)
+        row = {"case": case, "level": k, "tol": tol, "continuation_tol": ctol, "nodes": sol.mesh_size,
+               "solve_seconds": dt, "converged": int(sol.converged), "R": R, "F": F, "f": f}
+        if sol.converged:
+            d = lh.profile_difference(sol, ref)
+            row.update(error=d["error"], error_log_T=d["log_T"], error_n_L1=d["n_L1"],
+                       error_heat_flux=d["heat_flux_wall"])
+        else:
+            row.update(error=np.nan, message=sol.message)
+        rows.append(row)
+        print(f"tol {tol:.0e}: {dt:.3g} CPU s, {sol.mesh_size} nodes, error {row['error']:.3g}")
+    rows.append({"case": case, "level": len(tols), "tol": ref_tol, "continuation_tol": 1e-4,
+                 "nodes": ref.mesh_size, "solve_seconds": ref_time, "converged": 1, "error": 0.0,
+                 "R": R, "F": F, "f": f, "reference": 1})
     df = pd.DataFrame(rows)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)) or ".", exist_ok=True)
     df.to_csv(args.out + ".tmp", index=False, float_format="%.6g")
     os.replace(args.out + ".tmp", args.out)
-    print(df.to_string(index=False))
 
 
 def from_snakemake(smk):

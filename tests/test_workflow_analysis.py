@@ -240,7 +240,7 @@ def test_sweep_runs_and_options():
     assert sweep.PATTERNS["conduction"].format(**w) == "runs/conduction/nu0.750_g0.114_N4000_s1.nc"
     lf = sweep.runs(c, "leidenfrost")
     opts = sweep.cli_options(c, "leidenfrost", lf[0])
-    assert "--T-wall 230" in opts and "--r 0.98815" in opts and "--tc 0" in opts
+    assert f"--T-wall {c['leidenfrost']['cases']['fig5']['T_wall']}" in opts and "--r 0.98815" in opts and "--tc 0" in opts
 
 
 def test_default_budget_fits_the_machine():

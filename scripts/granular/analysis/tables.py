@@ -131,7 +131,7 @@ def error_vs_time_table(md_csv, solver_csv=None):
     if solver_csv:
         sv = pd.read_csv(solver_csv)
         frames.append(pd.DataFrame({"kind": "solver", "scene": "leidenfrost hydro", "point": sv["case"],
-                                    "method": "collocation", "quantity": "max rel. error of T, n vs finest",
+                                    "method": "collocation", "quantity": "max(|d ln T|, L1(dn)/f, d q_wall/q_wall) vs finest",
                                     "tol": sv["tol"], "nodes": sv["nodes"], "cpu_seconds": sv["solve_seconds"],
                                     "rel_err": sv["error"]}))
     return pd.concat(frames, ignore_index=True)

@@ -55,14 +55,22 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
         ok = solver["error"] > 0
         ax.loglog(solver.loc[ok, "solve_seconds"], solver.loc[ok, "error"], "D-", color="tab:purple", ms=4,
                   lw=0.8, label="solver vs finest level")
-        slope = loglog_slope(solver.loc[ok, "solve_seconds"], solver.loc[ok, "error"])
-        ax.text(0.04, 0.06, f"slope {slope:.2f}", transform=ax.transAxes, fontsize=7.5)
+        for _, row in solver[ok].iterrows():
+            ax.annotate(f"tol {row['tol']:.0e}, {int(row['nodes'])} nodes", (row["solve_seconds"], row["error"]),
+                        textcoords="offset points", xytext=(4, 2), fontsize=6)
+        t = solver.loc[ok, "solve_seconds"]
+        if len(t) and t.max() < 3 * t.min():
+            ax.text(0.04, 0.06, "solve time ~ flat: the continuation\nfrom the isothermal profile dominates",
+                    transform=ax.transAxes, fontsize=6.5)
+        else:
+            slope = loglog_slope(t, solver.loc[ok, "error"])
+            ax.text(0.04, 0.06, f"slope {slope:.2f}", transform=ax.transAxes, fontsize=7.5)
         ax.set_title("hydrodynamic solver (" + str(solver["case"].iloc[0]) + ")", fontsize=8.5)
         ax.legend(fontsize=6.5)
     else:
         ax.text(0.5, 0.5, "no solver data", ha="center", va="center", transform=ax.transAxes)
     ax.set_xlabel("solve time [s]", fontsize=8)
-    ax.set_ylabel("max relative error of T, n", fontsize=8)
+    ax.set_ylabel("error vs finest solve (ln T, n, heat flux)", fontsize=8)
     ax.tick_params(labelsize=7)
     for ax in axes.flat[:npanel]:
         for axis in (ax.xaxis, ax.yaxis):

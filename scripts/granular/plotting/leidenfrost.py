@@ -35,17 +35,30 @@ def _label(run):
 
 
 def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_label=""):
-    """Fig. 5 or 7: ``runs`` are the case's MD datasets (first = main), ``hydros`` their solutions."""
+    """Fig. 5 or 7: ``runs`` are the case's MD datasets (first = main), ``hydros`` their solutions.
+
+    With ``inset`` (the paper's layout) n(y) is an inset of the T(y) axes; without it (default,
+    easier to read when T spans decades) T(y) and n(y) are side by side.
+    """
+    import matplotlib.pyplot as plt
+
     main, hyd = runs[0], hydros[0]
-    fig, ax = style.new_figure(options)
-    y, T, Te, n, ne = _md_profiles(main)
     logT = options.get("logT", True)
-    ax.errorbar(y, T, yerr=Te, label=f"MD ({_label(main)})", **{**style.MD_STYLE, "ms": 4})
+    inset = options.get("inset", False)
+    if inset:
+        fig, ax = style.new_figure(options)
+    else:
+        w = options.get("width", 6.0)
+        fig, (ax, axn) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", 4.5)))
+    y, T, Te, n, ne = _md_profiles(main)
+    ax.errorbar(y, T, yerr=Te, label=f"MD ({_label(main)})", **{**style.MD_STYLE, "ms": 3.5})
     ax.plot(hyd["y"].values, hyd["T"].values, label="hydrodynamics, Eqs. (8)", **style.CURVE["hydro"])
-    for k, (run, h) in enumerate(zip(runs[1:], hydros[1:])):
-        yy, TT, _, _, _ = _md_profiles(run)
-        ax.plot(yy, TT, _EXTRA_MARKERS[k % len(_EXTRA_MARKERS)], ms=3, ls="none", color=f"C{k + 1}",
-                label=f"MD ({_label(run)})")
+    extra = []
+    for k, run in enumerate(runs[1:]):
+        yy, TT, _, nn, _ = _md_profiles(run)
+        mk = dict(marker=_EXTRA_MARKERS[k % len(_EXTRA_MARKERS)], ms=3, ls="none", color=f"C{k + 1}")
+        ax.plot(yy, TT, label=f"MD ({_label(run)})", **mk)
+        extra.append((yy, nn, mk))
     if logT:
         ax.set_yscale("log")
     ax.set_xlabel(r"height $y/H$")
@@ -61,19 +74,23 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
                  rf"$H = {float(main.attrs['Ly']):.2f}$, $L = {float(main.attrs['Lx']):.2f}$")
     if converged is False:
         lines.append("SOLVER DID NOT CONVERGE")
-    style.param_box(ax, "\n".join(lines), loc="lower left" if not logT else "upper right")
+    style.param_box(ax, "\n".join(lines), loc="upper right")
     style.apply_limits(ax, options)
-    ax.legend(loc=options.get("legend_loc", "center right" if logT else "upper right"))
-    if options.get("inset", True):
-        ins = ax.inset_axes([0.1, 0.1, 0.36, 0.36] if logT else [0.55, 0.35, 0.4, 0.35])
-        if logT:  # keep the inset clear of the text box (upper right) and the legend
-            ins.set_position([0.1, 0.1, 0.36, 0.36])
-        ins.errorbar(y, n, yerr=ne, **{**style.MD_STYLE, "ms": 2.5, "capsize": 1.5})
-        ins.plot(hyd["y"].values, hyd["n"].values, **style.CURVE["hydro"])
-        ins.set_xlabel(r"$y/H$", fontsize=7, labelpad=1)
-        ins.set_ylabel(r"$n/n_c$", fontsize=7, labelpad=1)
-        ins.tick_params(labelsize=6.5)
-        ins.set_ylim(bottom=0)
+    ax.legend(loc=options.get("legend_loc", "lower left"))
+    if inset:
+        axn = ax.inset_axes([0.62, 0.3, 0.35, 0.33])
+        axn.tick_params(labelsize=6.5)
+    axn.errorbar(y, n, yerr=ne, **{**style.MD_STYLE, "ms": 2.5 if inset else 3.5, "capsize": 1.5})
+    axn.plot(hyd["y"].values, hyd["n"].values, **style.CURVE["hydro"])
+    for yy, nn, mk in extra:
+        axn.plot(yy, nn, **mk)
+    axn.set_xlabel(r"height $y/H$", fontsize=7 if inset else None)
+    axn.set_ylabel(r"density $n/n_c$", fontsize=7 if inset else None)
+    axn.set_ylim(bottom=0)
+    if not inset:
+        axn.set_title("density", fontsize=10)
+        ax.set_title("temperature", fontsize=10)
+        fig.tight_layout()
     style.save(fig, paths, dpi)
 
 
