@@ -405,13 +405,15 @@ def logit_from_zeta(zeta, rtol=INVERSION_RTOL, maxiter=100):
     chi = np.where(done, zeta, chi)
     for _ in range(maxiter):
         s = state_from_logit(chi)
-        res = s.zeta - zeta
+        with np.errstate(invalid="ignore"):
+            res = np.where(done, 0.0, s.zeta - zeta)
         lo = np.where(res < 0.0, chi, lo)
         hi = np.where(res > 0.0, chi, hi)
         new = chi - res / s.dzeta
         out = ~((new > lo) & (new < hi))
         new = np.where(out, 0.5 * (lo + hi), new)
-        step = np.abs(new - chi)
+        with np.errstate(invalid="ignore"):
+            step = np.abs(new - chi)
         chi = np.where(done, chi, new)
         done = done | (step <= rtol * (1.0 + np.abs(chi))) | (res == 0.0)
         if np.all(done):

@@ -62,7 +62,8 @@ __all__ = [
     "LeidenfrostSolution", "LeidenfrostError", "validate_parameters", "isothermal_profile",
     "collocation_residual", "newton_collocation", "estimate_mesh_error", "adapt_mesh",
     "solve_on_mesh", "continuation_in_R", "verify_solution", "solve_leidenfrost",
-    "params_from_md_run", "solve_md_run", "solution_to_dataset",
+    "params_from_md_run", "solve_md_run", "solution_to_dataset", "profile_difference",
+    "LeidenfrostConvergenceError",
 ]
 
 # coordinate weights: ds/dy ~ ALPHA + BETA t'/(T_C + t)
@@ -551,17 +552,24 @@ def estimate_mesh_error(prob, x, Z, p):
     The collocation conditions make the residual r = z' - f(z) vanish at the nodes and
     the midpoints; it is sampled at the interior Lobatto points x_i + h/2 (1 +- sqrt(3/7)),
     divided by (1 + |f|) componentwise and combined into an rms over the interval
-    (Lobatto quadrature) and the components.  It is O(h^3) in smooth regions.
+    (Lobatto quadrature) and the components.  It is O(h^3) in smooth regions.  The part
+    below the rounding error of the interpolant's derivative, 64 eps (|z|/h + |f|), is
+    discarded, so that refinement cannot chase rounding noise.
     """
     with np.errstate(all="ignore"):
         fZ = prob.rhs(Z, p)
         h = np.diff(x)
         c = 0.5 * math.sqrt(3.0 / 7.0)
         r2 = 0.0
+        # rounding floor: the interpolant's derivative carries an error of ~eps |z| / h
+        # (large where chi ~ -t is huge in the near vacuum); residuals below it are noise
+        zmag = np.maximum(np.abs(Z[:, 1:]), np.abs(Z[:, :-1]))
         for off in (0.5 - c, 0.5 + c):
             val, der = _hermite(x, Z, fZ, x[:-1] + off * h)
             fq = prob.rhs(val, p)
-            r2 = r2 + ((der - fq) / (1.0 + np.abs(fq))) ** 2
+            noise = 64.0 * np.finfo(float).eps * (zmag / h + np.abs(fq))
+            r = np.maximum(np.abs(der - fq) - noise, 0.0)
+            r2 = r2 + (r / (1.0 + np.abs(fq))) ** 2
         rms = np.sqrt(np.sum(0.5 * r2, axis=0))
     return np.where(np.isfinite(rms), rms, np.inf)
 
@@ -643,7 +651,9 @@ def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=10, coarsen=
             return x, Z, p, prob, arclength, MeshSolveInfo(True, "converged", its, k, emax)
         if x.size - 1 >= n_max:
             break
-        xn = adapt_mesh(x, err, tol, n_max=n_max, coarsen=coarsen)
+        # coarsen only in the first round: afterwards refine only, so that the rounds
+        # cannot oscillate between meshes
+        xn = adapt_mesh(x, err, tol, n_max=n_max, coarsen=coarsen and k == 1)
         Zn = _interpolate(prob, x, Z, p, xn)
         if arclength is not None:
             # re-solve on the new mesh on the hyperplane through the point just found
@@ -719,10 +729,10 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     Arclength rather than natural continuation is needed: for (F, f) = (0.1414, 0.433)
     the branch is nearly vertical near R = 199, where the lid region empties and
     the density there crosses the flat part of the equation of state; a turn of the
-    branch (fold, several steady states) is detected as a sign change of d lnR/ds and
-    recorded.  The step length ds doubles after corrections in <= 3 Newton iterations
+    branch (fold, several steady states) is detected as a reversal of ln R by more than
+    1e-4 along the path and recorded.  The step length ds doubles after corrections in <= 3 Newton iterations
     and is cut by 0.35 after a failure.  A step reaching or passing the target is
-    refined by a secant iteration on ds until ln R matches it to 1e-10, then polished by
+    refined by a secant iteration on ds until ln R is within 1e-3 of it, then polished by
     a natural solve at R itself.
     Fails when ds < ds_min, after max_steps steps or after time_limit seconds; the last
     converged state is returned with R_reached.  Returns (x, Z, p, ContinuationInfo).
@@ -757,6 +767,8 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
         return x, Z, p, ContinuationInfo(True, "converged", steps, failed, newton, R)
     tau = _tangent(prob, x, Z, p, (np.zeros(NVAR * x.size + NPAR), 1.0))
     ds = min(0.5, lam_t - lam)
+    direction, extremum = 1.0, lam
+    last_failure = "none"
 
     def arc_step(x, Z, p, lam, tau, ds):
         v = _pack(Z, p)
@@ -781,6 +793,7 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
                   f"conv={info.converged} newton={info.newton_iterations} nodes={xn.size} {info.message}")
         if not info.converged:
             failed += 1
+            last_failure = info.message
             ds *= 0.35
             if ds < ds_min:
                 break
@@ -790,8 +803,8 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
             # landed on or beyond the target: secant in ds between this point and the
             # last one until ln R hits the target, then a natural solve at R itself
             lo, l_lo, hi, l_hi = 0.0, lam, ds, ln
-            for _ in range(12):
-                if abs(l_hi - lam_t) <= 1e-10 * max(1.0, abs(lam_t)):
+            for _ in range(8):
+                if abs(l_hi - lam_t) <= 1e-3:      # close enough for the natural polish
                     break
                 dst = lo + (lam_t - l_lo) * (hi - lo) / (l_hi - l_lo)
                 xt, Zt, pt, prt, _, it = arc_step(x, Z, p, lam, tau, dst)
@@ -815,14 +828,19 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
         tau_old = (_interp_linear(x, tv, xn), tl) if xn.size != x.size or np.any(xn != x) else tau
         x, Z, p, prob, lam = xn, Zn, pn, prn, ln
         tau = _tangent(prob, x, Z, p, tau_old)
-        if tau[1] * tl < 0:
-            folds.append(prob.R)
+        # a fold is a reversal of ln R along the branch by more than 1e-4 (sign flips of
+        # d lnR/ds on a nearly vertical stretch are noise, not folds)
+        if direction * (lam - extremum) >= 0.0:
+            extremum = lam
+        elif abs(lam - extremum) > 1e-4:
+            folds.append(math.exp(extremum))
+            direction, extremum = -direction, lam
         per_mesh = info.newton_iterations / info.mesh_iterations
         ds *= 2.0 if per_mesh <= 3 else (1.3 if per_mesh <= 5 else (1.0 if per_mesh <= 8 else 0.7))
         ds = min(ds, 2.0)
     return x, Z, p, ContinuationInfo(False, "continuation in R stalled (step below minimum or too "
-                                     f"many steps) at R = {math.exp(lam):.6g}", steps, failed, newton,
-                                     math.exp(lam), folds)
+                                     f"many steps) at R = {math.exp(lam):.6g}; last failure: "
+                                     + last_failure, steps, failed, newton, math.exp(lam), folds)
 
 
 # ----------------------------------------------------------------------------------
@@ -1104,7 +1122,7 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
 
     xs, Zs, fs, _ = _lobatto_sample(prob, x, Z, p)
     ds_ = _derived_profiles(prob, Zs, p)
-    k = int(np.argmax(ds_["nu"]))
+    k = int(np.argmin(ds_["gap"]))             # the gap keeps its precision where nu rounds to nu_c
     nu_max = float(ds_["nu"][k])
     gap_min = float(ds_["gap"][k])
     below = np.nonzero(ds_["nu"][k:] < 0.5 * nu_max)[0]
@@ -1242,3 +1260,26 @@ def solution_to_dataset(sol, n_uniform=1001, provenance=None):
     if "y" in ds:
         ds = ds.assign_coords(node=np.arange(ds.sizes["node"]))
     return ds
+
+
+def profile_difference(sol, ref):
+    """Error of solution ``sol`` against a (more accurate) reference ``ref``, at equal height.
+
+    Evaluated at the reference's nodes (dense at the layers): ``log_T`` = max |ln T - ln T_ref|
+    (relative temperature error), ``n_L1`` = integral |n - n_ref| dy / f (a shift of the
+    cluster's sharp top by dy costs about dy n_jump / f here, where a max-norm would be
+    O(1)), ``n_max`` = max |n - n_ref|, ``heat_flux_wall`` (relative), ``log_P_lid``
+    (relative), ``y_cluster_top`` (absolute), and ``error`` = max(log_T, n_L1,
+    heat_flux_wall), the number used in the error-against-time study.
+    """
+    pr = sol.at(ref.y)
+    dT = np.abs(pr["log_T"] - ref.log_T)
+    dn = np.abs(pr["n"] - ref.n)
+    n_L1 = float(np.sum(0.5 * (dn[1:] + dn[:-1]) * np.diff(ref.y))) / ref.f
+    out = dict(log_T=float(np.max(dT)), n_L1=n_L1, n_max=float(np.max(dn)),
+               heat_flux_wall=abs(sol.heat_flux_wall - ref.heat_flux_wall) / abs(ref.heat_flux_wall)
+               if ref.heat_flux_wall else abs(sol.heat_flux_wall),
+               log_P_lid=abs(sol.log_P_lid - ref.log_P_lid) / max(1.0, abs(ref.log_P_lid)),
+               y_cluster_top=abs(sol.y_cluster_top - ref.y_cluster_top))
+    out["error"] = max(out["log_T"], out["n_L1"], out["heat_flux_wall"])
+    return out
