@@ -62,7 +62,7 @@ __all__ = [
     "LeidenfrostSolution", "LeidenfrostError", "validate_parameters", "isothermal_profile",
     "collocation_residual", "newton_collocation", "estimate_mesh_error", "adapt_mesh",
     "solve_on_mesh", "continuation_in_R", "verify_solution", "solve_leidenfrost",
-    "params_from_md_run", "solve_md_run", "solution_to_dataset", "profile_difference",
+    "params_from_md_run", "solve_md_run", "solution_to_dataset", "profile_difference", "refine_solution",
     "LeidenfrostConvergenceError",
 ]
 
@@ -716,6 +716,7 @@ class ContinuationInfo:
     newton_iterations: int
     R_reached: float
     folds: list = field(default_factory=list)
+    seconds: float = math.nan
 
 
 def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=2000,
@@ -1090,6 +1091,7 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
         return sol
 
     x, Z, p, cinfo = continuation_in_R(R, F, f, tol=ctol, n_max=n_max, time_limit=time_limit)
+    cinfo.seconds = time.perf_counter() - t0
     if not cinfo.converged:
         return fail("continuation failed: " + cinfo.message, cinfo)
     prob = _Problem(R, F, f)
@@ -1098,13 +1100,25 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
         return fail(f"final solve at tol {tol:g} failed: " + info.message, cinfo)
     err_comp = {}
     if estimate_error:
-        xr = _refine(x)
-        Zr = _interpolate(prob, x, Z, p, xr)
-        Zr, pr, prob, ninfo = newton_collocation(prob, xr, Zr, p.copy(), xtol=max(1e-6 * tol, 1e-13))
-        if not ninfo.converged:
-            return fail("solve on the refined mesh (error estimate) failed: " + ninfo.message, cinfo)
-        err_comp = _compare_in_s((prob, x, Z, p), (prob, xr, Zr, pr))
-        x, Z, p = xr, Zr, pr
+        out = _refined_solve(prob, x, Z, p, tol)
+        if out is None:
+            return fail("solve on the refined mesh (error estimate) failed", cinfo)
+        err_comp = _compare_in_s((prob, x, Z, p), out)
+        prob, x, Z, p = out
+    return _finish(prob, x, Z, p, tol, t0, asdict(cinfo), err_comp, raise_on_failure)
+
+
+def _refined_solve(prob, x, Z, p, tol):
+    """Newton solve on the mesh with every interval halved, from the interpolated solution."""
+    xr = _refine(x)
+    Zr = _interpolate(prob, x, Z, p, xr)
+    Zr, pr, prob, ninfo = newton_collocation(prob, xr, Zr, p.copy(), xtol=max(1e-6 * tol, 1e-13))
+    return (prob, xr, Zr, pr) if ninfo.converged else None
+
+
+def _finish(prob, x, Z, p, tol, t0, cont, err_comp, raise_on_failure):
+    """Verify a collocation solution and build its LeidenfrostSolution (or fail loudly)."""
+    R, F, f = prob.R, prob.F, prob.f
     ver = verify_solution(prob, x, Z, p)
     d = _derived_profiles(prob, Z, p)
     warn = []
@@ -1118,7 +1132,13 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     if np.any(d["exp_arg"] >= _EXP_MAX) or np.any(~np.isfinite(Z)):
         problems.append("temperature outside the double-precision range (T Z below 1e-304)")
     if problems:
-        return fail("verification failed: " + "; ".join(problems), cinfo)
+        msg = "verification failed: " + "; ".join(problems)
+        sol = LeidenfrostSolution(R=R, F=F, f=f, converged=False, message=msg, tol=tol,
+                                  run_time=time.perf_counter() - t0, continuation=cont,
+                                  verification=ver)
+        if raise_on_failure:
+            raise LeidenfrostConvergenceError(msg, sol)
+        return sol
 
     xs, Zs, fs, _ = _lobatto_sample(prob, x, Z, p)
     ds_ = _derived_profiles(prob, Zs, p)
@@ -1137,8 +1157,9 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     if gap_min < 1e-12:
         warn.append(f"the cluster comes within {gap_min:.3g} of close packing (< 1e-12): a "
                     "mathematical solution of the model, physically meaningless there")
-    if cinfo.folds:
-        warn.append("the solution branch folds at R = " + ", ".join(f"{r:.6g}" for r in cinfo.folds)
+    folds = cont.get("folds") or []
+    if folds:
+        warn.append("the solution branch folds at R = " + ", ".join(f"{r:.6g}" for r in folds)
                     + ": several steady states exist; this is the one continued from R = 0")
     err = max(err_comp.values()) if err_comp else math.nan
     return LeidenfrostSolution(
@@ -1149,8 +1170,30 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
         nu_max=nu_max, gap_min=gap_min, y_nu_max=float(ds_["y"][k]), y_cluster_top=y_top,
         T_min=float(np.min(d["T"])), residual=ver["collocation"], verification=ver,
         mesh_size=int(x.size), error_estimate=err, error_components=err_comp,
-        run_time=time.perf_counter() - t0, tol=tol, continuation=asdict(cinfo), warnings=warn,
+        run_time=time.perf_counter() - t0, tol=tol, continuation=cont, warnings=warn,
         _state=(prob, x, Z, p))
+
+
+def refine_solution(sol, times=1):
+    """A solution re-solved on its mesh with every interval halved ``times`` times (Newton).
+
+    For reference solutions: each halving reduces the discretisation error ~16x; the
+    error components report the change made by the last halving.  Raises
+    LeidenfrostConvergenceError if a Newton solve fails.
+    """
+    sol.raise_if_failed()
+    t0 = time.perf_counter()
+    prob, x, Z, p = sol._state
+    err = {}
+    for _ in range(int(times)):
+        out = _refined_solve(prob, x, Z, p, sol.tol)
+        if out is None:
+            raise LeidenfrostConvergenceError("refined solve failed", sol)
+        err = _compare_in_s((prob, x, Z, p), out)
+        prob, x, Z, p = out
+    new = _finish(prob, x, Z, p, sol.tol, t0, sol.continuation, err, True)
+    new.run_time += sol.run_time
+    return new
 
 
 # ----------------------------------------------------------------------------------

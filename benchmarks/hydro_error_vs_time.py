@@ -1,0 +1,99 @@
+"""Leidenfrost solver: solution error against solve time for the paper's two cases.
+
+    python benchmarks/hydro_error_vs_time.py [--repeat 3] [--outdir results/benchmarks]
+
+For each case the reference is the tol = 1e-8 solution re-solved on its mesh halved once
+more (the last halving changes it by ~1e-12).  Each tolerance is solved ``--repeat`` times
+after a warm-up; the median wall time is reported (the machine is shared and noisy).
+The error is granular.leidenfrost_hydro.profile_difference(...)["error"]: the max of
+max |ln T - ln T_ref| and integral |n - n_ref| dy / f at equal height, and the relative
+error of the wall heat flux.  Writes hydro_error_vs_time.csv and .png (log-log).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+CASES = {"fig5": (289.3066, 0.6793, 0.5543), "fig7": (360.0, 0.1414, 0.433)}
+TOLS = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8]
+
+
+def run(repeat, outdir):
+    import pandas as pd
+
+    from granular import leidenfrost_hydro as lh
+
+    rows = []
+    for case, (R, F, f) in CASES.items():
+        lh.solve_leidenfrost(R, F, f)                               # warm-up
+        t0 = time.perf_counter()
+        ref = lh.refine_solution(lh.solve_leidenfrost(R, F, f, tol=1e-8), 1)
+        print(f"{case}: reference {ref.mesh_size} nodes in {time.perf_counter() - t0:.1f} s, "
+              f"last halving changed it by {ref.error_estimate:.1e}", flush=True)
+        for tol in TOLS:
+            times, sol = [], None
+            for _ in range(repeat):
+                t = time.perf_counter()
+                sol = lh.solve_leidenfrost(R, F, f, tol=tol, raise_on_failure=False)
+                times.append(time.perf_counter() - t)
+            row = dict(case=case, R=R, F=F, f=f, tol=tol, converged=int(sol.converged),
+                       solve_seconds=float(np.median(times)), solve_seconds_min=float(np.min(times)),
+                       continuation_seconds=sol.continuation.get("seconds"),
+                       nodes=sol.mesh_size, continuation_steps=sol.continuation.get("steps"),
+                       newton_iterations=sol.continuation.get("newton_iterations"),
+                       error_estimate=sol.error_estimate)
+            if sol.converged:
+                d = lh.profile_difference(sol, ref)
+                row.update(error=d["error"], err_log_T=d["log_T"], err_n_L1=d["n_L1"],
+                           err_heat_flux=d["heat_flux_wall"], err_y_top=d["y_cluster_top"],
+                           err_log_P_lid=d["log_P_lid"])
+            rows.append(row)
+            print(f"  tol {tol:.0e}: {row['solve_seconds']:.3f} s, {sol.mesh_size} nodes, "
+                  f"error {row.get('error', float('nan')):.2e}, estimate {sol.error_estimate:.2e}"
+                  + ("" if sol.converged else f"  NOT CONVERGED: {sol.message}"), flush=True)
+    df = pd.DataFrame(rows)
+    os.makedirs(outdir, exist_ok=True)
+    csv = os.path.join(outdir, "hydro_error_vs_time.csv")
+    df.to_csv(csv + ".tmp", index=False, float_format="%.4g")
+    os.replace(csv + ".tmp", csv)
+    plot(df, os.path.join(outdir, "hydro_error_vs_time.png"))
+    return df
+
+
+def plot(df, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for k, (case, g) in enumerate(df[df.converged == 1].groupby("case")):
+        c = f"C{k}"
+        R, F, f = g.iloc[0][["R", "F", "f"]]
+        ax.loglog(g.solve_seconds, g.error, "o-", color=c,
+                  label=f"{case}: R={R:g}, F={F:g}, f={f:g} (error vs reference)")
+        ax.loglog(g.solve_seconds, g.error_estimate, "x--", color=c, alpha=0.7,
+                  label=f"{case}: solver's error estimate")
+        for _, r in g.iloc[::2].iterrows():
+            ax.annotate(f"{r.tol:.0e}", (r.solve_seconds, r.error), textcoords="offset points",
+                        xytext=(4, 3), fontsize=6.5, color=c)
+    ax.set_xlabel("solve time (s, median, wall clock, after warm-up)")
+    ax.set_ylabel("error (max of |Δ ln T|, ∫|Δn|dy/f, |Δq₀|/q₀)")
+    ax.set_title("Leidenfrost solver: error against run time (labels: tol)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path + ".tmp.png", dpi=150)
+    os.replace(path + ".tmp.png", path)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--outdir", default=os.path.join("results", "benchmarks"))
+    a = ap.parse_args()
+    df = run(a.repeat, a.outdir)
+    print(df.to_string(index=False))
