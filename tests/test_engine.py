@@ -222,6 +222,6 @@ def test_time_rebasing_keeps_absolute_time():
 
 def test_simulation_error_is_raised_on_corrupt_state():
     s = periodic_system(0.5, 200)
-    s.ev_t[s.tree[1]] = np.nan
+    s.tree_t[1] = np.nan  # the root: the next event the loop would take
     with pytest.raises(SimulationError):
         s.advance_by(1.0)

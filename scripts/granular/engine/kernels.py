@@ -12,7 +12,10 @@ invalidation by trajectory counters):
 * when a particle is re-predicted, each neighbour whose own event is later than
   the new pair time takes that pair event too, which keeps the invariant that a
   particle's stored time never exceeds its true next event;
-* the minimum over particles is kept in a complete binary tournament tree;
+* the minimum over particles is kept in a complete binary tournament tree whose
+  nodes hold the time as well as the index of their subtree's earliest event
+  (leaf P + i holds particle i's event time), so that a climb reads adjacent
+  nodes instead of the scattered event times of sibling winners;
 * candidates come from neighbour lists: particle i keeps a list centre c_i (its
   position when the list was built) and may move at most s along each axis
   from it before a shell-exit event rebuilds its list; two particles can then
@@ -120,17 +123,24 @@ def rise_time(h, vy, g):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def tree_update(tree, P, ev_t, p):
-    # climb from the leaf; stop as soon as a node keeps a winner other than p,
-    # since nothing above it can change then
-    node = (P + p) >> 1
+def tree_set(tree_t, tree_i, P, p, t):
+    """Give particle p the event time t and restore the tree above its leaf."""
+    node = P + p
+    tree_t[node] = t
+    node >>= 1
     while node > 0:
-        a = tree[2 * node]
-        b = tree[2 * node + 1]
-        w = a if ev_t[a] <= ev_t[b] else b
-        if w == tree[node] and w != p:
+        a = 2 * node
+        if tree_t[a] <= tree_t[a + 1]:
+            wt = tree_t[a]
+            wi = tree_i[a]
+        else:
+            wt = tree_t[a + 1]
+            wi = tree_i[a + 1]
+        # nothing above changes once a node keeps the same earliest event
+        if wi == tree_i[node] and wt == tree_t[node]:
             break
-        tree[node] = w
+        tree_t[node] = wt
+        tree_i[node] = wi
         node >>= 1
 
 
@@ -157,8 +167,8 @@ def min_image(d, L, periodic):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-            tree, P, prm, perx, pery, grav):
+def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc, cnt,
+            tree_t, tree_i, P, prm, perx, pery, grav):
     """Predict particle i's next event (i is at time tnow) and offer pair events to its neighbours."""
     Lx = prm[P_LX]
     Ly = prm[P_LY]
@@ -234,14 +244,12 @@ def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, 
                 bkind = EV_PAIR
                 bp = j
             tc = tnow + dt
-            if tc < ev_t[j]:
-                ev_t[j] = tc
+            if tc < tree_t[P + j]:
                 ev_kind[j] = EV_PAIR
                 ev_p[j] = i
                 ev_pc[j] = cnt[i]
-                tree_update(tree, P, ev_t, j)
+                tree_set(tree_t, tree_i, P, j, tc)
 
-    ev_t[i] = tnow + best
     if bkind == EV_PAIR:
         ev_p[i] = bp
         ev_pc[i] = cnt[bp]
@@ -249,7 +257,7 @@ def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, 
         ev_p[i] = -1
     ev_kind[i] = bkind
     ev_dir[i] = bdir
-    tree_update(tree, P, ev_t, i)
+    tree_set(tree_t, tree_i, P, i, tnow + best)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -370,11 +378,12 @@ def sync_all(t, x, y, vx, vy, tl, g, grav):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def rebase(t, tl, ev_t, tlast):
+def rebase(t, tl, tree_t, tlast):
     """Shift the time origin to t, keeping relative times (bounded round-off in long runs)."""
     for i in range(tl.shape[0]):
         tl[i] -= t
-        ev_t[i] -= t
+    for k in range(tree_t.shape[0]):
+        tree_t[k] -= t
     for i in range(tlast.shape[0]):
         tlast[i] -= t
 
@@ -393,16 +402,14 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
     tcon = bool(tc_on)
 
     @nb.njit(cache=True, error_model="numpy")
-    def init_events(tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                    tree, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm):
+    def init_events(tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc, cnt,
+                    tree_t, tree_i, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm):
         """List centres at the current positions, all neighbour lists, all events. Returns an error code or 0."""
         n = x.shape[0]
         for i in range(n):
             cx0[i] = x[i]
             cy0[i] = y[i]
             nl_n[i] = 0
-            ev_t[i] = INF
-        ev_t[n] = INF
         if not build_cells(cx0, cy0, cell_of, slot, cell_n, cell_list, ncx, ncy, prm[P_WX], prm[P_WY]):
             return ERR_CELL_FULL
         for i in range(n):
@@ -410,19 +417,19 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
                                    perx, pery, True):
                 return ERR_LIST_FULL
         for k in range(P):
-            tree[P + k] = k if k < n else n
+            tree_t[P + k] = INF
+            tree_i[P + k] = k
         for node in range(P - 1, 0, -1):
-            a = tree[2 * node]
-            b = tree[2 * node + 1]
-            tree[node] = a if ev_t[a] <= ev_t[b] else b
+            tree_t[node] = INF
+            tree_i[node] = tree_i[2 * node]
         for i in range(n):
-            predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                    tree, P, prm, perx, pery, grav)
+            predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc, cnt,
+                    tree_t, tree_i, P, prm, perx, pery, grav)
         return 0
 
     @nb.njit(cache=True, error_model="numpy")
-    def run(t_stop, max_pair, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
-            cnt, tlast, tree, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm, acc, ctr, rng):
+    def run(t_stop, max_pair, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc,
+            cnt, tlast, tree_t, tree_i, P, cell_of, slot, cell_n, cell_list, ncx, ncy, prm, acc, ctr, rng):
         """Process events up to time t_stop or until ctr[C_PAIR] reaches max_pair.
 
         Particles are left at their own clocks. Returns a status code.
@@ -434,9 +441,9 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
         tc = prm[P_TC]
         tprev = -INF
         while True:
-            i = tree[1]
-            t = ev_t[i]
-            if t > t_stop:
+            i = tree_i[1]
+            t = tree_t[1]
+            if t > t_stop or t == INF:
                 return ST_TIME
             if ctr[C_PAIR] >= max_pair:
                 return ST_COLLISIONS
@@ -532,8 +539,8 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on):
                 k = i if q == 0 else j
                 if k < 0:
                     break
-                predict(k, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_t, ev_p, ev_kind, ev_dir, ev_pc,
-                        cnt, tree, P, prm, perx, pery, grav)
+                predict(k, t, x, y, vx, vy, tl, cx0, cy0, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc,
+                        cnt, tree_t, tree_i, P, prm, perx, pery, grav)
 
     return init_events, run
 

@@ -195,12 +195,12 @@ class HardDiskSystem:
         self.cy0 = np.zeros(n)
         self.nl = np.zeros((n, LIST_CAPACITY), dtype=np.int32)
         self.nl_n = np.zeros(n, dtype=np.int32)
-        self.ev_t = np.empty(n + 1)
         self.ev_p = np.full(n, -1, dtype=np.int32)
         self.ev_kind = np.zeros(n, dtype=np.int8)
         self.ev_dir = np.zeros(n, dtype=np.int8)
         self.ev_pc = np.zeros(n, dtype=np.int32)
-        self.tree = np.zeros(2 * P, dtype=np.int32)
+        self.tree_t = np.full(2 * P, np.inf)
+        self.tree_i = np.zeros(2 * P, dtype=np.int32)
         self.cell_of = np.zeros(n, dtype=np.int32)
         self.slot = np.zeros(n, dtype=np.int32)
         self.cell_n = np.zeros(self.ncx * self.ncy, dtype=np.int32)
@@ -213,8 +213,8 @@ class HardDiskSystem:
         if dmin < 1.0 - 1e-9:
             raise ValueError(f"initial positions overlap: closest pair at distance {dmin:.6g} < 1")
         err = self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0, self.nl,
-                                self.nl_n, self.ev_t, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt,
-                                self.tree, self.P, self.cell_of, self.slot, self.cell_n, self.cell_list,
+                                self.nl_n, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt,
+                                self.tree_t, self.tree_i, self.P, self.cell_of, self.slot, self.cell_n, self.cell_list,
                                 self.ncx, self.ncy, self.prm)
         if err != 0:
             raise ValueError("initial positions are too crowded for the neighbour lists (overlapping disks?)")
@@ -238,8 +238,8 @@ class HardDiskSystem:
     # -- running -------------------------------------------------------------
     def _call_run(self, t_stop, max_pair):
         status = self._run(t_stop, max_pair, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0,
-                           self.nl, self.nl_n, self.ev_t, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc,
-                           self.cnt, self.tlast, self.tree, self.P, self.cell_of, self.slot, self.cell_n,
+                           self.nl, self.nl_n, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc,
+                           self.cnt, self.tlast, self.tree_t, self.tree_i, self.P, self.cell_of, self.slot, self.cell_n,
                            self.cell_list, self.ncx, self.ncy, self.prm, self.acc, self.ctr, self.rng)
         if status < 0:
             what = {K.ERR_NAN: "a NaN event time", K.ERR_BACKWARDS: "an event earlier than the previous one",
@@ -251,7 +251,7 @@ class HardDiskSystem:
     def _settle(self, t_local):
         """Bring every particle to local time t_local and move the time origin there."""
         K.sync_all(t_local, self.x, self.y, self.vx, self.vy, self.tl, self.g, self.gravity_on)
-        K.rebase(t_local, self.tl, self.ev_t, self.tlast)
+        K.rebase(t_local, self.tl, self.tree_t, self.tlast)
         self.time_offset += t_local
 
     def advance_by(self, duration):
@@ -269,6 +269,11 @@ class HardDiskSystem:
         self._settle(t_local)
 
     # -- observables -----------------------------------------------------------
+    @property
+    def ev_t(self):
+        """Each particle's predicted event time (a view of the tree's leaves)."""
+        return self.tree_t[self.P:self.P + self.N]
+
     @property
     def time(self):
         return self.time_offset
@@ -336,8 +341,8 @@ class HardDiskSystem:
         return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), _restored=d)
 
 
-_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "cnt", "cx0", "cy0", "nl", "nl_n", "ev_t", "ev_p", "ev_kind",
-           "ev_dir", "ev_pc", "tree", "cell_of", "slot", "cell_n", "cell_list", "acc", "ctr", "rng")
+_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "cnt", "cx0", "cy0", "nl", "nl_n", "ev_p", "ev_kind",
+           "ev_dir", "ev_pc", "tree_t", "tree_i", "cell_of", "slot", "cell_n", "cell_list", "acc", "ctr", "rng")
 
 
 def min_pair_distance(system):
