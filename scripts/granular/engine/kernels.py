@@ -60,7 +60,7 @@ A_WALL_ENERGY = 5  # 5..8 energy given to the gas by each wall
 N_ACC = 9
 
 # indices into the counter array ``ctr``
-C_PAIR, C_EVENTS, C_STALE, C_REBUILD, C_WALL, C_TC_ELASTIC, C_ERROR = 0, 1, 2, 3, 4, 5, 6
+C_PAIR, C_EVENTS, C_STALE, C_REBUILD, C_WALL, C_TC_ELASTIC, C_ERROR, C_LAST_REORDER = 0, 1, 2, 3, 4, 5, 6, 7
 N_CTR = 8
 
 # status codes of ``run``

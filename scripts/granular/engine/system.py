@@ -17,6 +17,9 @@ BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
 #: default half-width s of the square shell a particle may move in before its
 #: neighbour list is rebuilt (list radius 1 + 2 sqrt(2) s)
 SHELL_HALF_WIDTH = 0.2
+#: particles are renumbered in spatial (Morton) order at the start and after every
+#: this many pair collisions per particle, so that neighbours stay close in memory
+REORDER_EVERY = 200
 #: room in each neighbour list and in each cell of list centres; an overflow stops the run
 LIST_CAPACITY = 24
 CELL_CAPACITY = 16
@@ -182,10 +185,11 @@ class HardDiskSystem:
             self._load_arrays(self._restored)
             self._restored = None
             return
-        self.x = pos[:, 0].copy()
-        self.y = pos[:, 1].copy()
-        self.vx = vel[:, 0].copy()
-        self.vy = vel[:, 1].copy()
+        order = spatial_order(pos[:, 0], pos[:, 1], self.Lx, self.Ly)
+        self.x = pos[order, 0].copy()
+        self.y = pos[order, 1].copy()
+        self.vx = vel[order, 0].copy()
+        self.vy = vel[order, 1].copy()
         self.tl = np.zeros(n)
         # last-collision times are needed only by the TC model
         self.tlast = np.full(n if self.tc_on else 1, -1e300)
@@ -212,10 +216,7 @@ class HardDiskSystem:
         dmin = min_pair_distance(self)
         if dmin < 1.0 - 1e-9:
             raise ValueError(f"initial positions overlap: closest pair at distance {dmin:.6g} < 1")
-        err = self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0, self.nl,
-                                self.nl_n, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt,
-                                self.tree_t, self.tree_i, self.P, self.cell_of, self.slot, self.cell_n, self.cell_list,
-                                self.ncx, self.ncy, self.prm)
+        err = self._init_all_events()
         if err != 0:
             raise ValueError("initial positions are too crowded for the neighbour lists (overlapping disks?)")
 
@@ -248,11 +249,35 @@ class HardDiskSystem:
             raise SimulationError(f"event loop stopped on {what} at t={self.time:.6g}")
         return status
 
+    def _init_all_events(self):
+        """Neighbour lists and events from scratch; every particle must be at local time 0."""
+        return self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0, self.nl,
+                                 self.nl_n, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt,
+                                 self.tree_t, self.tree_i, self.P, self.cell_of, self.slot, self.cell_n,
+                                 self.cell_list, self.ncx, self.ncy, self.prm)
+
     def _settle(self, t_local):
         """Bring every particle to local time t_local and move the time origin there."""
         K.sync_all(t_local, self.x, self.y, self.vx, self.vy, self.tl, self.g, self.gravity_on)
         K.rebase(t_local, self.tl, self.tree_t, self.tlast)
         self.time_offset += t_local
+        if self.ctr[K.C_PAIR] - self.ctr[K.C_LAST_REORDER] >= REORDER_EVERY * self.N:
+            self._reorder()
+
+    def _reorder(self):
+        """Renumber the particles in spatial order and rebuild lists and events (all at local time 0).
+
+        In a fluid the particles drift away from their memory neighbours; the event
+        loop then misses the cache on most neighbour reads. Trajectories are unchanged.
+        """
+        order = spatial_order(self.x, self.y, self.Lx, self.Ly)
+        for name in ("x", "y", "vx", "vy", "tl", "cnt"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
+        if self.tc_on:
+            self.tlast = np.ascontiguousarray(self.tlast[order])
+        self.ctr[K.C_LAST_REORDER] = self.ctr[K.C_PAIR]
+        if self._init_all_events() != 0:
+            raise SimulationError("neighbour lists overflowed while renumbering (overlapping disks?)")
 
     def advance_by(self, duration):
         """Run the dynamics for a span of simulated time."""
@@ -343,6 +368,22 @@ class HardDiskSystem:
 
 _ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "cnt", "cx0", "cy0", "nl", "nl_n", "ev_p", "ev_kind",
            "ev_dir", "ev_pc", "tree_t", "tree_i", "cell_of", "slot", "cell_n", "cell_list", "acc", "ctr", "rng")
+
+
+def spatial_order(x, y, Lx, Ly):
+    """Permutation sorting points along a Morton (Z-order) curve of unit cells."""
+    kx = np.clip(np.floor(np.mod(x, Lx)), 0, 65535).astype(np.uint64)
+    ky = np.clip(np.floor(np.mod(y, Ly)), 0, 65535).astype(np.uint64)
+    return np.argsort(_spread_bits(kx) | (_spread_bits(ky) << np.uint64(1)), kind="stable")
+
+
+def _spread_bits(v):
+    v = v & np.uint64(0xFFFF)
+    v = (v | (v << np.uint64(8))) & np.uint64(0x00FF00FF)
+    v = (v | (v << np.uint64(4))) & np.uint64(0x0F0F0F0F)
+    v = (v | (v << np.uint64(2))) & np.uint64(0x33333333)
+    v = (v | (v << np.uint64(1))) & np.uint64(0x55555555)
+    return v
 
 
 def min_pair_distance(system):
