@@ -235,3 +235,13 @@ def test_cli(tmp_path):
     assert cli.main(["--R", "1", "--F", "1", "--f", "1.2", "--out", str(tmp_path / "bad.nc")]) == 1
     assert not (tmp_path / "bad.nc").exists()
     assert not [p for p in os.listdir(tmp_path) if ".tmp" in p]
+
+
+def test_fused_collocation_kernel_matches_numpy_reference():
+    sol = L.solve_leidenfrost(*PAPER["fig7"], tol=1e-4, estimate_error=False)
+    prob, x, Z, p = sol._state
+    r1, b1 = L.collocation_residual(prob, x, Z, p, with_jacobian=True)
+    r2, b2 = L._collocation_residual_numpy(prob, x, Z, p)
+    assert np.allclose(r1, r2, rtol=0, atol=1e-14)
+    for a, b in zip(b1, b2):
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(b)))

@@ -72,6 +72,7 @@ NVAR, NPAR = 5, 2
 IY, ITH, ICHI, IG, IMU = range(NVAR)
 _EXP_MAX = 700.0
 _DEBUG = False
+_COS_MIN = 0.1
 
 
 class LeidenfrostError(ValueError):
@@ -225,6 +226,73 @@ def _rhs_jac_kernel(Z, S, R, F):
     return f, A, B
 
 
+@nb.njit(cache=True)
+def _point(th, chi, G, S, R, F, jac, f, A):
+    """f = dZ/ds at one point and, if jac, the theta/chi/G columns of df/dZ (forward differences)."""
+    st = state_scalar(chi)
+    r0 = _rhs_from_state(st, th, G, S, R, F)
+    for k in range(5):
+        f[k] = r0[k]
+    if jac:
+        eps = 1.4901161193847656e-08
+        h = eps * (1.0 + abs(th))
+        r = _rhs_from_state(st, th + h, G, S, R, F)
+        for k in range(5):
+            A[k, 1] = (r[k] - r0[k]) / h
+        h = eps * (1.0 + abs(chi))
+        r = _rhs_from_state(state_scalar(chi + h), th, G, S, R, F)
+        for k in range(5):
+            A[k, 2] = (r[k] - r0[k]) / h
+        h = eps * (1.0 + abs(G))
+        r = _rhs_from_state(st, th, G + h, S, R, F)
+        for k in range(5):
+            A[k, 3] = (r[k] - r0[k]) / h
+
+
+@nb.njit(cache=True)
+def _colloc_kernel(x, Z, S, R, F, jac):
+    """Hermite-Simpson residuals r (N x 5) and, if jac, the blocks d r_i/d Z_i, d r_i/d Z_{i+1}
+    (N x 5 x 5) and d r_i/d (S, p0) (N x 5 x 2) -- one pass over nodes and midpoints."""
+    N = x.size - 1
+    fZ = np.empty((5, N + 1))
+    A = np.zeros((N + 1, 5, 5))
+    for i in range(N + 1):
+        _point(Z[1, i], Z[2, i], Z[3, i], S, R, F, jac, fZ[:, i], A[i])
+    r = np.empty((N, 5))
+    dZi = np.zeros((N, 5, 5))
+    dZi1 = np.zeros((N, 5, 5))
+    dP = np.zeros((N, 5, 2))
+    zm = np.empty(5)
+    fm = np.empty(5)
+    Am = np.zeros((5, 5))
+    for i in range(N):
+        h = x[i + 1] - x[i]
+        for k in range(5):
+            zm[k] = 0.5 * (Z[k, i] + Z[k, i + 1]) - 0.125 * h * (fZ[k, i + 1] - fZ[k, i])
+        _point(zm[1], zm[2], zm[3], S, R, F, jac, fm, Am)
+        for k in range(5):
+            r[i, k] = Z[k, i + 1] - Z[k, i] - h / 6.0 * (fZ[k, i] + fZ[k, i + 1] + 4.0 * fm[k])
+        if jac:
+            for a in range(5):
+                for b in range(5):
+                    s1 = 0.0
+                    s2 = 0.0
+                    for c in range(5):
+                        dcb = 0.5 if c == b else 0.0
+                        s1 += Am[a, c] * (dcb + 0.125 * h * A[i, c, b])
+                        s2 += Am[a, c] * (dcb - 0.125 * h * A[i + 1, c, b])
+                    dab = 1.0 if a == b else 0.0
+                    dZi[i, a, b] = -dab - h / 6.0 * (A[i, a, b] + 4.0 * s1)
+                    dZi1[i, a, b] = dab - h / 6.0 * (A[i + 1, a, b] + 4.0 * s2)
+                # df/dS = f/S exactly (S multiplies the whole right-hand side)
+                s3 = 0.0
+                for c in range(5):
+                    s3 += Am[a, c] * (fZ[c, i + 1] - fZ[c, i]) / S
+                dP[i, a, 0] = -h / 6.0 * ((fZ[a, i] + fZ[a, i + 1]) / S
+                                          + 4.0 * (fm[a] / S - 0.125 * h * s3))
+    return r, dZi, dZi1, dP
+
+
 class _Problem:
     """Right-hand side, boundary conditions and their Jacobians for given (R, F, f)."""
 
@@ -292,20 +360,23 @@ def collocation_residual(prob, x, Z, p, with_jacobian=False):
     blocks (d r_i/d Z_i, d r_i/d Z_{i+1}, d r_i/d p, boundary blocks) for
     :class:`_BandSystem`.
     """
-    h = np.diff(x)
-    if with_jacobian:
-        fZ, A, B = prob.rhs_jac(Z, p)
-    else:
-        fZ = prob.rhs(Z, p)
-    Zm = 0.5 * (Z[:, 1:] + Z[:, :-1]) - 0.125 * h * (fZ[:, 1:] - fZ[:, :-1])
-    if with_jacobian:
-        fm, Am, Bm = prob.rhs_jac(Zm, p)
-    else:
-        fm = prob.rhs(Zm, p)
-    r = Z[:, 1:] - Z[:, :-1] - h / 6.0 * (fZ[:, :-1] + fZ[:, 1:] + 4.0 * fm)
-    res = np.concatenate([r.T.ravel(), prob.bc(Z[:, 0], Z[:, -1], p)])
+    r, dZi, dZi1, dP = _colloc_kernel(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(Z),
+                                      float(p[0]), prob.R, prob.F, bool(with_jacobian))
+    res = np.concatenate([r.ravel(), prob.bc(Z[:, 0], Z[:, -1], p)])
     if not with_jacobian:
         return res
+    return res, (dZi, dZi1, dP) + prob.bc_jac(Z[:, 0], Z[:, -1], p)
+
+
+def _collocation_residual_numpy(prob, x, Z, p):
+    """Reference implementation of :func:`collocation_residual` with numpy block algebra
+    (used by the tests to check the fused numba kernel)."""
+    h = np.diff(x)
+    fZ, A, B = prob.rhs_jac(Z, p)
+    Zm = 0.5 * (Z[:, 1:] + Z[:, :-1]) - 0.125 * h * (fZ[:, 1:] - fZ[:, :-1])
+    fm, Am, Bm = prob.rhs_jac(Zm, p)
+    r = Z[:, 1:] - Z[:, :-1] - h / 6.0 * (fZ[:, :-1] + fZ[:, 1:] + 4.0 * fm)
+    res = np.concatenate([r.T.ravel(), prob.bc(Z[:, 0], Z[:, -1], p)])
     I = np.eye(NVAR)
     hh = h[:, None, None]
     Ai, Ai1 = A[:-1], A[1:]
@@ -364,8 +435,12 @@ def _band_pattern(N, arc):
         R_.append(np.array([rR + 3, rR + 3]))
         C_.append(np.array([nloc * N + 8, nloc * N + 7]))
     rows, cols = np.concatenate(R_), np.concatenate(C_)
-    pat = dict(rows=rows, cols=cols, n=nloc * (N + 1), kl=int(np.max(rows - cols)),
-               ku=int(np.max(cols - rows)), nloc=nloc, nL=nL)
+    kl, ku = int(np.max(rows - cols)), int(np.max(cols - rows))
+    ldab = 2 * kl + ku + 1
+    # position of each entry in LAPACK band storage, column-major: ab[kl + ku + r - c, c]
+    flat = cols * ldab + (kl + ku + rows - cols)
+    pat = dict(rows=rows, cols=cols, flat=flat, n=nloc * (N + 1), kl=kl, ku=ku, ldab=ldab,
+               nloc=nloc, nL=nL)
     _BAND_PATTERNS[key] = pat
     if len(_BAND_PATTERNS) > 64:
         _BAND_PATTERNS.pop(next(iter(_BAND_PATTERNS)))
@@ -402,10 +477,10 @@ class _BandSystem:
         if self.arc:
             data.append(np.array([1.0, tau_l]))
         data = np.concatenate(data)
-        kl, ku, n = pat["kl"], pat["ku"], pat["n"]
-        ab = np.zeros((2 * kl + ku + 1, n))
-        ab[kl + ku + pat["rows"] - pat["cols"], pat["cols"]] = data
-        lu, piv, info = dgbtrf(ab, kl, ku)
+        kl, ku, n, ldab = pat["kl"], pat["ku"], pat["n"], pat["ldab"]
+        ab = np.zeros(ldab * n)
+        ab[pat["flat"]] = data
+        lu, piv, info = dgbtrf(ab.reshape(n, ldab).T, kl, ku, overwrite_ab=1)
         if info != 0 or not np.all(np.isfinite(lu)):
             raise RuntimeError("singular Jacobian")
         self.lu, self.piv = lu, piv
@@ -732,9 +807,13 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     the density there crosses the flat part of the equation of state; a turn of the
     branch (fold, several steady states) is detected as a reversal of ln R by more than
     1e-4 along the path and recorded.  The step length ds doubles after corrections in <= 3 Newton iterations
-    and is cut by 0.35 after a failure.  A step reaching or passing the target is
-    refined by a secant iteration on ds until ln R is within 1e-3 of it, then polished by
-    a natural solve at R itself.
+    and is cut by 0.35 after a failure or when the unit tangent turns by more than ~84
+    degrees within the step (cos < 0.1: near-orthogonal turns can flip its orientation
+    and send the path back along the branch, seen as spurious folds).  When a step would
+    pass the target, the predictor
+    is aimed at it and solved in natural mode at R; if that fails (steep branch), the
+    arclength step is taken and refined by a secant iteration on ds until ln R is within
+    1e-3 of the target, then polished by a natural solve at R itself.
     Fails when ds < ds_min, after max_steps steps or after time_limit seconds; the last
     converged state is returned with R_reached.  Returns (x, Z, p, ContinuationInfo).
     """
@@ -770,6 +849,7 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     ds = min(0.5, lam_t - lam)
     direction, extremum = 1.0, lam
     last_failure = "none"
+    tried_natural = False
 
     def arc_step(x, Z, p, lam, tau, ds):
         v = _pack(Z, p)
@@ -786,7 +866,16 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
         steps += 1
         tv, tl = tau
         if tl > 0 and lam + ds * tl > lam_t:
-            ds = (lam_t - lam) / tl                      # aim at the target
+            ds = (lam_t - lam) / tl                      # aim at the target ...
+            if not tried_natural:                        # ... and first try to land on it directly
+                tried_natural = True
+                Zg, pg = _unpack(_pack(Z, p) + ds * tv, x.size - 1)
+                xf, Zf, pf, prf, _, info = solve_on_mesh(_Problem(R, F, f), x, Zg, pg, tol, n_max=n_max)
+                newton += info.newton_iterations
+                if info.converged:
+                    return xf, Zf, pf, ContinuationInfo(True, "converged", steps, failed, newton, R, folds)
+                failed += 1
+                steps += 1
         xn, Zn, pn, prn, _, info = arc_step(x, Z, p, lam, tau, ds)
         newton += info.newton_iterations
         if _DEBUG:
@@ -827,8 +916,27 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
                                              + info.message, steps, failed + 1, newton,
                                              math.exp(lam), folds)
         tau_old = (_interp_linear(x, tv, xn), tl) if xn.size != x.size or np.any(xn != x) else tau
+        try:
+            tau_new = _tangent(prn, xn, Zn, pn, tau_old)
+        except RuntimeError:
+            tau_new = None
+        if tau_new is not None:
+            w_new = _arc_weight(_pack(Zn, pn))
+            cos = float(np.dot(w_new * tau_new[0], tau_old[0]) + tau_new[1] * tau_old[1])
+            cos /= math.sqrt(float(np.dot(w_new * tau_old[0], tau_old[0])) + tau_old[1] ** 2)
+        if _DEBUG and tau_new is not None:
+            print(f"    cos {cos:.3f}")
+        if tau_new is None or cos < _COS_MIN:
+            # the branch turned by almost 90 degrees within the step: the tangent's
+            # orientation is no longer reliable (the path could double back), so retry shorter
+            failed += 1
+            last_failure = "tangent turned too much within a step"
+            ds *= 0.35
+            if ds < ds_min:
+                break
+            continue
         x, Z, p, prob, lam = xn, Zn, pn, prn, ln
-        tau = _tangent(prob, x, Z, p, tau_old)
+        tau = tau_new
         # a fold is a reversal of ln R along the branch by more than 1e-4 (sign flips of
         # d lnR/ds on a nearly vertical stretch are noise, not folds)
         if direction * (lam - extremum) >= 0.0:
