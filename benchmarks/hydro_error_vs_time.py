@@ -68,22 +68,37 @@ def plot(df, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.4))
     for k, (case, g) in enumerate(df[df.converged == 1].groupby("case")):
         c = f"C{k}"
         R, F, f = g.iloc[0][["R", "F", "f"]]
-        ax.loglog(g.solve_seconds, g.error, "o-", color=c,
-                  label=f"{case}: R={R:g}, F={F:g}, f={f:g} (error vs reference)")
-        ax.loglog(g.solve_seconds, g.error_estimate, "x--", color=c, alpha=0.7,
-                  label=f"{case}: solver's error estimate")
-        for _, r in g.iloc[::2].iterrows():
-            ax.annotate(f"{r.tol:.0e}", (r.solve_seconds, r.error), textcoords="offset points",
-                        xytext=(4, 3), fontsize=6.5, color=c)
-    ax.set_xlabel("solve time (s, median, wall clock, after warm-up)")
-    ax.set_ylabel("error (max of |Δ ln T|, ∫|Δn|dy/f, |Δq₀|/q₀)")
-    ax.set_title("Leidenfrost solver: error against run time (labels: tol)", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+        lab = f"{case}: R={R:g}, F={F:g}, f={f:g}"
+        ax.loglog(g.solve_seconds, g.error, "o-", color=c, label=lab + ": error vs reference")
+        ax.loglog(g.solve_seconds, g.error_estimate, "x--", color=c, alpha=0.6, label=lab + ": solver's estimate")
+        bx.loglog(g.nodes, g.error, "o-", color=c, label=lab)
+        bx.loglog(g.nodes, g.error_estimate, "x--", color=c, alpha=0.6)
+        seen = set()
+        for _, r in g.iterrows():
+            if r.nodes in seen:           # loose tolerances that the continuation mesh already meets
+                continue
+            seen.add(r.nodes)
+            bx.annotate(f"tol {r.tol:.0e}", (r.nodes, r.error), textcoords="offset points", xytext=(4, 3),
+                        fontsize=6.5, color=c)
+    n = df.nodes[df.converged == 1]
+    if len(n):
+        xs = np.array([n.min(), n.max()], float)
+        e0 = df.error[df.nodes == n.min()].max()
+        bx.loglog(xs, e0 * (xs / xs[0]) ** -4.0, "k:", lw=1, label="slope -4")
+    ax.set_xlabel("solve time (s; median over repeats, wall clock, after warm-up)")
+    ax.set_ylabel("error: max(|Δ ln T|, ∫|Δn|dy / f, |Δq₀|/q₀)")
+    ax.set_title("error against run time", fontsize=10)
+    bx.set_xlabel("mesh nodes of the returned solution")
+    bx.set_title("error against mesh size (noise-free)", fontsize=10)
+    for a in (ax, bx):
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=6.5)
+    fig.suptitle("Leidenfrost solver on the paper's cases (reference: tol 1e-8, mesh halved once more)",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path + ".tmp.png", dpi=150)
     os.replace(path + ".tmp.png", path)
@@ -94,6 +109,12 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--outdir", default=os.path.join("results", "benchmarks"))
+    ap.add_argument("--plot-only", action="store_true", help="redraw the figure from the CSV")
     a = ap.parse_args()
+    if a.plot_only:
+        import pandas as pd
+        df = pd.read_csv(os.path.join(a.outdir, "hydro_error_vs_time.csv"))
+        plot(df, os.path.join(a.outdir, "hydro_error_vs_time.png"))
+        raise SystemExit(0)
     df = run(a.repeat, a.outdir)
     print(df.to_string(index=False))

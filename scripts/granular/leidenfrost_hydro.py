@@ -72,7 +72,7 @@ NVAR, NPAR = 5, 2
 IY, ITH, ICHI, IG, IMU = range(NVAR)
 _EXP_MAX = 700.0
 _DEBUG = False
-_COS_MIN = 0.1
+_COS_MIN = 0.05
 
 
 class LeidenfrostError(ValueError):
@@ -760,8 +760,13 @@ def _guess_from_isothermal(prob, n_points=400):
 
 
 def _arc_weight(v):
-    # weights of the arclength inner product: relative changes, averaged over the unknowns
-    return 1.0 / ((1.0 + np.abs(v)) ** 2 * v.size)
+    # weights of the arclength inner product: relative changes, averaged over the unknowns;
+    # beyond |v| = 100 (chi ~ -t in a deepening near vacuum, which can grow to 1e60 along a
+    # nearly vertical stretch of the branch) changes count as changes of ln|v|, so the
+    # steps are not limited to growing the vacuum by a fixed factor
+    a = np.abs(v)
+    damp = 1.0 + np.log(np.maximum(a, 100.0) / 100.0)
+    return 1.0 / ((1.0 + a) ** 2 * damp ** 2 * v.size)
 
 
 def _tangent(prob, x, Z, p, tau_old):
@@ -807,10 +812,11 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     the density there crosses the flat part of the equation of state; a turn of the
     branch (fold, several steady states) is detected as a reversal of ln R by more than
     1e-4 along the path and recorded.  The step length ds doubles after corrections in <= 3 Newton iterations
-    and is cut by 0.35 after a failure or when the unit tangent turns by more than ~84
-    degrees within the step (cos < 0.1: near-orthogonal turns can flip its orientation
-    and send the path back along the branch, seen as spurious folds).  When a step would
-    pass the target, the predictor
+    and is cut by 0.35 after a failure.  The new tangent is oriented along the secant of
+    the step just taken (orienting it along the old tangent fails where the branch turns
+    sharply: the path doubles back, seen as spurious folds); if it is nearly orthogonal
+    to the secant (cos < 0.05) the step is retried shorter.  When a step would pass the
+    target, the predictor
     is aimed at it and solved in natural mode at R; if that fails (steep branch), the
     arclength step is taken and refined by a secant iteration on ds until ln R is within
     1e-3 of the target, then polished by a natural solve at R itself.
@@ -890,47 +896,83 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
             continue
         ln = math.log(prn.R)
         if ln >= lam_t - 1e-12 * max(1.0, abs(lam_t)):
-            # landed on or beyond the target: secant in ds between this point and the
-            # last one until ln R hits the target, then a natural solve at R itself
+            # landed on or beyond the target: secant iteration in ds between the last point
+            # and this one until ln R is within 1e-3 of the target, then a natural solve at
+            # R; if that fails (a steep branch: ill-conditioned at fixed R), the secant goes
+            # on until ln R matches the target to 1e-11 and that arclength point is polished
+            # (or, should even that fail, taken: its R differs from the target by < 1e-11)
             lo, l_lo, hi, l_hi = 0.0, lam, ds, ln
-            for _ in range(8):
-                if abs(l_hi - lam_t) <= 1e-3:      # close enough for the natural polish
-                    break
-                dst = lo + (lam_t - l_lo) * (hi - lo) / (l_hi - l_lo)
-                xt, Zt, pt, prt, _, it = arc_step(x, Z, p, lam, tau, dst)
-                newton += it.newton_iterations
-                steps += 1
-                if not it.converged:
-                    break
-                lt = math.log(prt.R)
-                if lt >= lam_t:
-                    hi, l_hi, xn, Zn, pn = dst, lt, xt, Zt, pt
-                else:
-                    lo, l_lo = dst, lt
-                    xn, Zn, pn = xt, Zt, pt
-            xf, Zf, pf, prf, _, info = solve_on_mesh(_Problem(R, F, f), xn, Zn, pn, tol, n_max=n_max)
-            newton += info.newton_iterations
-            if info.converged:
-                return xf, Zf, pf, ContinuationInfo(True, "converged", steps, failed, newton, R, folds)
+            best = (xn, Zn, pn, ln)
+
+            def secant(lo, l_lo, hi, l_hi, best, close, iters):
+                # Illinois variant of regula falsi on lnR(ds) - lnR_target; a failed solve
+                # is retried at the bisection point
+                nonlocal newton, steps
+                f_lo, f_hi, side = l_lo - lam_t, l_hi - lam_t, 0
+                for _ in range(iters):
+                    if abs(best[3] - lam_t) <= close:
+                        break
+                    dst = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+                    for attempt in (dst, 0.5 * (lo + hi)):
+                        xt, Zt, pt, prt, _, it = arc_step(x, Z, p, lam, tau, attempt)
+                        newton += it.newton_iterations
+                        steps += 1
+                        if it.converged:
+                            break
+                    if not it.converged:
+                        break
+                    ft = math.log(prt.R) - lam_t
+                    if ft >= 0.0:
+                        hi, f_hi = attempt, ft
+                        if side == 1:
+                            f_lo *= 0.5
+                        side = 1
+                    else:
+                        lo, f_lo = attempt, ft
+                        if side == -1:
+                            f_hi *= 0.5
+                        side = -1
+                    if abs(ft) < abs(best[3] - lam_t):
+                        best = (xt, Zt, pt, ft + lam_t)
+                return lo, f_lo + lam_t, hi, f_hi + lam_t, best
+
+            for close in (1e-3, 1e-11 * max(1.0, abs(lam_t))):
+                lo, l_lo, hi, l_hi, best = secant(lo, l_lo, hi, l_hi, best, close, 30)
+                xb, Zb, pb, lb = best
+                xf, Zf, pf, prf, _, info = solve_on_mesh(_Problem(R, F, f), xb, Zb, pb, tol, n_max=n_max)
+                newton += info.newton_iterations
+                if info.converged:
+                    return xf, Zf, pf, ContinuationInfo(True, "converged", steps, failed, newton, R, folds)
+            if abs(lb - lam_t) <= 1e-11 * max(1.0, abs(lam_t)):
+                return xb, Zb, pb, ContinuationInfo(True, "converged (arclength point at R within "
+                                                    f"{abs(math.expm1(lb - lam_t)):.1e} relative)", steps,
+                                                    failed, newton, R, folds)
             return x, Z, p, ContinuationInfo(False, "solve at the target R after continuation failed: "
                                              + info.message, steps, failed + 1, newton,
                                              math.exp(lam), folds)
-        tau_old = (_interp_linear(x, tv, xn), tl) if xn.size != x.size or np.any(xn != x) else tau
+        remeshed = xn.size != x.size or np.any(xn != x)
+        tau_old = (_interp_linear(x, tv, xn), tl) if remeshed else tau
         try:
             tau_new = _tangent(prn, xn, Zn, pn, tau_old)
         except RuntimeError:
             tau_new = None
         if tau_new is not None:
+            # orient the tangent along the secant of the step just taken: unlike the old
+            # tangent, the secant stays a reliable reference when the branch turns sharply
+            v_prev = _interp_linear(x, _pack(Z, p), xn) if remeshed else _pack(Z, p)
             w_new = _arc_weight(_pack(Zn, pn))
-            cos = float(np.dot(w_new * tau_new[0], tau_old[0]) + tau_new[1] * tau_old[1])
-            cos /= math.sqrt(float(np.dot(w_new * tau_old[0], tau_old[0])) + tau_old[1] ** 2)
+            sec_v, sec_l = _pack(Zn, pn) - v_prev, ln - lam
+            along = float(np.dot(w_new * tau_new[0], sec_v) + tau_new[1] * sec_l)
+            if along < 0.0:
+                tau_new = (-tau_new[0], -tau_new[1])
+            cos = abs(along) / max(math.sqrt(float(np.dot(w_new * sec_v, sec_v)) + sec_l ** 2), 1e-300)
         if _DEBUG and tau_new is not None:
-            print(f"    cos {cos:.3f}")
+            print(f"    cos(tangent, secant) {cos:.3f}")
         if tau_new is None or cos < _COS_MIN:
-            # the branch turned by almost 90 degrees within the step: the tangent's
-            # orientation is no longer reliable (the path could double back), so retry shorter
+            # the new tangent is nearly orthogonal to the step just taken: its orientation
+            # is not reliable (the path could double back), so retry with a shorter step
             failed += 1
-            last_failure = "tangent turned too much within a step"
+            last_failure = "tangent nearly orthogonal to the step"
             ds *= 0.35
             if ds < ds_min:
                 break
