@@ -114,7 +114,7 @@ plots:                      # plotting options: a change reruns only that figure
   fig1: {}
   fig2: {}
   fig3: {}
-  fig4: {inset: true}
+  fig4: {inset: false}     # inset: true = the paper's layout (zoom inside the main axes)
   fig5: {logT: true, inset: false}   # inset: true = the paper's layout (n(y) inside the T(y) axes)
   fig6: {max_height: null}  # crop the snapshot at this height (d); null = whole box
   fig7: {logT: true, inset: false}

@@ -5,10 +5,14 @@
 
 For each run: the quantity and its block-average standard error on growing
 prefixes of the measurement (granular.analysis.error_time); CPU time = prefix
-fraction x the measurement's CPU seconds. With several runs of one point
-(independent seeds), also the replicas' standard error of the mean at their
-summed CPU time. Rows: scene, point, seed, method (blocks|replicas), quantity,
-fraction, cpu_seconds, samples, value, stderr, rel_err, n_replicas.
+fraction x the measurement's CPU seconds (method ``blocks``; the block
+estimators need a time series, so conduction uses the bottom wall's heat flux
+and Leidenfrost the centre-of-mass height). For the scene's headline quantity
+(eos Z, cooling t0, conduction kappa, Leidenfrost mean c.o.m. height) also the
+run's own standard error at its full CPU time (method ``run``) and, with several
+runs of one point (independent seeds), the replicas' standard error of the mean
+at their summed CPU time (method ``replicas``). Rows: scene, point, seed,
+method, quantity, fraction, cpu_seconds, samples, value, stderr, rel_err, n_replicas.
 """
 import argparse
 import os
@@ -48,6 +52,10 @@ def series(scene, ds):
     raise ValueError(scene)
 
 
+#: the scene's headline quantity (a run scalar with _err): its own block error and the replicas' scatter
+HEADLINE = {"eos": "Z", "cooling": "t0", "conduction": "kappa", "leidenfrost": "com_mean"}
+
+
 def point_label(scene, ds):
     if scene == "leidenfrost":
         return f"N={int(ds.attrs['N'])}, tc={float(ds.attrs.get('tc', 0)):g}"
@@ -61,34 +69,40 @@ def main(argv=None):
     rows = []
     for scene in SCENES:
         paths = getattr(args, scene)
-        finals = []
+        heads = []
         for path in paths:
             ds = runio.open_run(path)
             qname, t, x, kind, scale = series(scene, ds)
             cpu = runio.measurement_cpu_seconds(ds)
+            label = point_label(scene, ds)
             res = error_time.error_vs_length(t, x, cpu, kind, args.fractions, args.blocks, scale)
             if not res:
                 print(f"{path}: {len(t)} samples are too few for {args.blocks} blocks; skipped")
-                continue
             for r in res:
-                rows.append({"scene": scene, "point": point_label(scene, ds), "seed": int(ds.attrs["seed"]),
+                rows.append({"scene": scene, "point": label, "seed": int(ds.attrs["seed"]),
                              "method": "blocks", "quantity": qname, "n_replicas": 1, "file": path, **r})
-            finals.append((res[-1]["value"], cpu, res[-1]["fraction"]))
-        if len(finals) >= 2:
-            vals = np.array([f[0] for f in finals])
-            cpu_total = float(sum(f[1] * f[2] for f in finals))
+            h = HEADLINE[scene]
+            if h in ds:
+                v, e = float(ds[h]), float(ds[f"{h}_err"]) if f"{h}_err" in ds else np.nan
+                heads.append((v, cpu))
+                rows.append({"scene": scene, "point": label, "seed": int(ds.attrs["seed"]), "method": "run",
+                             "quantity": h, "n_replicas": 1, "file": path, "fraction": 1.0, "cpu_seconds": cpu,
+                             "samples": len(t), "value": v, "stderr": e, "rel_err": abs(e / v) if v else np.nan})
+        if len(heads) >= 2:
+            vals = np.array([hv[0] for hv in heads])
             mean = float(vals.mean())
             se = float(vals.std(ddof=1) / np.sqrt(len(vals)))
-            rows.append({"scene": scene, "point": rows[-1]["point"], "seed": -1, "method": "replicas",
-                         "quantity": rows[-1]["quantity"], "n_replicas": len(vals), "file": "",
-                         "fraction": 1.0, "cpu_seconds": cpu_total, "samples": np.nan, "value": mean,
-                         "stderr": se, "rel_err": abs(se / mean) if mean else np.nan})
+            rows.append({"scene": scene, "point": label, "seed": -1, "method": "replicas",
+                         "quantity": HEADLINE[scene], "n_replicas": len(vals), "file": "",
+                         "fraction": 1.0, "cpu_seconds": float(sum(hv[1] for hv in heads)), "samples": np.nan,
+                         "value": mean, "stderr": se, "rel_err": abs(se / mean) if mean else np.nan})
     df = pd.DataFrame(rows)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)) or ".", exist_ok=True)
     df.to_csv(args.out + ".tmp", index=False, float_format="%.6g")
     os.replace(args.out + ".tmp", args.out)
     for (scene, method), grp in df.groupby(["scene", "method"], sort=False):
-        slope = error_time.loglog_slope(grp["cpu_seconds"], grp["stderr"]) if method == "blocks" else np.nan
+        first = grp[grp["seed"] == grp["seed"].iloc[0]]
+        slope = error_time.loglog_slope(first["cpu_seconds"], first["stderr"]) if method == "blocks" else np.nan
         last = grp.iloc[-1]
         print(f"{scene:12s} {method:8s} rel. error {last['rel_err']:.3g} at {last['cpu_seconds']:.3g} CPU s"
               + (f", log-log slope {slope:.2f} (expected -0.5)" if np.isfinite(slope) else ""))

@@ -89,6 +89,10 @@ def main(argv=None):
     coef = pd.DataFrame([
         {"coefficient": "a = c1", "paper": 1.5, "fit": free["a"], "stderr": free["a_err"]},
         {"coefficient": "b = c2/c1", "paper": 2.0, "fit": free["b"], "stderr": free["b_err"]},
+        # the data (nu >= 0.75, nu/nu_c >= 0.83) fix c1 + c2 nu/nu_c much better than c1, c2 alone
+        {"coefficient": "c1 + c2 = a (1 + b)", "paper": 4.5, "fit": free["c1"] + free["c2"],
+         "stderr": float(np.sqrt(max(free["c1_err"] ** 2 + free["c2_err"] ** 2 + 2 * free["cov_c1_c2"], 0.0)))
+         if np.isfinite(free["c1"]) else np.nan},
         {"coefficient": "chi2/dof (free fit)", "paper": np.nan, "fit": free["chi2_red"], "stderr": np.nan},
         {"coefficient": "chi2/point (paper's form)", "paper": fixed["chi2_per_point"], "fit": np.nan,
          "stderr": np.nan},

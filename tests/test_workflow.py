@@ -55,7 +55,7 @@ def write_config(path, base="tiny", **changes):
             node = node[k]
         node[keys[-1]] = value
     with open(path, "w") as fh:
-        yaml.safe_dump(cfg, fh)
+        yaml.safe_dump(cfg, fh, sort_keys=False)
     return path
 
 

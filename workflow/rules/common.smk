@@ -59,7 +59,9 @@ def benchfile(rule, stem):
 def plot_options(figure):
     """Plot options of one figure: plots.common merged with plots.<figure>."""
     plots = config.get("plots") or {}
-    return {**(plots.get("common") or {}), **(plots.get(figure) or {})}
+    merged = {**(plots.get("common") or {}), **(plots.get(figure) or {})}
+    # sorted: Snakemake's params trigger compares the rendered value, so key order must not matter
+    return dict(sorted(merged.items()))
 
 
 def wc_dict(wildcards):
@@ -90,7 +92,7 @@ def leidenfrost_cases():
 
 def paper_targets(case=None):
     cases = config["leidenfrost"]["cases"]
-    t = {c: {k: float(v[k]) for k in ("R", "F", "f")} for c, v in cases.items()}
+    t = {c: {k: float(v[k]) for k in ("R", "F", "f")} for c, v in sorted(cases.items())}
     return t if case is None else t[case]
 
 

@@ -13,6 +13,7 @@ rule run_conduction:
         python=PYTHON,
         simulate=SIMULATE,
         opts=md_options("conduction"),
+    priority: 10  # long runs first (after the Leidenfrost ones)
     threads: MD_THREADS
     resources:
         runtime=md_runtime("conduction"),

@@ -13,6 +13,7 @@ rule run_leidenfrost:
         python=PYTHON,
         simulate=SIMULATE,
         opts=md_options("leidenfrost"),
+    priority: 20  # the longest runs start first, so two cores stay busy to the end
     threads: MD_THREADS
     resources:
         runtime=md_runtime("leidenfrost"),

@@ -70,9 +70,20 @@ def kappa_points(walls):
 
 
 def plot_fig4(walls, fit, closures, options, paths, dpi=150):
-    """Draw Fig. 4 from the wall fits and the Eq. (5) fit (``fit``: dataset with attrs c1, c2)."""
+    """Draw Fig. 4 from the wall fits and the Eq. (5) fit (``fit``: dataset with attrs c1, c2).
+
+    The zoom on MD against Eq. (5) is an inset with ``inset: true`` (the paper's layout) and
+    a second panel otherwise (default: the curves span a factor 50, the MD points 10 %).
+    """
+    import matplotlib.pyplot as plt
+
     pts = kappa_points(walls)
-    fig, ax = style.new_figure(options)
+    inset = options.get("inset", False)
+    if inset:
+        fig, ax = style.new_figure(options)
+    else:
+        w = options.get("width", 6.0)
+        fig, (ax, zoom) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", 4.5)))
     nu = NU_C - np.geomspace(NU_C - 0.70, 1.5e-3, 400)
     gap = NU_C - nu
     x = np.log(gap)
@@ -82,29 +93,45 @@ def plot_fig4(walls, fit, closures, options, paths, dpi=150):
     ax.plot(x, closures.kappa_gzb(nu, 0.6) * gap, label=r"(A3), $\alpha = 0.6$ [5,8]",
             **{**style.CURVE["gzb"], "ls": "-."})
     c1, c2 = fit.attrs.get("c1", np.nan), fit.attrs.get("c2", np.nan)
+    free = None
     if np.isfinite(c1) and np.isfinite(c2):
         free = eq5_form(nu, c1, c2, closures.kappa_enskog, closures.m_interp)
-        ax.plot(x, free * gap, label=rf"Eq. (5) form, free fit: $a={c1:.3f}$, $b={c2 / c1:.3f}$",
+        ax.plot(x, free * gap, label=rf"Eq. (5) form, fitted: $a={c1:.2f}$, $b={c2 / c1:.2f}$",
                 **style.CURVE["fit"])
     ax.errorbar(pts["x"], pts["y_kappa"], yerr=pts["y_kappa_err"], label="MD (mean of the two walls)",
                 **style.MD_STYLE)
     ax.set_xlabel(r"$\ln(\nu_c - \nu)$")
     ax.set_ylabel(r"$\kappa\,(\nu_c - \nu)$,  $\kappa$ in units of $T^{1/2}/d$")
     style.apply_limits(ax, options)
-    ax.legend(loc=options.get("legend_loc", "upper left"))
-    if options.get("inset", True) and len(pts) > 0:
-        ins = ax.inset_axes([0.58, 0.08, 0.38, 0.38])
-        lo, hi = pts["x"].min(), pts["x"].max()
-        pad = 0.1 * (hi - lo) + 0.1
-        xx = np.linspace(max(lo - pad, np.log(1.5e-3)), hi + pad, 200)
-        nn = NU_C - np.exp(xx)
-        ins.plot(xx, closures.kappa(nn) * np.exp(xx), **style.CURVE["paper"])
-        ins.errorbar(pts["x"], pts["y_kappa"], yerr=pts["y_kappa_err"], **{**style.MD_STYLE, "ms": 3.5})
-        for wall, mk in (("bottom", "^"), ("top", "v")):
-            ins.plot(pts["x"], pts[f"y_kappa_{wall}"], mk, ms=3, color="0.45", ls="none",
-                     label=f"{wall} wall")
-        ins.tick_params(labelsize=7)
-        ins.set_title("MD vs Eq. (5)", fontsize=7.5)
-        ins.legend(fontsize=6, loc="upper left")
+    ax.legend(loc=options.get("legend_loc", "center left" if not inset else "center left"))
+    if len(pts) == 0:
+        style.save(fig, paths, dpi)
+        return pts
+    if inset:
+        zoom = ax.inset_axes([0.58, 0.08, 0.38, 0.38])
+        zoom.set_zorder(10)  # above the main axes' MD markers (zorder 5)
+        zoom.tick_params(labelsize=7)
+    lo, hi = pts["x"].min(), pts["x"].max()
+    pad = 0.1 * (hi - lo) + 0.1
+    xx = np.linspace(max(lo - pad, np.log(1.5e-3)), hi + pad, 200)
+    nn = NU_C - np.exp(xx)
+    zoom.plot(xx, closures.kappa(nn) * np.exp(xx), label="Eq. (5)", **style.CURVE["paper"])
+    if free is not None and not inset:
+        zoom.plot(xx, eq5_form(nn, c1, c2, closures.kappa_enskog, closures.m_interp) * np.exp(xx),
+                  label="Eq. (5) form, fitted", **style.CURVE["fit"])
+    zoom.errorbar(pts["x"], pts["y_kappa"], yerr=pts["y_kappa_err"], label="MD, mean of the walls",
+                  **{**style.MD_STYLE, "ms": 3.5 if inset else 5})
+    for wall, mk in (("bottom", "^"), ("top", "v")):
+        zoom.plot(pts["x"], pts[f"y_kappa_{wall}"], mk, ms=3 if inset else 4, color="0.5", ls="none",
+                  label=f"MD, {wall} wall")
+    if inset:
+        zoom.set_title("MD vs Eq. (5)", fontsize=7.5)
+        zoom.legend(fontsize=6, loc="upper left")
+    else:
+        zoom.set_title("MD against Eq. (5) (zoom)", fontsize=10)
+        zoom.set_xlabel(r"$\ln(\nu_c - \nu)$")
+        zoom.set_ylabel(r"$\kappa\,(\nu_c - \nu)$")
+        zoom.legend(loc="lower left", fontsize=8)
+        fig.tight_layout()
     style.save(fig, paths, dpi)
     return pts

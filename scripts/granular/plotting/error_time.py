@@ -9,8 +9,8 @@ import pandas as pd
 from ..analysis.error_time import loglog_slope
 from . import style
 
-_TITLES = {"eos": "eos: pressure", "cooling": r"cooling: Haff time $t_0$",
-           "conduction": "conduction: bottom heat flux", "leidenfrost": "Leidenfrost: c.o.m. height"}
+_TITLES = {"eos": "eos: pressure; Z", "cooling": r"cooling: Haff time $t_0$",
+           "conduction": r"conduction: bottom heat flux; $\kappa$", "leidenfrost": "Leidenfrost: c.o.m. height"}
 
 
 def plot_error_vs_time(md, solver, options, paths, dpi=150):
@@ -32,7 +32,8 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
         blocks = sub[sub["method"] == "blocks"]
         for k, (seed, grp) in enumerate(blocks.groupby("seed")):
             ax.loglog(grp["cpu_seconds"], grp["rel_err"], "s-" if k == 0 else ".-", ms=4 if k == 0 else 3,
-                      color="k" if k == 0 else "0.6", lw=0.8, label="block averages" if k == 0 else None)
+                      color="k" if k == 0 else "0.6", lw=0.8,
+                      label=f"{grp['quantity'].iloc[0]}: block averages" if k == 0 else None)
         first = blocks[blocks["seed"] == blocks["seed"].min()]
         if len(first):
             t1, e1 = first["cpu_seconds"].iloc[-1], first["rel_err"].iloc[-1]
@@ -41,10 +42,14 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
             ax.loglog(tt, e1 * (tt / t1) ** -0.5, "--", color="tab:red", lw=1, label=r"$\propto t^{-1/2}$")
             slope = loglog_slope(first["cpu_seconds"], first["rel_err"])
             ax.text(0.04, 0.06, f"slope {slope:.2f}", transform=ax.transAxes, fontsize=7.5)
+        run = sub[sub["method"] == "run"]
+        if len(run):
+            ax.loglog(run["cpu_seconds"], run["rel_err"], "^", mfc="none", mec="tab:green", ms=6,
+                      label=f"{run['quantity'].iloc[0]}: run's own error")
         rep = sub[sub["method"] == "replicas"]
         if len(rep):
             ax.loglog(rep["cpu_seconds"], rep["rel_err"], "o", mfc="tab:blue", mec="tab:blue", ms=6,
-                      label=f"{int(rep['n_replicas'].iloc[0])} replicas")
+                      label=f"{rep['quantity'].iloc[0]}: {int(rep['n_replicas'].iloc[0])} replicas")
         ax.set_title(f"{_TITLES.get(scene, scene)} (" + str(sub["point"].iloc[0]) + ")", fontsize=8.5)
         ax.set_xlabel("CPU time [s]", fontsize=8)
         ax.set_ylabel("relative standard error", fontsize=8)
@@ -54,13 +59,16 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
     if solver is not None and len(solver):
         ok = solver["error"] > 0
         ax.loglog(solver.loc[ok, "solve_seconds"], solver.loc[ok, "error"], "D-", color="tab:purple", ms=4,
-                  lw=0.8, label="solver vs finest level")
+                  lw=0.8, label="solver vs finest solve")
         for _, row in solver[ok].iterrows():
             ax.annotate(f"tol {row['tol']:.0e}, {int(row['nodes'])} nodes", (row["solve_seconds"], row["error"]),
                         textcoords="offset points", xytext=(4, 2), fontsize=6)
         t = solver.loc[ok, "solve_seconds"]
-        if len(t) and t.max() < 3 * t.min():
-            ax.text(0.04, 0.06, "solve time ~ flat: the continuation\nfrom the isothermal profile dominates",
+        flat = bool(len(t)) and t.max() < 3 * t.min()
+        if flat:  # a log axis over less than a factor 3 has no labels: show the time linearly
+            ax.set_xscale("linear")
+            ax.set_xlim(0, 1.35 * t.max())
+            ax.text(0.04, 0.42, "solve time ~ flat: the continuation\nfrom the isothermal profile dominates",
                     transform=ax.transAxes, fontsize=6.5)
         else:
             slope = loglog_slope(t, solver.loc[ok, "error"])
@@ -74,8 +82,9 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
     ax.tick_params(labelsize=7)
     for ax in axes.flat[:npanel]:
         for axis in (ax.xaxis, ax.yaxis):
-            axis.set_minor_formatter(NullFormatter())
-            axis.set_major_locator(LogLocator(base=10, numticks=6))
+            if axis.get_scale() == "log":
+                axis.set_minor_formatter(NullFormatter())
+                axis.set_major_locator(LogLocator(base=10, numticks=6))
     fig.tight_layout()
     style.save(fig, paths, dpi)
 
