@@ -188,6 +188,7 @@ def test_tiny_rerun_does_nothing_and_report_builds(tiny_run):
     assert res.returncode == 0 and not job_counts(res.stdout), res.stdout
     res = snakemake(tiny_run, "--configfile", CONFIGS["tiny"], "--report", "report.html")
     assert res.returncode == 0, res.stderr
+    assert "ERROR/" not in res.stdout + res.stderr, "a caption is not valid reStructuredText"
     assert (tiny_run / "report.html").stat().st_size > 10000
 
 
