@@ -43,7 +43,9 @@ def _solve(args):
                 y_cluster_top=s.y_cluster_top, log_P_lid=s.log_P_lid, heat_flux_wall=s.heat_flux_wall,
                 continuation_steps=c.get("steps"), continuation_failed_steps=c.get("failed_steps"),
                 newton_iterations=c.get("newton_iterations"), folds=json.dumps(c.get("folds", [])),
-                warnings=json.dumps(s.warnings), R_reached=c.get("R_reached"))
+                warnings=json.dumps(s.warnings), R_reached=c.get("R_reached"),
+                ver_mass=s.verification.get("mass"), ver_hydrostatics=s.verification.get("hydrostatics"),
+                ver_heat=s.verification.get("heat"), ver_collocation=s.verification.get("collocation"))
 
 
 def run(grid, workers, time_limit, outdir):

@@ -19,7 +19,6 @@ Under Snakemake's ``script:`` directive: input ``run`` (optional), output[0], pa
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shlex
 import sys

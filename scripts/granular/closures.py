@@ -36,7 +36,7 @@ from typing import NamedTuple
 
 import numba as nb
 import numpy as np
-from scipy.special import expit, log_expit
+from scipy.special import expit
 
 #: area fraction of crystalline close packing of disks, pi / (2 sqrt 3)
 NU_C = np.pi / (2.0 * np.sqrt(3.0))

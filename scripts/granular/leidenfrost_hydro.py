@@ -10,44 +10,46 @@ Formulation (why the naive solve in y fails and what is solved instead)
 ---------------------------------------------------------------------
 For the paper's cases T falls by five orders of magnitude, the cluster comes
 within ~1e-4..1e-3 of close packing and above it lies an isothermal atmosphere
-with scale height T/F ~ 1e-5, so the lid pressure is ~exp(-10^4) of F f: it is
+with scale height T/F ~ 1e-5, so the lid pressure is ~exp(-7e4) of F f: it is
 not representable, nor is the mass above the cluster (the mass coordinate
-mu in [0, f] hits the same wall: the vacuum is a sliver of width exp(-10^4)
-at mu = f).  The solver therefore works with logarithms throughout:
+mu in [0, f] hits the same wall: the vacuum is a sliver of width exp(-7e4)
+at mu = f), and in y the top of the cluster is a layer of width ~1e-4 that moves
+with every iterate.  The solver therefore works with logarithms throughout:
 
 * unknowns as functions of a computational coordinate s in [0, 1]:
   ``y`` (height), ``theta = ln T``, ``chi = ln(nu/(nu_c - nu))`` (the logit of
   the area fraction: full relative precision for nu -> 0 *and* for the gap
   nu_c - nu -> 0), ``G = -d ln T/dy`` (the log-temperature gradient; the heat
   flux is q = kappa T^1.5 G) and the mass coordinate ``mu``; two unknown
-  parameters ``S`` (length of the coordinate) and ``p0 = ln P(0)``.
-* ``t = ln(P(0)/P) = p0 - theta - zeta(chi)`` is the log-pressure drop; in the
-  vacuum it grows linearly in y with slope F/T ~ 1e5 and reaches ~1e4 at the lid:
-  ln P_lid = p0 - t(1) is reported, P_lid itself may underflow to 0.
-* the coordinate is ds/dy = S^-1 [alpha + beta (dt/dy) / (t_c + t)]: it is the
-  height where the pressure changes slowly (hot gas, cluster) and the logarithm of
-  the log-pressure drop across the cluster's top and the vacuum, so that neither the
-  thin top of the cluster (width ~ T/F in y) nor the vacuum (10^4 in t) is squeezed.
-* equations (' = d/dy, then times dy/ds = S / [alpha + beta t'/(t_c + t)]):
-  y' = 1,  theta' = -G,  t' = F/(T Z),  chi' = (G - t')/zeta_chi,
-  G' = 1.5 G^2 - R I/kappa - G (ln kappa)_chi chi',  mu' = n.
+  constants ``S`` (length of the coordinate) and ``p0 = ln P(0)``.
+* ln P = theta + zeta(chi), zeta = ln(n Z) (closures.state_scalar); ln P_lid is
+  reported, P_lid itself may underflow to 0.
+* the coordinate: ds/dy = S^-1 w, w = 1 + sqrt(zeta'^2 + 1)/sqrt(zeta^2 + 1)
+  + (sqrt(m'^2 + 1) - 1) (' = d/dy): the height where nothing is fast, zeta = ln(P/T)
+  on a log scale where |zeta| is large (the near vacuum, zeta ~ -ln(P0/P) up to
+  -1e60), linearly across the top of the cluster, and the switch m(nu) of the
+  closures at nu = 0.70 (the flat stretch of P(nu), where nu jumps).
+* equations (then times dy/ds = S / w):
+  y' = 1,  theta' = -G,  chi' = (G - F/(T Z))/zeta_chi,  mu' = n,
+  G' = 1.5 G^2 - R I/kappa - G (ln kappa)_chi chi'.
   The G equation is the Riccati form of the heat equation (q = kappa T^1.5 G):
   integrated from the lid down it is stable, and it keeps every unknown O(1..sqrt R).
-* boundary conditions: y(0) = 0, theta(0) = 0, t(0) = 0, mu(0) = 0; y(1) = 1,
-  G(1) = 0 (no flux through the lid), mu(1) = f (mass).
+* boundary conditions: y(0) = 0, theta(0) = 0, zeta(chi(0)) + theta(0) = p0,
+  mu(0) = 0; y(1) = 1, G(1) = 0 (no flux through the lid), mu(1) = f (mass).
 
-Numerical method: 4th-order Lobatto IIIA (Hermite-Simpson) collocation, damped
-Newton with Deuflhard's natural monotonicity test, residual-based mesh
-equidistribution; continuation in R from the exact isothermal (R = 0) profile.
-Every returned solution is verified on the original equations in integrated form
-(hydrostatics, global and local heat balance, mass, boundary conditions) and its
-error is estimated from a solve on the mesh with every interval halved.
+Numerical method: 4th-order Lobatto IIIA (Hermite-Simpson) collocation (numba
+kernel), damped Newton with Deuflhard's natural monotonicity test on a banded
+system (LAPACK dgbtrf), residual-based mesh equidistribution, pseudo-arclength
+continuation in ln R from the exact isothermal (R = 0) profile.  Every returned
+solution is verified on the original equations in integrated form (hydrostatics,
+heat balance, mass, boundary conditions) and its error is estimated from a solve
+on the mesh with every interval halved.  docs/hydrodynamics.md has the details and
+the measured error against run time.
 """
 from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass, field, asdict
 
 import numpy as np
@@ -56,7 +58,7 @@ from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 import numba as nb
 
-from .closures import NU_C, N_C, logit_from_zeta, state_from_logit, state_scalar
+from .closures import NU_C, logit_from_zeta, state_from_logit, state_scalar
 
 __all__ = [
     "LeidenfrostSolution", "LeidenfrostError", "validate_parameters", "isothermal_profile",
@@ -1191,9 +1193,10 @@ class LeidenfrostConvergenceError(RuntimeError):
         self.solution = solution
 
 
-# acceptance thresholds of the verification (relative); chosen two to three orders of
-# magnitude above what converged solutions give, far below what a wrong one gives
-_VERIFY_FACTOR = 1e3
+# acceptance threshold of the verification (relative): min(1e-3, max(100 tol, 1e-8)); on
+# the 240-case grid at tol 1e-6 converged solutions give <= 2.5e-10, i.e. 4e5 times less,
+# while a wrong profile misses mass or energy balance at the percent level
+_VERIFY_FACTOR = 1e2
 
 
 def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
@@ -1218,7 +1221,7 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     bad input (LeidenfrostError naming the parameter, raised before any work); the
     continuation stalls (step below minimum, e.g. at a fold it cannot pass) or exceeds
     ``time_limit`` s; the mesh would need more than ``n_max`` intervals; Newton fails on
-    the refined mesh; the verification residuals exceed 1000 x tol (or 1e-8); the
+    the refined mesh; the verification residuals exceed min(1e-3, max(100 tol, 1e-8)); the
     temperature leaves the double-precision range (T below ~1e-300).
     With ``raise_on_failure`` (default) a failure raises LeidenfrostConvergenceError
     carrying the diagnostics; otherwise the returned object has converged=False.
@@ -1273,7 +1276,7 @@ def _finish(prob, x, Z, p, tol, t0, cont, err_comp, raise_on_failure):
     d = _derived_profiles(prob, Z, p)
     warn = []
     problems = []
-    limit = max(_VERIFY_FACTOR * tol, 1e-8)
+    limit = min(1e-3, max(_VERIFY_FACTOR * tol, 1e-8))
     for key in ("mass", "hydrostatics", "heat", "bc"):
         if not (ver[key] <= limit):
             problems.append(f"{key} residual {ver[key]:.3g} > {limit:.3g}")
