@@ -245,3 +245,10 @@ def test_fused_collocation_kernel_matches_numpy_reference():
     assert np.allclose(r1, r2, rtol=0, atol=1e-14)
     for a, b in zip(b1, b2):
         assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(b)))
+
+
+def test_md_run_with_nan_parameter_is_rejected(tmp_path):
+    p = tmp_path / "run.nc"
+    _fake_md_run(p, T_b=float("nan"), F=float("nan"))
+    with pytest.raises(ValueError, match="parameter F"):
+        L.params_from_md_run(str(p))

@@ -1399,6 +1399,9 @@ def params_from_md_run(run):
             elif k in derived and not math.isclose(v, derived[k], rel_tol=1e-6, abs_tol=1e-12):
                 raise ValueError(f"run's {k} = {v!r} disagrees with the value {derived[k]!r} derived "
                                  "from its own attributes")
+            if not math.isfinite(v):
+                raise ValueError(f"the run's parameter {k} = {v!r} is not finite (T_b = {info['T_b']!r}, "
+                                 f"g = {info['g']!r}, H = {info['H']!r}, r = {info['r']!r}): nothing to solve")
             out[k] = v
         out.update({k: v for k, v in info.items() if v is not None})
         return out
