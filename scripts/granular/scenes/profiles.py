@@ -1,19 +1,14 @@
 """Height profiles n(y), T(y) from binned sums over samples, with block errors.
 
-Per sample and bin we keep the count, the sums of vx and vy, and the sum of
-|v - u_s|^2 about that sample's own bin mean u_s. The 2D definition
-T = (m/2)<|v - u|^2> takes u as the local, instantaneous mean velocity: a block
-mean of u would count a collective motion (the Leidenfrost cluster oscillates
-up and down) as heat. Removing u_s costs one degree of freedom per sample and
-bin (E sum |v - u_s|^2 = 2 (n_s - 1) T in 2D), so T = sum |v - u_s|^2 / (2 sum (n_s - 1)),
-unbiased for any count; bins holding fewer than two particles in a sample carry
-no temperature information for that sample.
+Per sample and bin we keep the count and the sums of vx, vy and |v|^2; a block's
+temperature is T = (1/2) (<|v|^2> - |<v>|^2) from the block's pooled sums, so the
+local mean velocity u is removed as the 2D definition T = (m/2)<|v - u|^2> asks.
 """
 import numpy as np
 
 from .stats import block_mean
 
-FIELDS = ("count", "sum_vx", "sum_vy", "sum_dv2", "dof")
+FIELDS = ("count", "sum_vx", "sum_vy", "sum_v2")
 
 
 def allocate(n_samples, n_bins):
@@ -26,12 +21,7 @@ def record(m, k, y, vx, vy, edges):
     m["count"][k] = np.bincount(idx, minlength=nb)
     m["sum_vx"][k] = np.bincount(idx, weights=vx, minlength=nb)
     m["sum_vy"][k] = np.bincount(idx, weights=vy, minlength=nb)
-    c = m["count"][k]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ux = np.where(c > 0, m["sum_vx"][k] / c, 0.0)
-        uy = np.where(c > 0, m["sum_vy"][k] / c, 0.0)
-    m["sum_dv2"][k] = np.bincount(idx, weights=(vx - ux[idx]) ** 2 + (vy - uy[idx]) ** 2, minlength=nb)
-    m["dof"][k] = np.maximum(c - 1, 0)
+    m["sum_v2"][k] = np.bincount(idx, weights=vx * vx + vy * vy, minlength=nb)
 
 
 def block_profiles(m, blocks, bin_area):
@@ -41,11 +31,10 @@ def block_profiles(m, blocks, bin_area):
         s = {f: m[f][a + 1:b + 1].sum(axis=0) for f in FIELDS}
         c = s["count"]
         with np.errstate(invalid="ignore", divide="ignore"):
-            # each particle carries two velocity components, each sample and bin loses one
-            # particle's worth (two components) to its own mean: 2 T (n - 1) = sum |v - u|^2
-            T = 0.5 * s["sum_dv2"] / s["dof"]
+            ux, uy = s["sum_vx"] / c, s["sum_vy"] / c
+            T = 0.5 * (s["sum_v2"] / c - ux * ux - uy * uy)
         n_blk.append(c / ((b - a) * bin_area))
-        T_blk.append(np.where(s["dof"] > 0, T, np.nan))
+        T_blk.append(np.where(c > 1, T, np.nan))
     return np.array(n_blk), np.array(T_blk)
 
 
