@@ -71,7 +71,8 @@ class Leidenfrost(Scene):
         n_blk, T_blk = profiles.block_profiles(m, blocks, bin_area)
         v = profiles.profile_vars(self.edges, n_blk, T_blk)
         Tb_blk = T_blk[:, 0]
-        Tb, Tb_err = block_mean(Tb_blk)
+        # a block whose first bin saw at most one disk has no temperature there: leave it out
+        Tb, Tb_err = block_mean(Tb_blk[np.isfinite(Tb_blk)]) if np.isfinite(Tb_blk).sum() >= 2 else (np.nan, np.nan)
         nu_mean = p["N"] * np.pi / 4 / (L * H)
         R = (1 - float(p["r"])) * H * H
         F = self.g * H / Tb
