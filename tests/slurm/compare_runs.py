@@ -33,7 +33,9 @@ from pathlib import Path
 # Names of quantities that depend on the machine, the clock or the invocation.
 NONDETERMINISTIC = re.compile(
     r"seconds?($|_)|(cpu|wall)_?time|walltime|"
-    r"(^|_)(elapsed|runtime|run_time|solve_time|hostname|host|created|command|timestamp|date|pid)(_|$)",
+    r"(^|_)(elapsed|runtime|run_time|solve_time|hostname|host|created|command|timestamp|date|pid)(_|$)|"
+    # where an input file lay: the two runs sit in different folders
+    r"^md_run$|(^|_)path$",
     re.IGNORECASE,
 )
 SIZE_ONLY_SUFFIXES = {".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".log", ".txt", ".html"}
@@ -47,6 +49,12 @@ def _skip_name(name: str) -> bool:
 def _attrs_equal(a, b) -> bool:
     import numpy as np
 
+    if isinstance(a, str) and isinstance(b, str) and a[:1] in "{[" and b[:1] in "{[":
+        # JSON-valued attributes (e.g. solver diagnostics) may carry timings inside
+        try:
+            return _strip_json(json.loads(a)) == _strip_json(json.loads(b))
+        except ValueError:
+            pass
     try:
         return bool(np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True))
     except TypeError:
