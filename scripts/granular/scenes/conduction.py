@@ -19,7 +19,7 @@ from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import triangular
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import block_mean, linear_fit
+from .stats import add_scalar, block_mean, linear_fit
 
 
 def gravity_rule(nu, T_hot, T_cold, H):
@@ -141,20 +141,15 @@ class HeatConduction(Scene):
         v["T15"] = (("y",), T15, dict(units="(m d^2 / tau^2)^1.5", long_name="T^1.5"))
         v["T15_err"] = (("y",), T15_err, dict(units="(m d^2 / tau^2)^1.5", long_name="standard error of T^1.5"))
 
-        def scalar(name, blk, units, long_name):
-            mean, err = block_mean(blk)
-            v[name] = ((), float(mean), dict(units=units, long_name=long_name))
-            v[name + "_err"] = ((), float(err), dict(units=units, long_name="standard error of " + long_name))
-
-        scalar("heat_flux_bottom", qb, "m / tau^3", "energy per unit time and wall length given to the gas by the bottom (hot) wall")
-        scalar("heat_flux_top", qt, "m / tau^3", "energy per unit time and wall length given to the gas by the top (cold) wall")
-        scalar("kappa_bottom", kb, "1", "thermal conductivity coefficient kappa(nu) (flux = kappa T^1/2 dT/dy) at the bottom wall")
-        scalar("kappa_top", kt, "1", "thermal conductivity coefficient kappa(nu) at the top wall")
-        scalar("kappa", 0.5 * (kb + kt), "1", "thermal conductivity coefficient, mean of the two walls")
-        scalar("nu_bulk", nu_bulk_blk, "1", "mean area fraction between the wall layers")
-        scalar("nu_fit_bottom", nu_b_blk, "1", "mean area fraction in the bottom fit window")
-        scalar("nu_fit_top", nu_t_blk, "1", "mean area fraction in the top fit window")
-        scalar("density_contrast", contrast_blk, "1", "relative change of n across the bulk from a linear fit of n(y)")
+        add_scalar(v, "heat_flux_bottom", qb, "m / tau^3", "energy per unit time and wall length given to the gas by the bottom (hot) wall")
+        add_scalar(v, "heat_flux_top", qt, "m / tau^3", "energy per unit time and wall length given to the gas by the top (cold) wall")
+        add_scalar(v, "kappa_bottom", kb, "1", "thermal conductivity coefficient kappa(nu) (flux = kappa T^1/2 dT/dy) at the bottom wall")
+        add_scalar(v, "kappa_top", kt, "1", "thermal conductivity coefficient kappa(nu) at the top wall")
+        add_scalar(v, "kappa", 0.5 * (kb + kt), "1", "thermal conductivity coefficient, mean of the two walls")
+        add_scalar(v, "nu_bulk", nu_bulk_blk, "1", "mean area fraction between the wall layers")
+        add_scalar(v, "nu_fit_bottom", nu_b_blk, "1", "mean area fraction in the bottom fit window")
+        add_scalar(v, "nu_fit_top", nu_t_blk, "1", "mean area fraction in the top fit window")
+        add_scalar(v, "density_contrast", contrast_blk, "1", "relative change of n across the bulk from a linear fit of n(y)")
         v["T_jump_bottom"] = ((), float(jump_b), dict(units="m d^2 / tau^2", long_name="T_hot minus the gas temperature extrapolated to y = 0"))
         v["T_jump_top"] = ((), float(jump_t), dict(units="m d^2 / tau^2", long_name="T_cold minus the gas temperature extrapolated to y = H"))
         v["fit_bottom"] = (("coef",), np.array(fit_b), dict(units="T^1.5, T^1.5/d", long_name="intercept and slope of the T^1.5 fit at the bottom wall"))

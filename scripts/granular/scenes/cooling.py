@@ -12,7 +12,7 @@ import numpy as np
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import thermal_velocities, triangular
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import block_mean
+from .stats import add_scalar, block_mean
 
 T_UNIT = "m d^2 / tau^2"
 
@@ -78,19 +78,13 @@ class FreeCooling(Scene):
         T0 = T[0]
         v = {}
 
-        def scalar(name, blk, units, long_name):
-            mean, err = block_mean(blk)
-            v[name] = ((), float(mean), dict(units=units, long_name=long_name))
-            v[name + "_err"] = ((), float(err), dict(units=units, long_name="standard error of " + long_name))
-            return mean, err
-
         s, s_err = block_mean(s_blk)
         t0 = 1.0 / (s * np.sqrt(T0))
         v["t0"] = ((), float(t0), dict(units="tau", long_name="Haff cooling time t0"))
         v["t0_err"] = ((), float(t0 * s_err / s), dict(units="tau", long_name="standard error of t0"))
         v["T0"] = ((), float(T0), dict(units=T_UNIT, long_name="temperature at the start of measurement"))
-        scalar("I_haff", I_haff_blk, "1", "rescaled heat loss I / ((1 - r) T^1.5) from Haff's law")
-        scalar("I_direct", I_dir_blk, "1", "rescaled heat loss I / ((1 - r) T^1.5) from the energy dissipated in collisions")
+        add_scalar(v, "I_haff", I_haff_blk, "1", "rescaled heat loss I / ((1 - r) T^1.5) from Haff's law")
+        add_scalar(v, "I_direct", I_dir_blk, "1", "rescaled heat loss I / ((1 - r) T^1.5) from the energy dissipated in collisions")
         v["time"] = (("time",), t, dict(units="tau", long_name="time since the start of measurement"))
         v["temperature"] = (("time",), T, dict(units=T_UNIT, long_name="granular temperature"))
         v["dissipated_energy"] = (("time",), D, dict(units="m d^2 / tau^2", long_name="cumulative energy dissipated in collisions per particle"))

@@ -15,7 +15,7 @@ import numpy as np
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import thermal_velocities, triangular
 from .base import Scene, check_area_fraction, check_positive, ParameterError
-from .stats import block_mean
+from .stats import add_scalar, block_mean
 
 T_UNIT = "m d^2 / tau^2"
 
@@ -114,17 +114,12 @@ class EquationOfState(Scene):
         Z_blk = 0.5 * (pl + pr) / ((4 * nu_blk / np.pi) * T_blk)
         v = {}
 
-        def scalar(name, blk, units, long_name):
-            mean, err = block_mean(blk)
-            v[name] = ((), float(mean), dict(units=units, long_name=long_name))
-            v[name + "_err"] = ((), float(err), dict(units=units, long_name="standard error of " + long_name))
-
-        scalar("pressure_left", pl, "m / tau^2", "pressure on the wall at x = 0")
-        scalar("pressure_right", pr, "m / tau^2", "pressure on the wall at x = Lx")
-        scalar("pressure", 0.5 * (pl + pr), "m / tau^2", "pressure, mean of the two walls")
-        scalar("temperature", T_blk, T_UNIT, "granular temperature")
-        scalar("nu_bulk", nu_blk, "1", "area fraction in the central half between the walls (from x-ranks)")
-        scalar("Z", Z_blk, "1", "compressibility factor P / (n_bulk T)")
+        add_scalar(v, "pressure_left", pl, "m / tau^2", "pressure on the wall at x = 0")
+        add_scalar(v, "pressure_right", pr, "m / tau^2", "pressure on the wall at x = Lx")
+        add_scalar(v, "pressure", 0.5 * (pl + pr), "m / tau^2", "pressure, mean of the two walls")
+        add_scalar(v, "temperature", T_blk, T_UNIT, "granular temperature")
+        add_scalar(v, "nu_bulk", nu_blk, "1", "area fraction in the central half between the walls (from x-ranks)")
+        add_scalar(v, "Z", Z_blk, "1", "compressibility factor P / (n_bulk T)")
         v["time"] = (("time",), t, dict(units="tau", long_name="time since the start of measurement"))
         v["impulse_left"] = (("time",), m["impulse_left"], dict(units="m d / tau", long_name="cumulative momentum given to the wall at x = 0"))
         v["impulse_right"] = (("time",), m["impulse_right"], dict(units="m d / tau", long_name="cumulative momentum given to the wall at x = Lx"))

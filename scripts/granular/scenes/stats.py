@@ -17,6 +17,14 @@ def block_mean(values):
     return mean, v.std(axis=0, ddof=1) / np.sqrt(nb)
 
 
+def add_scalar(variables, name, per_block, units, long_name):
+    """Put the block mean of ``per_block`` and its standard error into ``variables`` as Q and Q_err."""
+    mean, err = block_mean(per_block)
+    variables[name] = ((), float(mean), dict(units=units, long_name=long_name))
+    variables[name + "_err"] = ((), float(err), dict(units=units, long_name="standard error of " + long_name))
+    return mean, err
+
+
 def split_blocks(n_samples, n_blocks):
     """Index ranges [start, stop) of n_blocks consecutive equal blocks of samples."""
     if n_blocks < 1 or n_samples < n_blocks:
