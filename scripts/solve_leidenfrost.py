@@ -39,17 +39,6 @@ def parser():
     return p
 
 
-def _write_atomic(ds, path):
-    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-    tmp = f"{path}.tmp{os.getpid()}"
-    try:
-        ds.to_netcdf(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-
-
 def main(argv=None):
     args = parser().parse_args(argv)
     from granular import leidenfrost_hydro as lh
@@ -77,7 +66,8 @@ def main(argv=None):
     t0 = time.perf_counter()
     sol = lh.solve_leidenfrost(R, F, f, tol=args.tol, time_limit=args.time_limit, raise_on_failure=False)
     ds = lh.solution_to_dataset(sol, n_uniform=args.n_uniform, provenance=provenance)
-    _write_atomic(ds, args.out)
+    from granular.io import write_netcdf_atomic
+    write_netcdf_atomic(ds, args.out)
     dt = time.perf_counter() - t0
     if sol.converged:
         print(f"converged in {dt:.2f} s: {sol.mesh_size} nodes, residual {sol.residual:.2g}, "

@@ -19,6 +19,8 @@ import os
 import numpy as np
 import xarray as xr
 
+from ..io import write_netcdf_atomic
+
 from . import runio
 
 SCENES = ("eos", "cooling", "conduction", "leidenfrost")
@@ -133,7 +135,4 @@ def _var_attrs(var):
 
 def write_atomic(ds, path):
     """Write a dataset to ``path`` through a temporary name (no half-written outputs)."""
-    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-    tmp = f"{path}.tmp{os.getpid()}"
-    ds.to_netcdf(tmp)
-    os.replace(tmp, path)
+    write_netcdf_atomic(ds, path)

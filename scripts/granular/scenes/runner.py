@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..engine import HardDiskSystem
+from ..io import write_netcdf_atomic
 
 EQUILIBRATION_CHUNKS = 10
 #: when no equilibration is asked for, this many collisions per particle still
@@ -83,18 +84,6 @@ def load_checkpoint(path, scene):
         sysd = {k[5:]: z[k] for k in z.files if k.startswith("sys__")}
         m = {k[3:]: z[k].copy() for k in z.files if k.startswith("m__")}
     return sysd, m, meta
-
-
-def write_netcdf_atomic(ds, path):
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    tmp = os.path.join(directory, f".{os.path.basename(path)}.tmp-{os.getpid()}")
-    try:
-        ds.to_netcdf(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress=True,
