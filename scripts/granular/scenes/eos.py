@@ -91,18 +91,15 @@ class EquationOfState(Scene):
                  nu_bulk=np.zeros(n + 1), temperature=np.zeros(n + 1))
         m["t_start"] = np.array(system.time)
         m["impulse0"] = np.array([system.wall_impulse(0), system.wall_impulse(1)])
-        self._record(system, m, 0)
+        self.sample(system, m, 0)
         return m
 
-    def _record(self, system, m, k):
+    def sample(self, system, m, k):
         m["time"][k] = system.time - float(m["t_start"])
         m["impulse_left"][k] = system.wall_impulse(0) - m["impulse0"][0]
         m["impulse_right"][k] = system.wall_impulse(1) - m["impulse0"][1]
         m["nu_bulk"][k] = self._nu_bulk(system)
         m["temperature"][k] = system.temperature()
-
-    def sample(self, system, m, k):
-        self._record(system, m, k)
 
     def finish(self, system, m, blocks):
         t = m["time"]
