@@ -5,6 +5,7 @@
 #   snakemake --cores 2                              # everything, default (reduced) sizes
 #   snakemake --cores 2 fig4                         # one figure and only what it needs
 #   snakemake --cores 2 --configfile config/paper.yaml   # the paper's sizes
+#   snakemake --cores 2 validation                   # the validation report (docs/validation.md)
 #   snakemake --report results/report.html           # figures, captions, tables
 #
 # See docs/workflow.md.
@@ -22,6 +23,7 @@ include: "workflow/rules/cooling.smk"
 include: "workflow/rules/conduction.smk"
 include: "workflow/rules/leidenfrost.smk"
 include: "workflow/rules/error_vs_time.smk"
+include: "workflow/rules/validation.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -31,7 +33,7 @@ localrules:
     all, fig1, fig2, fig3, fig4, fig5, fig6, fig7, fig_error_vs_time,
     collect_eos, collect_cooling, collect_conduction, collect_leidenfrost,
     table_eos, table_cooling, table_conduction, table_leidenfrost, table_error_vs_time,
-    fit_kappa, error_vs_time_md,
+    fit_kappa, error_vs_time_md, validation, validation_report,
     plot_fig1, plot_fig2, plot_fig3, plot_fig4, plot_fig5, plot_fig6, plot_fig7, plot_error_vs_time,
 
 
@@ -81,3 +83,9 @@ rule fig7:
 rule fig_error_vs_time:
     input:
         rules.plot_error_vs_time.output,
+
+
+# not part of `all`: its extra runs (the paper's N = 40000 among them) are outside the default budget
+rule validation:
+    input:
+        rules.validation_report.output,

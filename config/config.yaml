@@ -50,11 +50,14 @@ conduction:                 # Figs. 3-4: two thermal walls under gravity
   collisions: 8000
   bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   seeds: [1]
-  nu: ["0.750", "0.800", "0.840", "0.860", "0.870", "0.880", "0.890", "0.898", "0.904"]
+  nu: ["0.750", "0.800", "0.820", "0.840", "0.860", "0.870", "0.880", "0.890", "0.898", "0.904"]
   # gravity per point; a point not listed gets g from the SPEC rule
   # g = Z(nu) (T_hot - T_cold) / (m H), derived by scripts/simulate.py
   g: {}
   fig3_nu: "0.870"          # the point whose T^1.5(y) Fig. 3 shows
+  lengths_by_N:             # bigger boxes relax more slowly (~H^2): finite-size runs (validation)
+    "10000": {equilibrate: 3000, collisions: 8000}
+    "40000": {equilibrate: 6000, collisions: 10000}
 
 kappa_fit:                  # analysis only: changing it reruns fits and figures, never MD
   window: 0.25              # width of the T^1.5 fit region next to each wall, fraction of H
@@ -63,6 +66,8 @@ kappa_fit:                  # analysis only: changing it reruns fits and figures
 leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravity
   equilibrate: 5000
   collisions: 50000
+  samples: 100              # per block (md.samples is 10): T_b comes from the few gas particles in the
+                            # first bin, so its error falls with the number of samples, not collisions
   bin_width: 2.0            # 2 d: the first bin (T_b) holds enough gas particles
   cases:
     # R, F, f are the paper's hydrodynamic parameters; H = sqrt(R/(1-r)), nu = f nu_c;
@@ -76,7 +81,7 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       g: "1"
       r: "0.98815"
       N: 3000
-      T_wall: "382"          # T_b/T_wall = 0.602 measured at T_wall = 230 (N = 3000): 230/0.602
+      T_wall: "377"          # 382 gave F = 0.6711 +- 0.0152 (N = 3000): 382 x 0.6711 / 0.6793
       tc: ["0"]
       seeds: [1]
     fig7:
@@ -86,7 +91,7 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       g: "0.00067"
       r: "0.992"
       N: 3000
-      T_wall: "1.72"         # measured (N = 3000): T_b/T_wall = 0.576, F = 0.1435 +- 0.0067
+      T_wall: "1.67"         # 1.72 gave F = 0.1371 +- 0.0037 (N = 3000, 2 seeds): 1.72 x 0.1371 / 0.1414
       tc: ["0"]
       seeds: [1]
   snapshot_case: fig7       # Fig. 6 draws the final configuration of this case
@@ -105,6 +110,16 @@ error_vs_time:              # standard error against CPU time (one figure, one t
     conduction: "0.870"
     leidenfrost: fig7
   solver_levels: 5          # solver accuracy levels for the solver's error against solve time
+
+validation:                 # the validation report: `snakemake --cores 2 validation` (docs/validation.md)
+  finite_size:              # the default size is the sweep's own run; these add bigger boxes
+    eos: {nu: ["0.810", "0.885"], N: [8000]}
+    conduction: {nu: ["0.800", "0.890"], N: [10000, 40000]}   # 40000: the paper's size, ~25 CPU min per run
+  tc: {case: fig7, tc: ["0.001"]}    # Fig. 7 again with the TC model on (t_c in d sqrt(m / T_ref))
+  restitution: {r: ["0.9999"], cooling: "0.875", conduction: "0.870"}   # against the sweeps' r = 0.99999
+  equilibrium_r: "0.999999999"      # cooling runs this close to elastic are the equilibrium reference
+  fit_windows: [0.1, 0.15, 0.2, 0.25, 0.3, 0.35]   # kappa wall-fit windows (fraction of H) to compare
+  fit_skips: [0.0, 1.0, 2.0, 3.0, 4.0]             # diameters left out next to the wall
 
 plots:                      # plotting options: a change reruns only that figure
   common:

@@ -89,6 +89,16 @@ error_vs_time:
     leidenfrost: fig7
   solver_levels: 3
 
+validation:
+  finite_size:
+    eos: {nu: ["0.880"], N: [400]}
+    conduction: {nu: ["0.870"], N: [600]}
+  tc: {case: fig7, tc: ["0.001"]}
+  restitution: {r: ["0.9999"], cooling: "0.880", conduction: "0.870"}
+  equilibrium_r: "0.999999999"
+  fit_windows: [0.2, 0.3]
+  fit_skips: [1.0, 2.0]
+
 plots:
   common:
     dpi: 80

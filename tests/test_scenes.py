@@ -84,16 +84,19 @@ def test_leidenfrost_scene_outputs():
     assert np.isfinite(float(ds.com_amplitude))
 
 
-def test_resume_after_kill_equals_uninterrupted_run(tmp_path):
-    params = dict(nu=0.5, N=200, r=0.99, collisions=20, equilibrate=10, blocks=4, samples=3)
-    ref = quiet(make_scene("cooling", **params))
+@pytest.mark.parametrize("scene,params", [
+    ("cooling", dict(nu=0.5, N=200, r=0.99, collisions=20, equilibrate=10, blocks=4, samples=3)),
+    ("conduction", dict(nu=0.8, N=300, collisions=20, equilibrate=10, blocks=4, samples=3)),
+])
+def test_resume_after_kill_equals_uninterrupted_run(tmp_path, scene, params):
+    ref = quiet(make_scene(scene, **params))
     out = str(tmp_path / "run.nc")
     with pytest.raises(KeyboardInterrupt):
-        quiet(make_scene("cooling", **params), out=out, abort_after_steps=7)
+        quiet(make_scene(scene, **params), out=out, abort_after_steps=7)
     assert os.path.exists(out + ".ckpt.npz") and not os.path.exists(out)
     with pytest.raises(KeyboardInterrupt):
-        quiet(make_scene("cooling", **params), out=out, abort_after_steps=5)
-    quiet(make_scene("cooling", **params), out=out)
+        quiet(make_scene(scene, **params), out=out, abort_after_steps=5)
+    quiet(make_scene(scene, **params), out=out)
     assert not os.path.exists(out + ".ckpt.npz")
     got = xr.open_dataset(out)
     for name in ref.data_vars:
@@ -143,3 +146,21 @@ def test_cli_writes_netcdf_with_units_and_provenance(tmp_path):
     for name, var in ds.data_vars.items():
         assert "units" in var.attrs and "long_name" in var.attrs, name
     assert ds.attrs["seed"] == 4
+
+
+def test_bin_temperature_is_unbiased_with_few_disks_per_bin():
+    """T from pooled bin sums removes the bin's mean velocity; with c disk-samples per block the plain
+    mean is low by T/c (3% at c = 30): the estimator must not be."""
+    from granular.scenes import profiles
+
+    rng = np.random.default_rng(5)
+    T_true, n_samples, n_bins = 2.0, 6, 4000
+    edges = np.linspace(0.0, n_bins, n_bins + 1)
+    m = profiles.allocate(n_samples, n_bins)
+    for k in range(n_samples + 1):
+        y = rng.uniform(0.0, n_bins, size=5 * n_bins)  # ~5 disks per bin per sample
+        v = rng.normal(scale=np.sqrt(T_true), size=(y.size, 2)) + 0.3  # a drift the estimator removes
+        profiles.record(m, k, y, v[:, 0], v[:, 1], edges)
+    _, T_blk = profiles.block_profiles(m, [(0, n_samples)], bin_area=1.0)
+    T_mean = np.nanmean(T_blk)
+    assert T_mean == pytest.approx(T_true, rel=0.01)  # plain mean: 2.0 * (1 - 1/30) = 1.93

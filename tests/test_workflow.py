@@ -115,7 +115,7 @@ def test_figure_target_needs_only_its_scene(tmp_path):
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     workdir = tmp_path_factory.mktemp("tiny")
-    res = snakemake(workdir, "--cores", "2", "--configfile", CONFIGS["tiny"], timeout=1500)
+    res = snakemake(workdir, "all", "validation", "--cores", "2", "--configfile", CONFIGS["tiny"], timeout=1500)
     if res.returncode != 0:
         logs = []
         for root, _, files in os.walk(workdir / "results" / "logs"):
@@ -180,6 +180,29 @@ def test_tiny_fits_and_tables(tiny_run):
     evt = pd.read_csv(res / "tables" / "error_vs_time.csv")
     assert set(evt.loc[evt["kind"] == "MD", "scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
     assert (evt["kind"] == "solver").any()
+
+
+@pytest.mark.slow
+def test_tiny_validation_report(tiny_run):
+    import pandas as pd
+
+    res = tiny_run / "results"
+    text = (res / "report" / "validation.md").read_text()
+    for heading in ("## Fig. 1", "## Fig. 2", "## Figs. 3-4", "## Figs. 5 and 7", "## Appendix"):
+        assert heading in text, heading
+    assert "met" in text or "MISSED" in text
+    assert "python scripts/simulate.py" in text  # every run's command
+    tables = res / "tables" / "validation"
+    eos = pd.read_csv(tables / "eos.csv")
+    assert set(eos["N"]) == {200, 400} and np.isfinite(eos[["Z", "Z_err", "Z_ahy", "wall_pull"]]).all().all()
+    cool = pd.read_csv(tables / "cooling.csv")
+    assert np.isfinite(cool.loc[cool["nu"] < 0.8, "fluct_max_ratio"]).all()  # a tiny crystal can have none
+    assert set(pd.read_csv(tables / "restitution_kappa.csv")["r"]) == {0.9999, 0.99999}
+    assert set(pd.read_csv(tables / "kappa_finite_size.csv")["N"]) == {300, 600}
+    lf = pd.read_csv(tables / "leidenfrost.csv")
+    assert set(lf["tc"]) == {0.0, 0.001} and np.isfinite(lf[["F", "nu_max_md", "nu_max_hydro"]]).all().all()
+    dense = pd.read_csv(tables / "kappa_dense_coefficient.csv")
+    assert dense["fit"].str.startswith("dense prefactor").any()
 
 
 @pytest.mark.slow

@@ -122,6 +122,24 @@ def test_eq5_fit_refuses_too_few_points():
         kappa_fit.fit_eq5([0.87], [97.0], [1.0], closures.kappa_enskog, closures.m_interp)
 
 
+def test_dense_prefactor_fit_recovers_prefactor_and_calibrated_error():
+    from granular import closures
+
+    nu = np.array([0.75, 0.8, 0.82, 0.84, 0.86, 0.87, 0.88, 0.89, 0.898, 0.904])
+    exact = kappa_fit.eq5_form(nu, 1.7, 3.4, closures.kappa_enskog, closures.m_interp)
+    res = kappa_fit.fit_dense_prefactor(nu, exact, 0.01 * exact, closures.kappa_enskog, closures.m_interp)
+    assert res["A"] == pytest.approx(1.7, rel=1e-10) and res["dof"] == len(nu) - 1
+    # the paper's Eq. (5) is A = 3/2; 3% noise: pulls of unit width
+    rng = np.random.default_rng(3)
+    k0 = closures.kappa(nu)
+    pulls = [(kappa_fit.fit_dense_prefactor(nu, k0 * (1 + 0.03 * rng.normal(size=nu.size)), 0.03 * k0,
+                                            closures.kappa_enskog, closures.m_interp)["A"] - 1.5) for _ in range(300)]
+    err = kappa_fit.fit_dense_prefactor(nu, k0, 0.03 * k0, closures.kappa_enskog, closures.m_interp)["A_err"]
+    assert np.std(pulls) / err == pytest.approx(1.0, abs=0.12)
+    with pytest.raises(ValueError, match="m\\(nu\\)"):
+        kappa_fit.fit_dense_prefactor([0.2], [3.0], [0.1], closures.kappa_enskog, closures.m_interp)
+
+
 # ---------------------------------------------------------------- error vs time
 def test_block_error_falls_like_inverse_sqrt_time():
     rng = np.random.default_rng(11)
@@ -241,6 +259,27 @@ def test_sweep_runs_and_options():
     lf = sweep.runs(c, "leidenfrost")
     opts = sweep.cli_options(c, "leidenfrost", lf[0])
     assert f"--T-wall {c['leidenfrost']['cases']['fig5']['T_wall']}" in opts and "--r 0.98815" in opts and "--tc 0" in opts
+
+
+def test_run_lengths_by_size_and_validation_runs():
+    c = _config()
+    c["conduction"]["lengths_by_N"] = {"40000": {"equilibrate": 6000, "collisions": 10000}}
+    big = {"nu": "0.890", "N": "40000", "seed": "1", "g": sweep.G_RULE}
+    assert sweep.run_lengths(c["conduction"], 40000) == (6000, 10000)
+    assert "--collisions 10000 --equilibrate 6000" in sweep.cli_options(c, "conduction", big)
+    assert sweep.collisions(c, "conduction", big) == 40000 * 16000
+    small = dict(big, N=str(c["conduction"]["N"]))
+    assert sweep.run_lengths(c["conduction"], small["N"]) == (c["conduction"]["equilibrate"], c["conduction"]["collisions"])
+    c["validation"] = {"finite_size": {"conduction": {"nu": ["0.870"], "N": [40000]}},
+                       "restitution": {"r": ["0.9999"], "cooling": "0.875", "conduction": "0.870"},
+                       "equilibrium_r": "0.999999999", "tc": {"case": "fig7", "tc": ["0.001"]}}
+    v = sweep.validation_runs(c)
+    assert v["finite_size_conduction"] == ["runs/conduction/nu0.870_grule_N40000_s1.nc"]
+    assert "runs/restitution/conduction_nu0.870_r0.9999_N4000_s1.nc" in v["restitution"]
+    assert len(v["equilibrium"]) == len(c["cooling"]["nu"]) and v["tc"][0].startswith("runs/leidenfrost/fig7_")
+    opts = sweep.cli_options(c, "cooling", {"nu": "0.875", "N": "2000", "seed": "1"}, r="0.9999")
+    assert "--r 0.9999 " in opts
+    assert sweep.validation_collisions(c) > 40000 * 16000
 
 
 def test_default_budget_fits_the_machine():

@@ -40,6 +40,14 @@ $defs:
         items: {type: number}
         minItems: 2
         maxItems: 2
+  size_study:
+    description: extra system sizes at a few area fractions (each nu must be in the scene's sweep)
+    type: object
+    additionalProperties: false
+    required: [nu, N]
+    properties:
+      nu: {$ref: "#/$defs/decimal_list"}
+      N: {type: array, items: {type: integer, minimum: 1}, minItems: 1, uniqueItems: true}
   plot_options:
     type: object
     description: options of one figure (docs/workflow.md); unknown keys are typos
@@ -119,6 +127,17 @@ properties:
         additionalProperties: {$ref: "#/$defs/decimal"}
         default: {}
       fig3_nu: {$ref: "#/$defs/decimal"}
+      lengths_by_N:
+        description: "run lengths for other system sizes (finite-size runs): {N: {equilibrate, collisions}}"
+        type: object
+        propertyNames: {pattern: "^[0-9]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [collisions]
+          properties:
+            equilibrate: {type: number, minimum: 0}
+            collisions: {$ref: "#/$defs/length"}
   kappa_fit:
     type: object
     additionalProperties: false
@@ -132,6 +151,7 @@ properties:
     properties:
       equilibrate: {type: number, minimum: 0, default: 5000}
       collisions: {$ref: "#/$defs/length"}
+      samples: {type: integer, minimum: 1, description: "samples per block (overrides md.samples): T_b is a few particles per sample"}
       bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
       bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
       snapshot_case: {type: string}
@@ -186,6 +206,39 @@ properties:
           conduction: {$ref: "#/$defs/decimal"}
           leidenfrost: {type: string}
       solver_levels: {type: integer, minimum: 2, default: 6}
+  validation:
+    description: the validation report (issue 5, `snakemake validation`); its extra MD runs
+    type: object
+    additionalProperties: false
+    properties:
+      finite_size:
+        type: object
+        additionalProperties: false
+        properties:
+          eos: {$ref: "#/$defs/size_study"}
+          conduction: {$ref: "#/$defs/size_study"}
+      tc:
+        description: Leidenfrost runs of one case at other TC times t_c (the case's own tc list is the reference)
+        type: object
+        additionalProperties: false
+        required: [case, tc]
+        properties:
+          case: {type: string}
+          tc: {$ref: "#/$defs/decimal_list"}
+      restitution:
+        description: cooling and conduction runs at other restitution coefficients (quasi-elastic limit)
+        type: object
+        additionalProperties: false
+        required: [r, cooling, conduction]
+        properties:
+          r: {$ref: "#/$defs/decimal_list"}
+          cooling: {$ref: "#/$defs/decimal"}
+          conduction: {$ref: "#/$defs/decimal"}
+      equilibrium_r:
+        description: restitution of the (effectively elastic) cooling runs that give the equilibrium density fluctuations
+        $ref: "#/$defs/decimal"
+      fit_windows: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 0.5}, minItems: 1}
+      fit_skips: {type: array, items: {type: number, minimum: 0}, minItems: 1}
   plots:
     type: object
     additionalProperties: false

@@ -103,6 +103,7 @@ def check(config):
     fr = config["error_vs_time"].get("fractions", [1.0])
     if max(fr) != 1.0:
         warnings.append("error_vs_time.fractions does not include 1.0: the full-length error is not shown")
+    _check_validation(config)
     for scene in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time"):
         opts = (config.get("plots") or {}).get(scene) or {}
         for key in ("xlim", "ylim"):
@@ -110,6 +111,34 @@ def check(config):
             if lim is not None and not lim[0] < lim[1]:
                 raise ConfigError(f"config error: plots.{scene}.{key} = {lim} must be increasing")
     return warnings
+
+
+def _check_validation(config):
+    """The validation report compares its extra runs with sweep points: those must exist."""
+    v = config.get("validation") or {}
+    for scene, spec in (v.get("finite_size") or {}).items():
+        for nu in spec["nu"]:
+            if nu not in config[scene]["nu"]:
+                raise ConfigError(f"config error: validation.finite_size.{scene}.nu has {nu!r}, which is not in "
+                                  f"{scene}.nu {config[scene]['nu']} (the default size comes from the sweep)")
+    rs = v.get("restitution")
+    if rs:
+        for i, r in enumerate(rs["r"]):
+            _restitution(r, f"validation.restitution.r[{i}]", elastic_ok=False)
+        for scene in ("cooling", "conduction"):
+            if rs[scene] not in config[scene]["nu"]:
+                raise ConfigError(f"config error: validation.restitution.{scene} = {rs[scene]!r} is not in "
+                                  f"{scene}.nu {config[scene]['nu']}")
+    if v.get("equilibrium_r"):
+        _restitution(v["equilibrium_r"], "validation.equilibrium_r", elastic_ok=False)
+    tc = v.get("tc")
+    if tc:
+        if tc["case"] not in config["leidenfrost"]["cases"]:
+            raise ConfigError(f"config error: validation.tc.case = {tc['case']!r} is not one of the cases "
+                              f"{sorted(config['leidenfrost']['cases'])}")
+        for i, t in enumerate(tc["tc"]):
+            if _num(t, f"validation.tc.tc[{i}]") < 0:
+                raise ConfigError(f"config error: validation.tc.tc[{i}] = {t!r} must be >= 0")
 
 
 def _check_distinct_values(values, where):

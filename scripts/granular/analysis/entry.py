@@ -12,6 +12,7 @@ import os
 import shlex
 import sys
 import time
+import traceback
 
 
 def set_thread_count(threads):
@@ -54,6 +55,10 @@ def run(main, script_globals, argv_from_snakemake):
         print(f"[{time.strftime('%H:%M:%S')}] equivalent command: python scripts/{script} "
               + " ".join(shlex.quote(a) for a in argv), file=sys.stderr)
         t0 = time.perf_counter()
-        result = main(argv)
+        try:
+            result = main(argv)
+        except BaseException:
+            traceback.print_exc()  # into the rule's log, where the user looks first
+            raise
         print(f"[{time.strftime('%H:%M:%S')}] done in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
     return result

@@ -101,3 +101,47 @@ def fixed_form_residuals(nu, kappa, kappa_err, kappa_eq5):
     ok = np.isfinite(pull)
     chi2_pp = float(np.mean(pull[ok] ** 2)) if ok.any() else np.nan
     return {"model": model, "rel_residual": rel, "pull": pull, "chi2_per_point": chi2_pp}
+
+
+def fit_dense_prefactor(nu, kappa, kappa_err, kappa_enskog, m_interp):
+    """Weighted least-squares fit of the dense prefactor A in Eq. (5) (the paper's A = 3/2).
+
+    The dense branch keeps the paper's shape, A nu_c (nu_c + 2 nu) / (nu_c - nu), i.e.
+    c1 = A and c2 = 2 A; only its size is fitted. The model is linear in A:
+
+        kappa - (1 - m) kappa_E = A m nu_c (nu_c + 2 nu) / (nu_c - nu),
+
+    so the solve is exact. The two-parameter ``fit_eq5`` is poorly conditioned
+    on a sweep over nu in [0.75, 0.904] (the two dense terms differ only by the
+    factor nu / nu_c, which varies by 20%); this one-parameter fit is the
+    measurement of "the dense coefficient".
+
+    Returns
+    -------
+    dict: ``A``, ``A_err`` (scaled by sqrt(chi2_red) when that exceeds 1), ``chi2_red``,
+    ``dof`` and ``n``.
+
+    Raises
+    ------
+    ValueError
+        No point with a finite positive error and m(nu) > 1e-3.
+    """
+    nu = np.asarray(nu, float)
+    k = np.asarray(kappa, float)
+    e = np.asarray(kappa_err, float)
+    ok = np.isfinite(nu) & np.isfinite(k) & np.isfinite(e) & (e > 0) & (nu < NU_C)
+    nu, k, e = nu[ok], k[ok], e[ok]
+    m = m_interp(nu) if len(nu) else np.zeros(0)
+    if len(nu) == 0 or np.max(m) < 1e-3:
+        raise ValueError("the dense-prefactor fit needs points with finite errors where m(nu) > 1e-3")
+    basis = m * dense_branch(nu, 1.0, 2.0)
+    ydata = k - (1.0 - m) * kappa_enskog(nu)
+    w = 1.0 / e**2
+    var = 1.0 / np.sum(w * basis**2)
+    A = var * np.sum(w * basis * ydata)
+    dof = len(nu) - 1
+    chi2 = float(np.sum(w * (ydata - A * basis) ** 2))
+    chi2_red = chi2 / dof if dof > 0 else np.nan
+    scale = chi2_red if dof > 0 and chi2_red > 1.0 else 1.0
+    return {"A": float(A), "A_err": float(np.sqrt(var * scale)), "chi2_red": float(chi2_red),
+            "dof": int(dof), "n": int(len(nu))}

@@ -78,20 +78,22 @@ def run_paths(config, scene, **select):
             if all(wc.get(k) == str(v) for k, v in select.items())]
 
 
-def cli_options(config, scene, wc):
-    """Options of ``scripts/simulate.py SCENE`` for the run with wildcards ``wc`` (docs/run-outputs.md)."""
+def cli_options(config, scene, wc, r=None):
+    """Options of ``scripts/simulate.py SCENE`` for the run with wildcards ``wc`` (docs/run-outputs.md);
+    ``r`` replaces the scene's restitution coefficient (cooling, conduction: the restitution study)."""
     md = config["md"]
+    samples = config[scene].get("samples", md.get("samples", 10))
     common = ["--N", wc["N"], "--seed", wc["seed"], "--blocks", md.get("blocks", 20),
-              "--samples", md.get("samples", 10), "--checkpoint-every", md.get("checkpoint_every", 300)]
+              "--samples", samples, "--checkpoint-every", md.get("checkpoint_every", 300)]
     if scene == "eos":
         c = config["eos"]
         opts = ["--nu", wc["nu"], "--aspect", c.get("aspect", "1")]
     elif scene == "cooling":
         c = config["cooling"]
-        opts = ["--nu", wc["nu"], "--r", c.get("r", "0.99999"), "--T0", c.get("T0", "1")]
+        opts = ["--nu", wc["nu"], "--r", r or c.get("r", "0.99999"), "--T0", c.get("T0", "1")]
     elif scene == "conduction":
         c = config["conduction"]
-        opts = ["--nu", wc["nu"], "--r", c.get("r", "0.99999"), "--T-hot", c.get("T_hot", "3"),
+        opts = ["--nu", wc["nu"], "--r", r or c.get("r", "0.99999"), "--T-hot", c.get("T_hot", "3"),
                 "--T-cold", c.get("T_cold", "1"), "--aspect", c.get("aspect", "1"), *_bin_options(c)]
         if wc["g"] != G_RULE:
             opts += ["--g", wc["g"]]
@@ -103,8 +105,19 @@ def cli_options(config, scene, wc):
                 "--T-wall", cc["T_wall"], "--tc", wc["tc"], *_bin_options(c)]
     else:
         raise ValueError(f"unknown scene {scene!r}")
-    opts += ["--collisions", c["collisions"], "--equilibrate", c.get("equilibrate", 0)]
+    eq, coll = run_lengths(c, wc["N"])
+    opts += ["--collisions", coll, "--equilibrate", eq]
     return " ".join(str(o) for o in common + opts)
+
+
+def run_lengths(c, N):
+    """(equilibrate, collisions) per particle of a run with ``N`` disks in scene section ``c``:
+    ``lengths_by_N[N]`` when given (a bigger box relaxes more slowly), else the section's own."""
+    own = (c.get("equilibrate", 0), c["collisions"])
+    by_n = (c.get("lengths_by_N") or {}).get(str(N))
+    if by_n is None:
+        return own
+    return by_n.get("equilibrate", own[0]), by_n["collisions"]
 
 
 def _bin_options(c):
@@ -116,10 +129,75 @@ def _bin_options(c):
     return []
 
 
+#: runs of the restitution study and of the cooling scene's equilibrium reference (r -> 1)
+RESTITUTION_PATTERN = "runs/restitution/{scene}_nu{nu}_r{r}_N{N}_s{seed}.nc"
+
+
+def validation_runs(config):
+    """Extra runs of the validation report (issue 5), {study: [relative paths]}.
+
+    Finite-size and TC runs are ordinary sweep runs at other N or t_c (the scene rules make them);
+    restitution runs and the equilibrium reference of the cooling homogeneity check
+    (cooling at ``equilibrium_r``, effectively elastic) follow ``RESTITUTION_PATTERN``.
+    """
+    v = config.get("validation") or {}
+    out = {"finite_size_eos": [], "finite_size_conduction": [], "tc": [], "restitution": [], "equilibrium": []}
+    fs = v.get("finite_size") or {}
+    for scene in ("eos", "conduction"):
+        spec = fs.get(scene)
+        if not spec:
+            continue
+        seed = str(config[scene]["seeds"][0])
+        for nu in spec["nu"]:
+            for N in spec["N"]:
+                wc = {"nu": nu, "N": str(N), "seed": seed, "g": conduction_g(config, nu)}
+                out[f"finite_size_{scene}"].append(PATTERNS[scene].format(**wc))
+    tc = v.get("tc")
+    if tc:
+        cc = config["leidenfrost"]["cases"][tc["case"]]
+        for t in tc["tc"]:
+            for seed in cc["seeds"]:
+                out["tc"].append(PATTERNS["leidenfrost"].format(case=tc["case"], N=cc["N"], tc=t, seed=seed))
+    rs = v.get("restitution")
+    if rs:
+        for scene in ("cooling", "conduction"):
+            wc = {"scene": scene, "nu": rs[scene], "N": str(config[scene]["N"]), "seed": str(config[scene]["seeds"][0])}
+            for r in rs["r"]:
+                out["restitution"].append(RESTITUTION_PATTERN.format(r=r, **wc))
+    eq_r = v.get("equilibrium_r")
+    if eq_r:
+        c = config["cooling"]
+        for nu in c["nu"]:
+            out["equilibrium"].append(RESTITUTION_PATTERN.format(scene="cooling", nu=nu, r=eq_r, N=c["N"],
+                                                                 seed=c["seeds"][0]))
+    return out
+
+
+def validation_collisions(config):
+    """Total collisions of the validation report's extra runs (finite size, TC, restitution, equilibrium)."""
+    import re
+
+    total = 0
+    for paths in validation_runs(config).values():
+        for p in paths:
+            name = p.rsplit("/", 1)[1]
+            scene = p.split("/")[1]
+            if scene == "restitution":
+                scene = name.split("_", 1)[0]
+            if scene == "leidenfrost":
+                m = re.match(r"(?P<case>[A-Za-z0-9]+)_N(?P<N>\d+)_", name)
+                c = config["leidenfrost"]
+                total += int(m["N"]) * (float(c.get("equilibrate", 0)) + float(c["collisions"]))
+                continue
+            N = re.search(r"_N(\d+)_", name)[1]
+            total += collisions(config, scene, {"N": N})
+    return total
+
+
 def collisions(config, scene, wc):
     """Total collisions of a run (equilibration + measurement)."""
-    c = config[scene]
-    return int(wc["N"]) * (float(c.get("equilibrate", 0)) + float(c["collisions"]))
+    eq, coll = run_lengths(config[scene], wc["N"])
+    return int(wc["N"]) * (float(eq) + float(coll))
 
 
 def runtime_minutes(config, scene, wc):

@@ -43,6 +43,10 @@ def kappa_from_profile(y, T15, flux_bottom, flux_top, H, window, skip):
     return 1.5 * abs(flux_bottom) / abs(bb), 1.5 * abs(flux_top) / abs(bt), (ab, bb), (at, bt)
 
 
+#: Gaussian width (d) that averages out the crystal's layering in the density profile
+SMOOTH_SIGMA = 2.0
+
+
 class HeatConduction(Scene):
     name = "conduction"
     defaults = dict(nu=None, r=0.99999, g=None, T_hot=3.0, T_cold=1.0, aspect=1.0,
@@ -76,6 +80,7 @@ class HeatConduction(Scene):
                                      resample_tangential=bool(p["resample_tangential"]))
         nb = p["bins"] or max(8, int(round(self.Ly / p["bin_width"])))
         self.edges = np.linspace(0.0, self.Ly, nb + 1)
+        self.fine_edges = profiles.fine_edges(self.Ly)
         if 2 * p["fit_skip"] + 2 * p["fit_window"] * self.Ly > self.Ly:
             raise ParameterError(f"fit_skip={p['fit_skip']}: the wall fit windows overlap in a box of height {self.Ly:.3g}")
 
@@ -93,7 +98,8 @@ class HeatConduction(Scene):
 
     def start_measurement(self, system, n):
         m = profiles.allocate(n, len(self.edges) - 1)
-        m.update(time=np.zeros(n + 1), energy_bottom=np.zeros(n + 1), energy_top=np.zeros(n + 1))
+        m.update(time=np.zeros(n + 1), energy_bottom=np.zeros(n + 1), energy_top=np.zeros(n + 1),
+                 fine_count=np.zeros((n + 1, len(self.fine_edges) - 1), dtype=np.float32))
         m["t_start"] = np.array(system.time)
         m["e_start"] = np.array([system.wall_energy(2), system.wall_energy(3)])
         self.sample(system, m, 0)
@@ -104,6 +110,25 @@ class HeatConduction(Scene):
         m["energy_bottom"][k] = system.wall_energy(2) - m["e_start"][0]
         m["energy_top"][k] = system.wall_energy(3) - m["e_start"][1]
         profiles.record(m, k, system.y, system.vx, system.vy, self.edges)
+        profiles.record_counts(m["fine_count"][k], system.y, self.fine_edges)
+
+    def _smooth_densities(self, m, blocks):
+        """Per block: area fraction in the two fit windows and the bulk (smooth windows), the
+        smoothed density profile n(y) (Gaussian, sigma = SMOOTH_SIGMA) on the fine grid."""
+        p, H, L = self.p, self.Ly, self.Lx
+        fe = self.fine_edges
+        dy = fe[1] - fe[0]
+        yc = 0.5 * (fe[1:] + fe[:-1])
+        w, s = p["fit_window"] * H, p["fit_skip"]
+        nu_b, nu_t, nu_bulk, smooth = [], [], [], []
+        for a, b in blocks:
+            n_f = m["fine_count"][a + 1:b + 1].sum(axis=0, dtype=float) / ((b - a) * L * dy)
+            nu_b.append(np.pi / 4 * profiles.hann_window_mean(yc, n_f, s, s + w))
+            nu_t.append(np.pi / 4 * profiles.hann_window_mean(yc, n_f, H - s - w, H - s))
+            nu_bulk.append(np.pi / 4 * profiles.hann_window_mean(yc, n_f, s, H - s))
+            smooth.append(profiles.gaussian_smooth(n_f, dy, SMOOTH_SIGMA))
+        interior = (yc >= s + 3 * SMOOTH_SIGMA) & (yc <= H - s - 3 * SMOOTH_SIGMA)
+        return np.array(nu_b), np.array(nu_t), np.array(nu_bulk), np.array(smooth), yc, interior
 
     def finish(self, system, m, blocks):
         p = self.p
@@ -124,16 +149,16 @@ class HeatConduction(Scene):
         T15, T15_err = profiles._nanblock(T15_blk)
         n_mean, _ = block_mean(n_blk)
         _, _, fit_b, fit_t = kappa_from_profile(y, T15, qb.mean(), qt.mean(), H, p["fit_window"], p["fit_skip"])
-        # density contrast from a straight line through n(y) over the bulk: robust against wall layering
+        # the linear trend of n(y) misses the U shape that constant g and a linear T^1.5 give
         bulk = (y >= p["fit_skip"]) & (y <= H - p["fit_skip"])
         a0, b0 = linear_fit(y[bulk], n_mean[bulk])
         n_bulk = n_mean[bulk].mean()
-        contrast_blk = np.array([abs(linear_fit(y[bulk], nb_[bulk])[1]) * (H - 2 * p["fit_skip"]) / nb_[bulk].mean()
-                                 for nb_ in n_blk])
-        mb, mt = wall_fit_masks(y, H, p["fit_window"], p["fit_skip"])
-        nu_b_blk = np.array([nb_[mb].mean() for nb_ in n_blk]) * np.pi / 4
-        nu_t_blk = np.array([nb_[mt].mean() for nb_ in n_blk]) * np.pi / 4
-        nu_bulk_blk = np.array([nb_[bulk].mean() for nb_ in n_blk]) * np.pi / 4
+        nu_b_blk, nu_t_blk, nu_bulk_blk, smooth_blk, y_fine, interior = self._smooth_densities(m, blocks)
+        smooth = smooth_blk.mean(axis=0)
+        inner = smooth[interior]
+        contrast = float((inner.max() - inner.min()) / inner.mean()) if inner.size else np.nan
+        contrast_blk = np.array([(sb[interior].max() - sb[interior].min()) / sb[interior].mean() if inner.size else np.nan
+                                 for sb in smooth_blk])
         jump_b = p["T_hot"] - max(fit_b[0], 0.0) ** (2 / 3)
         jump_t = p["T_cold"] - max(fit_t[0] + fit_t[1] * H, 0.0) ** (2 / 3)
 
@@ -146,10 +171,16 @@ class HeatConduction(Scene):
         add_scalar(v, "kappa_bottom", kb, "1", "thermal conductivity coefficient kappa(nu) (flux = kappa T^1/2 dT/dy) at the bottom wall")
         add_scalar(v, "kappa_top", kt, "1", "thermal conductivity coefficient kappa(nu) at the top wall")
         add_scalar(v, "kappa", 0.5 * (kb + kt), "1", "thermal conductivity coefficient, mean of the two walls")
-        add_scalar(v, "nu_bulk", nu_bulk_blk, "1", "mean area fraction between the wall layers")
-        add_scalar(v, "nu_fit_bottom", nu_b_blk, "1", "mean area fraction in the bottom fit window")
-        add_scalar(v, "nu_fit_top", nu_t_blk, "1", "mean area fraction in the top fit window")
-        add_scalar(v, "density_contrast", contrast_blk, "1", "relative change of n across the bulk from a linear fit of n(y)")
+        add_scalar(v, "nu_bulk", nu_bulk_blk, "1", "area fraction between the skipped wall layers (sin^2 window)")
+        add_scalar(v, "nu_fit_bottom", nu_b_blk, "1", "area fraction in the bottom fit window (sin^2 window)")
+        add_scalar(v, "nu_fit_top", nu_t_blk, "1", "area fraction in the top fit window (sin^2 window)")
+        v["density_contrast"] = ((), contrast, dict(
+            units="1", long_name=f"(max - min) / mean of the time-averaged n(y) smoothed over {SMOOTH_SIGMA:g} d, "
+                                 "between the skipped wall layers"))
+        v["density_contrast_err"] = ((), float(np.nanstd(contrast_blk, ddof=1) / np.sqrt(len(contrast_blk))), dict(
+            units="1", long_name="block scatter of the density contrast (per-block profiles are noisier: an upper bound)"))
+        v["n_smooth"] = (("y",), np.interp(y, y_fine, smooth), dict(
+            units="d^-2", long_name=f"number density smoothed with a Gaussian of {SMOOTH_SIGMA:g} d (layering removed)"))
         v["T_jump_bottom"] = ((), float(jump_b), dict(units="m d^2 / tau^2", long_name="T_hot minus the gas temperature extrapolated to y = 0"))
         v["T_jump_top"] = ((), float(jump_t), dict(units="m d^2 / tau^2", long_name="T_cold minus the gas temperature extrapolated to y = H"))
         v["fit_bottom"] = (("coef",), np.array(fit_b), dict(units="T^1.5, T^1.5/d", long_name="intercept and slope of the T^1.5 fit at the bottom wall"))

@@ -1,8 +1,9 @@
 """Height profiles n(y), T(y) from binned sums over samples, with block errors.
 
 Per sample and bin we keep the count and the sums of vx, vy and |v|^2; a block's
-temperature is T = (1/2) (<|v|^2> - |<v>|^2) from the block's pooled sums, so the
-local mean velocity u is removed as the 2D definition T = (m/2)<|v - u|^2> asks.
+temperature is T = (1/2) (sum |v|^2 - |sum v|^2 / c) / (c - 1) from the block's pooled
+sums over its c disk-samples, so the local mean velocity u is removed as the 2D
+definition T = (m/2)<|v - u|^2> asks, without the 1/c bias of the plain mean.
 """
 import numpy as np
 
@@ -31,8 +32,10 @@ def block_profiles(m, blocks, bin_area):
         s = {f: m[f][a + 1:b + 1].sum(axis=0) for f in FIELDS}
         c = s["count"]
         with np.errstate(invalid="ignore", divide="ignore"):
-            ux, uy = s["sum_vx"] / c, s["sum_vy"] / c
-            T = 0.5 * (s["sum_v2"] / c - ux * ux - uy * uy)
+            # Bessel's c - 1: subtracting the bin's own mean velocity removes one degree of freedom
+            # per component, which biases T low by T/c, i.e. by 3% for the ~30 gas disk-samples a
+            # block sees in the Leidenfrost state's first bin (T_b), at a few samples per block
+            T = 0.5 * (s["sum_v2"] - (s["sum_vx"] ** 2 + s["sum_vy"] ** 2) / c) / (c - 1)
         n_blk.append(c / ((b - a) * bin_area))
         T_blk.append(np.where(c > 1, T, np.nan))
     return np.array(n_blk), np.array(T_blk)
@@ -69,3 +72,42 @@ def _nanblock(blk):
     mean = np.where(cnt > 0, mean, np.nan)
     err = np.where(cnt > 1, err, np.nan)
     return mean, err
+
+
+# ----------------------------------------------------------------------------- smooth densities
+#: fine bin (d) for densities: far below the layer spacing (0.87 d), so window weights
+#: and kernels evaluated at fine-bin centres do not alias with the crystal's layers
+FINE_BIN = 0.05
+
+
+def fine_edges(height):
+    nb = max(1, int(np.ceil(height / FINE_BIN)))
+    return np.linspace(0.0, height, nb + 1)
+
+
+def record_counts(counts_row, y, edges):
+    nb = len(edges) - 1
+    idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, nb - 1)
+    counts_row[:] = np.bincount(idx, minlength=nb)
+
+
+def hann_window_mean(centres, values, a, b):
+    """Mean of ``values`` over [a, b] weighted by sin^2(pi (y - a)/(b - a)).
+
+    A box window's sharp edges cut through crystal layers (period ~0.87 d), so the
+    mean area fraction in it jumps with where the edges fall (errors of several %
+    at nu ~ 0.9); the smooth window's weight vanishes at both edges, which removes
+    that aliasing to O((layer spacing / width)^2).
+    """
+    s = (centres - a) / (b - a)
+    w = np.where((s >= 0) & (s <= 1), np.sin(np.pi * s) ** 2, 0.0)
+    return float(np.sum(w * values) / np.sum(w))
+
+
+def gaussian_smooth(values, dy, sigma):
+    """Convolution with a normalised Gaussian of width ``sigma`` (same length; edges zero-padded)."""
+    half = int(np.ceil(4 * sigma / dy))
+    x = np.arange(-half, half + 1) * dy
+    kernel = np.exp(-0.5 * (x / sigma) ** 2)
+    kernel /= kernel.sum()
+    return np.convolve(values, kernel, mode="same")

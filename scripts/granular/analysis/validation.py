@@ -1,0 +1,292 @@
+"""The validation report's checks: each MD measurement against the paper's closures,
+independent data and itself (finite size, fit windows, restitution, TC model).
+
+One function per check; each takes run files (or opened runs) and returns a
+``pandas.DataFrame`` with one row per run or per variant, every value with its
+standard error, and the run's collisions and CPU seconds. ``scripts/validation_report.py``
+writes the frames as CSV tables and one Markdown report (docs/validation.md).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .. import closures
+from . import kappa_fit, wallfit
+from .leidenfrost import profile_summary
+from .replicas import combine_points
+from .runio import NU_C, open_run
+
+
+def _nominal_nu(ds):
+    return float(ds.attrs.get("nu_nominal", ds.attrs["nu"]))
+
+
+def _cost(ds):
+    return {"collisions": float(ds.attrs["collisions"]), "cpu_seconds": float(ds.attrs["cpu_seconds"])}
+
+
+def _pull(a, ea, b, eb=0.0):
+    e = float(np.hypot(ea, eb))
+    return (a - b) / e if e > 0 else np.nan
+
+
+# ------------------------------------------------------------------------------ Fig. 1
+def eos_check(runs):
+    """Z = P/(n T) at the measured bulk area fraction against Eqs. 1-2 and the
+    Alder-Hoover-Young (1968) solid-branch fit, and the two walls' pressures.
+
+    ``runs``: opened eos runs (any N). Rows: nu (nominal), N, nu_bulk, Z +- err,
+    Eqs. 1-2 and AHY with relative deviations and pulls, pressure_left/right with
+    their pull (left - right) / error.
+    """
+    rows = []
+    for ds in runs:
+        nu_b = float(ds["nu_bulk"])
+        Z, eZ = float(ds["Z"]), float(ds["Z_err"])
+        z12, zahy = float(closures.Z(nu_b)), float(closures.Z_alder_hoover_young(nu_b))
+        pl, pr = float(ds["pressure_left"]), float(ds["pressure_right"])
+        epl, epr = float(ds["pressure_left_err"]), float(ds["pressure_right_err"])
+        rows.append({"nu": _nominal_nu(ds), "N": int(ds.attrs["N"]), "seed": int(ds.attrs["seed"]),
+                     "nu_bulk": nu_b, "nu_bulk_err": float(ds["nu_bulk_err"]), "Z": Z, "Z_err": eZ,
+                     "Z_eq12": z12, "dev_eq12": Z / z12 - 1, "pull_eq12": (Z - z12) / eZ,
+                     "Z_ahy": zahy, "dev_ahy": Z / zahy - 1, "pull_ahy": (Z - zahy) / eZ,
+                     "P_left": pl, "P_left_err": epl, "P_right": pr, "P_right_err": epr,
+                     "wall_pull": _pull(pl, epl, pr, epr), **_cost(ds)})
+    return pd.DataFrame(rows).sort_values(["nu", "N", "seed"], ignore_index=True)
+
+
+# ------------------------------------------------------------------------------ Fig. 2
+def cooling_check(runs, equilibrium_runs=()):
+    """Haff and direct heat loss against Eq. 4, and homogeneity.
+
+    Homogeneity: the largest relative std of coarse-cell counts over the cooling
+    run (``density_fluctuation_max``) against the same statistic over an
+    (effectively elastic) equilibrium run at the same nu and N, same number of samples.
+    A clustering instability would show as a cooling maximum well above the
+    equilibrium one.
+    """
+    eq = {(_nominal_nu(d), int(d.attrs["N"])): d for d in equilibrium_runs}
+    rows = []
+    for ds in runs:
+        nu = _nominal_nu(ds)
+        i4 = float(closures.heat_loss_rescaled(nu))
+        ih, eh = float(ds["I_haff"]), float(ds["I_haff_err"])
+        idr, ed = float(ds["I_direct"]), float(ds["I_direct_err"])
+        fl = ds["density_fluctuation"].values
+        row = {"nu": nu, "N": int(ds.attrs["N"]), "r": float(ds.attrs["r"]), "seed": int(ds.attrs["seed"]),
+               "I_haff": ih, "I_haff_err": eh, "I_direct": idr, "I_direct_err": ed, "I_eq4": i4,
+               "dev_haff": ih / i4 - 1, "pull_haff": (ih - i4) / eh, "dev_direct": idr / i4 - 1,
+               "haff_minus_direct_rel": ih / idr - 1, "cooling_fraction": float(ds.attrs.get("cooling_fraction", np.nan)),
+               "fluct_mean": float(np.mean(fl)), "fluct_max": float(np.max(fl)), **_cost(ds)}
+        ref = eq.get((nu, row["N"]))
+        if ref is not None:
+            fr = ref["density_fluctuation"].values
+            fmax = float(np.max(fr))
+            # a crystal whose cells never gain or lose a disk has no fluctuation at all: no ratio then
+            row.update(fluct_mean_equilibrium=float(np.mean(fr)), fluct_max_equilibrium=fmax,
+                       fluct_max_ratio=row["fluct_max"] / fmax if fmax > 0 else np.nan)
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(["nu", "N", "r", "seed"], ignore_index=True)
+
+
+# ------------------------------------------------------------------------------ Figs. 3-4
+def _profile(ds):
+    y = ds["y"].values
+    ok = np.isfinite(y) & np.isfinite(ds["T15"].values)
+    return y[ok], ds["T15"].values[ok], ds["T15_err"].values[ok], ds["n"].values[ok]
+
+
+def conduction_fit(ds, window, skip):
+    """``wallfit.fit_run`` on one conduction run file."""
+    y, T15, T15e, n = _profile(ds)
+    return wallfit.fit_run(y, T15, T15e, n, float(ds.attrs["Ly"]),
+                           float(ds["heat_flux_bottom"]), float(ds["heat_flux_bottom_err"]),
+                           float(ds["heat_flux_top"]), float(ds["heat_flux_top_err"]), window=window, skip=skip)
+
+
+def conduction_check(runs, window=0.25, skip=2.0):
+    """kappa at each wall and their mean against Eq. 5; wall agreement; density contrast; temperature jumps.
+
+    The temperature jump at a wall is the wall's temperature minus the gas
+    temperature extrapolated to the wall from that wall's T^1.5 fit.
+    """
+    rows = []
+    for ds in runs:
+        nu = _nominal_nu(ds)
+        f = conduction_fit(ds, window, skip)
+        k5 = float(closures.kappa(nu))
+        H = float(ds.attrs["Ly"])
+        T_gas_b = max(f["intercept_bottom"], 0.0) ** (2 / 3)
+        T_gas_t = max(f["intercept_top"] + f["slope_top"] * H, 0.0) ** (2 / 3)
+        Th, Tc = float(ds.attrs["T_hot"]), float(ds.attrs["T_cold"])
+        rows.append({"nu": nu, "N": int(ds.attrs["N"]), "r": float(ds.attrs["r"]), "seed": int(ds.attrs["seed"]),
+                     "g": float(ds.attrs["g"]), "H": H,
+                     "kappa_bottom": f["kappa_bottom"], "kappa_bottom_err": f["kappa_bottom_err"],
+                     "kappa_top": f["kappa_top"], "kappa_top_err": f["kappa_top_err"],
+                     "kappa": f["kappa"], "kappa_err": f["kappa_err"], "kappa_eq5": k5,
+                     "dev_eq5": f["kappa"] / k5 - 1, "pull_eq5": (f["kappa"] - k5) / f["kappa_err"],
+                     "wall_pull": _pull(f["kappa_bottom"], f["kappa_bottom_err"], f["kappa_top"], f["kappa_top_err"]),
+                     "density_contrast": float(ds["density_contrast"]),
+                     "density_contrast_err": float(ds["density_contrast_err"]),
+                     "nu_bulk": float(ds["nu_bulk"]),
+                     "T_jump_bottom": Th - T_gas_b, "T_jump_top": Tc - T_gas_t,
+                     "T_jump_bottom_rel": (Th - T_gas_b) / Th, "T_jump_top_rel": (Tc - T_gas_t) / Tc,
+                     "chi2_red_bottom": f["chi2_red_bottom"], "chi2_red_top": f["chi2_red_top"], **_cost(ds)})
+    return pd.DataFrame(rows).sort_values(["nu", "N", "r", "seed"], ignore_index=True)
+
+
+def fit_window_sensitivity(runs, windows, skips, window=0.25, skip=2.0):
+    """kappa at each wall for every (window, skip), relative to the default (window, skip).
+
+    Rows: nu, N, window, skip, kappa_<wall> +- err, ratio_<wall> to the default fit.
+    A fit that fails (too few bins) gives NaN and the reason.
+    """
+    rows = []
+    for ds in runs:
+        ref = conduction_fit(ds, window, skip)
+        for w in windows:
+            for s in skips:
+                row = {"nu": _nominal_nu(ds), "N": int(ds.attrs["N"]), "seed": int(ds.attrs["seed"]),
+                       "window": float(w), "skip": float(s)}
+                try:
+                    f = conduction_fit(ds, w, s)
+                except (wallfit.FitWindowError, ValueError) as exc:
+                    row["failure"] = str(exc)
+                    rows.append(row)
+                    continue
+                for wall in ("bottom", "top"):
+                    row[f"kappa_{wall}"] = f[f"kappa_{wall}"]
+                    row[f"kappa_{wall}_err"] = f[f"kappa_{wall}_err"]
+                    row[f"ratio_{wall}"] = f[f"kappa_{wall}"] / ref[f"kappa_{wall}"]
+                rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def dense_coefficient_fit(table):
+    """Eq. 5's dense prefactor (paper: 3/2) and the free (c1, c2) fit, from ``conduction_check`` rows
+    (one system size; seeds of a point combined first)."""
+    pts = combine_points(table, "kappa", "kappa_err", keys=("nu",))
+    nu, k, e = pts["nu"].values, pts["kappa"].values, pts["kappa_err"].values
+    one = kappa_fit.fit_dense_prefactor(nu, k, e, closures.kappa_enskog, closures.m_interp)
+    two = kappa_fit.fit_eq5(nu, k, e, closures.kappa_enskog, closures.m_interp)
+    rows = [{"fit": "dense prefactor A (c1 = A, c2 = 2 A)", "paper": 1.5, "value": one["A"], "stderr": one["A_err"],
+             "chi2_red": one["chi2_red"], "points": one["n"]},
+            {"fit": "free c1", "paper": 1.5, "value": two["c1"], "stderr": two["c1_err"], "chi2_red": two["chi2_red"],
+             "points": two["n"]},
+            {"fit": "free c2", "paper": 3.0, "value": two["c2"], "stderr": two["c2_err"], "chi2_red": two["chi2_red"],
+             "points": two["n"]},
+            {"fit": "free c1 + c2 (dense limit 4.5 nu_c^2/(nu_c - nu) -> (c1 + c2) nu_c^2)", "paper": 4.5,
+             "value": two["c1"] + two["c2"],
+             "stderr": float(np.sqrt(two["c1_err"] ** 2 + two["c2_err"] ** 2 + 2 * two["cov_c1_c2"])),
+             "chi2_red": two["chi2_red"], "points": two["n"]}]
+    for r in rows:
+        r["pull_paper"] = (r["value"] - r["paper"]) / r["stderr"] if r["stderr"] > 0 else np.nan
+    return pd.DataFrame(rows)
+
+
+def finite_size(table, quantity, reference_N=None):
+    """Rows of ``table`` (eos_check or conduction_check) grouped by nu: ``quantity`` at each N and its
+    ratio to the largest N's (or ``reference_N``'s) value, with the pull of the difference."""
+    rows = []
+    err = f"{quantity}_err"
+    for nu, grp in table.groupby("nu"):
+        ref_n = reference_N if reference_N is not None else grp["N"].max()
+        ref = grp[grp["N"] == ref_n].iloc[0]
+        for _, r in grp.sort_values("N").iterrows():
+            rows.append({"nu": nu, "N": int(r["N"]), quantity: r[quantity], err: r[err],
+                         f"ratio_to_N{int(ref_n)}": r[quantity] / ref[quantity],
+                         "pull_vs_ref": _pull(r[quantity], r[err], ref[quantity], ref[err]) if r["N"] != ref_n else np.nan,
+                         "collisions": r["collisions"], "cpu_seconds": r["cpu_seconds"]})
+    return pd.DataFrame(rows)
+
+
+def restitution(table, quantity, group=("nu",)):
+    """``quantity`` at each r (rows of cooling_check or conduction_check) and its ratio to the r closest to 1."""
+    rows = []
+    for key, grp in table.groupby(list(group)):
+        ref = grp.loc[grp["r"].idxmax()]
+        for _, r in grp.sort_values("r").iterrows():
+            rows.append({"nu": r["nu"], "N": int(r["N"]), "r": r["r"], quantity: r[quantity],
+                         f"{quantity}_err": r[f"{quantity}_err"], "ratio_to_r_max": r[quantity] / ref[quantity],
+                         "pull_vs_r_max": _pull(r[quantity], r[f"{quantity}_err"], ref[quantity], ref[f"{quantity}_err"])
+                         if r["r"] != ref["r"] else np.nan, "collisions": r["collisions"],
+                         "cpu_seconds": r["cpu_seconds"]})
+    return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------------------------------ Figs. 5, 7
+def cluster_summary(y, nu, T):
+    """Where the cluster is: peak area fraction and its height, the cluster's top (height where nu
+    falls to half its peak above the peak), and the temperature at the peak and its minimum.
+
+    ``y`` in units of H, ``T`` in units of T_b. Returns a dict; ``y_top`` is NaN when nu never falls
+    to half the peak above it (cluster touching the lid).
+    """
+    y, nu, T = (np.asarray(a, float) for a in (y, nu, T))
+    ok = np.isfinite(y) & np.isfinite(nu)
+    y, nu, T = y[ok], nu[ok], T[ok]
+    k = int(np.argmax(nu))
+    half = 0.5 * nu[k]
+    above = np.nonzero(nu[k:] < half)[0]
+    if len(above):
+        j = k + int(above[0])
+        y_top = float(np.interp(half, [nu[j], nu[j - 1]], [y[j], y[j - 1]]))
+    else:
+        y_top = np.nan
+    below = np.nonzero(nu[:k + 1] < half)[0]
+    if len(below):
+        j = int(below[-1])
+        y_bottom = float(np.interp(half, [nu[j], nu[j + 1]], [y[j], y[j + 1]]))
+    else:
+        y_bottom = np.nan
+    Tf = np.where(np.isfinite(T), T, np.inf)
+    return {"nu_max": float(nu[k]), "y_max": float(y[k]), "y_top": y_top, "y_bottom": y_bottom,
+            "T_at_max": float(T[k]), "T_min": float(np.min(Tf))}
+
+
+def leidenfrost_check(runs, hydros, targets, cases=None):
+    """Measured (R, F, f) against the paper's, and MD profiles against the hydrodynamic solution
+    for the measured (R, F, f): peak density, cluster top and bottom (half-maximum heights),
+    temperature in the cluster, centre of mass and its oscillation.
+
+    ``hydros``: solution datasets (scripts/solve_leidenfrost.py), one per run, same order;
+    ``targets``: {case: {"R", "F", "f"}}; ``cases``: each run's case (default: the target nearest in R).
+    """
+    rows = []
+    for i, (ds, h) in enumerate(zip(runs, hydros)):
+        case = cases[i] if cases is not None else _case_of(ds, targets)
+        H, Tb = float(ds.attrs["Ly"]), float(ds["T_b"])
+        y = ds["y"].values / H
+        md = cluster_summary(y, ds["nu_profile"].values, ds["T"].values / Tb)
+        hs = cluster_summary(h["y"].values, h["nu"].values, h["T"].values)
+        pm = profile_summary(h["y"].values, h["nu"].values)
+        F, eF = float(ds["F"]), float(ds["F_err"])
+        tgt = targets.get(case, {})
+        row = {"case": case, "N": int(ds.attrs["N"]), "tc": float(ds.attrs["tc"]), "seed": int(ds.attrs["seed"]),
+               "T_wall": float(ds.attrs.get("T_wall", np.nan)), "T_b": Tb, "T_b_err": float(ds["T_b_err"]),
+               "T_jump_rel": 1 - Tb / float(ds.attrs.get("T_wall", np.nan)),
+               "F": F, "F_err": eF, "F_paper": tgt.get("F", np.nan), "dev_F": F / tgt.get("F", np.nan) - 1,
+               "R": float(ds["R"]), "f": float(ds["f"]),
+               "tc_elastic_fraction": float(ds.attrs.get("tc_elastic_collisions", 0)) / float(ds.attrs["collisions"]),
+               "com_md": float(ds["com_mean"]) / H, "com_md_err": float(ds["com_mean_err"]) / H,
+               "com_hydro": pm["com"], "com_amplitude_d": float(ds["com_amplitude"]),
+               "com_amplitude_H": float(ds["com_amplitude"]) / H}
+        for q in ("nu_max", "y_max", "y_top", "y_bottom", "T_at_max", "T_min"):
+            row[f"{q}_md"] = md[q]
+            row[f"{q}_hydro"] = hs[q]
+        row["dnu_max_rel"] = md["nu_max"] / hs["nu_max"] - 1
+        row["dy_top"] = md["y_top"] - hs["y_top"]
+        row["T_at_max_ratio"] = md["T_at_max"] / hs["T_at_max"]
+        row.update(_cost(ds))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _case_of(ds, targets):
+    R = float(ds["R"])
+    return min(targets, key=lambda c: abs(targets[c]["R"] - R)) if targets else ""
+
+
+def open_runs(paths):
+    return [open_run(p) for p in paths]

@@ -1,0 +1,272 @@
+#!/usr/bin/env python
+"""The validation report: every MD measurement against the paper, independent data and itself.
+
+    python scripts/validation_report.py --results results --config config/config.yaml \
+        --out results/report/validation.md --tables results/tables/validation
+
+Reads the run files that ``snakemake validation`` makes (the sweeps' runs plus the
+extra finite-size, TC, restitution and equilibrium runs listed by
+``granular.analysis.sweep.validation_runs``) and the hydrodynamic solutions, and writes
+one CSV per check and a Markdown report with a verdict line per target of issue 5.
+Each table lists the collisions and CPU seconds of its runs; the appendix lists
+the command of every run. The interpretation is in docs/validation.md.
+"""
+import argparse
+import datetime
+import json
+import os
+import sys
+
+import numpy as np
+
+
+def parser():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--results", required=True, help="results root of the workflow")
+    p.add_argument("--config", required=True, help="the workflow's config: a YAML file or an inline JSON object")
+    p.add_argument("--out", required=True, help="output Markdown report")
+    p.add_argument("--tables", required=True, help="output directory of the CSV tables")
+    return p
+
+
+def fmt(v):
+    """Four significant digits; integers as integers; NaN as blank."""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        if not np.isfinite(v):
+            return ""
+        if v == int(v) and abs(v) < 1e6:
+            return str(int(v))
+        return f"{v:.4g}"
+    return str(v)
+
+
+def markdown_table(df, columns=None):
+    cols = list(columns or df.columns)
+    cols = [c for c in cols if c in df.columns]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, row in df.iterrows():
+        lines.append("| " + " | ".join(fmt(row[c]) for c in cols) + " |")
+    return "\n".join(lines)
+
+
+def write_atomic(path, text):
+    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
+    with open(path + ".tmp", "w") as fh:
+        fh.write(text)
+    os.replace(path + ".tmp", path)
+
+
+def save(df, tables, name):
+    path = os.path.join(tables, f"{name}.csv")
+    os.makedirs(tables, exist_ok=True)
+    df.to_csv(path + ".tmp", index=False, float_format="%.6g")
+    os.replace(path + ".tmp", path)
+    return path
+
+
+def verdict(ok, text):
+    return f"- **{'met' if ok else 'MISSED'}**: {text}"
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    import yaml
+
+    from granular.analysis import sweep, validation as V
+    from granular.analysis.runio import open_run
+
+    if args.config.lstrip().startswith("{"):
+        config = json.loads(args.config)
+        config_name = "the workflow's config"
+    else:
+        with open(args.config) as fh:
+            config = yaml.safe_load(fh)
+        config_name = args.config
+    R = args.results
+    val = config.get("validation") or {}
+    extra = sweep.validation_runs(config)
+    path = lambda rel: os.path.join(R, rel)  # noqa: E731
+    used = []  # (file, command) of every run read
+
+    def load(rels):
+        out = []
+        for rel in rels:
+            ds = open_run(path(rel))
+            used.append((rel, ds.attrs.get("command", ""), float(ds.attrs["collisions"])))
+            out.append(ds)
+        return out
+
+    window = float(config["kappa_fit"].get("window", 0.25))
+    skip = float(config["kappa_fit"].get("skip", 2.0))
+    md = [f"# Validation report\n",
+          f"Made by `snakemake --cores 2 validation` (this file: `python scripts/validation_report.py "
+          f"--results {R} --config {config_name} --out {args.out} --tables {args.tables}`) on "
+          f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC. Tables: `{args.tables}/*.csv`. "
+          "Errors are one standard error (block averages, 20 blocks; seeds combined where a point has several). "
+          "`pull` = difference / its standard error. Interpretation: docs/validation.md.\n"]
+
+    # ------------------------------------------------------------------ eos
+    eos_main = load(sweep.run_paths(config, "eos"))
+    eos_size = load(extra["finite_size_eos"])
+    eos = V.eos_check(eos_main + eos_size)
+    save(eos, args.tables, "eos")
+    n0 = int(config["eos"]["N"])
+    e0 = eos[eos["N"] == n0]
+    band = e0[(e0["nu"] >= 0.75 - 1e-9) & (e0["nu"] <= 0.90 + 1e-9)]
+    md += ["## Fig. 1: equation of state\n",
+           verdict(bool((band["dev_eq12"].abs() <= 0.01).all()),
+                   f"Z within 1% of Eqs. 1-2 for 0.75 <= nu <= 0.90 (N = {n0}): "
+                   f"{int((band['dev_eq12'].abs() <= 0.01).sum())} of {len(band)} points; deviations "
+                   f"{band['dev_eq12'].min():+.2%} to {band['dev_eq12'].max():+.2%}, pulls "
+                   f"{band['pull_eq12'].min():+.1f} to {band['pull_eq12'].max():+.1f}."),
+           verdict(bool((e0["wall_pull"].abs() < 3).all()),
+                   f"both walls give the same pressure: |pull| <= {e0['wall_pull'].abs().max():.2f} over {len(e0)} runs."),
+           f"- Alder-Hoover-Young (1968) solid-branch fit Z = 2/a + 1.90 + 0.67 a, a = nu_c/nu - 1: deviations "
+           f"{band['dev_ahy'].min():+.2%} to {band['dev_ahy'].max():+.2%} over the same points.\n",
+           markdown_table(e0, ["nu", "seed", "nu_bulk", "Z", "Z_err", "Z_eq12", "dev_eq12", "pull_eq12", "Z_ahy",
+                               "dev_ahy", "pull_ahy", "wall_pull", "collisions", "cpu_seconds"]), ""]
+    if len(eos_size):
+        fs = V.finite_size(eos[eos["nu"].isin(eos[eos["N"] != n0]["nu"])], "Z")
+        fs = fs.merge(eos[["nu", "N", "seed", "dev_eq12", "dev_ahy"]].drop_duplicates(["nu", "N"]), on=["nu", "N"])
+        save(fs, args.tables, "eos_finite_size")
+        md += ["### Z at two system sizes\n", markdown_table(fs), ""]
+
+    # ------------------------------------------------------------------ cooling
+    cool_main = load(sweep.run_paths(config, "cooling"))
+    cool_eq = load(extra["equilibrium"])
+    cool = V.cooling_check(cool_main, cool_eq)
+    save(cool, args.tables, "cooling")
+    c0 = cool[cool["r"] == float(config["cooling"].get("r", "0.99999"))]
+    band = c0[(c0["nu"] >= 0.72 - 1e-9) & (c0["nu"] <= 0.90 + 1e-9)]
+    md += ["## Fig. 2: free cooling\n",
+           verdict(bool((band["dev_haff"].abs() <= 0.03).all()),
+                   f"I (Haff) within 3% of Eq. 4 for 0.72 <= nu <= 0.90: deviations {band['dev_haff'].min():+.2%} "
+                   f"to {band['dev_haff'].max():+.2%}."),
+           verdict(bool((band["haff_minus_direct_rel"].abs() < 3 * band["I_haff_err"] / band["I_haff"]).all()),
+                   f"Haff and direct estimates agree: |I_haff/I_direct - 1| <= "
+                   f"{band['haff_minus_direct_rel'].abs().max():.1e} (their errors ~{band['I_haff_err'].div(band['I_haff']).median():.1e})."),
+           ]
+    if "fluct_max_ratio" in c0:
+        md.append(verdict(bool((c0["fluct_max_ratio"] < 1.25).all()),
+                          f"homogeneous: the largest coarse-cell density fluctuation during cooling is "
+                          f"{c0['fluct_max_ratio'].min():.2f} to {c0['fluct_max_ratio'].max():.2f} times the largest in "
+                          f"an equilibrium run (r = {val.get('equilibrium_r')}) with the same sampling."))
+    md += ["", markdown_table(c0, ["nu", "I_haff", "I_haff_err", "I_direct", "I_eq4", "dev_haff", "pull_haff",
+                                   "haff_minus_direct_rel", "cooling_fraction", "fluct_max", "fluct_max_equilibrium",
+                                   "fluct_max_ratio", "collisions", "cpu_seconds"]), ""]
+
+    # ------------------------------------------------------------------ conduction
+    cond_main = load(sweep.run_paths(config, "conduction"))
+    cond_size = load(extra["finite_size_conduction"])
+    resti = [p for p in extra["restitution"] if "/conduction_" in p]
+    cool_resti = [p for p in extra["restitution"] if "/cooling_" in p]
+    cond_r = load(resti)
+    cond = V.conduction_check(cond_main + cond_size + cond_r, window, skip)
+    save(cond, args.tables, "conduction")
+    n0 = int(config["conduction"]["N"])
+    r0 = float(config["conduction"].get("r", "0.99999"))
+    k0 = cond[(cond["N"] == n0) & (cond["r"] == r0)]
+    md += ["## Figs. 3-4: thermal conductivity\n",
+           f"kappa from linear fits of T^1.5 over {window:g} H next to each wall after skipping {skip:g} d "
+           "(kappa_fit in the config); kappa = mean of the walls.\n",
+           verdict(len(k0["nu"].unique()) >= 10, f"{len(k0['nu'].unique())} area fractions from "
+                   f"{k0['nu'].min():g} to {k0['nu'].max():g}, N = {n0}."),
+           verdict(bool((k0["density_contrast"] < 0.02).all()),
+                   f"density contrast under 2%: largest {k0['density_contrast'].max():.2%}."),
+           verdict(bool((k0["wall_pull"].abs() < 2).all()),
+                   f"both walls agree within 2 sigma: pulls {k0['wall_pull'].min():+.1f} to {k0['wall_pull'].max():+.1f};"
+                   f" mean kappa_top/kappa_bottom = {(k0['kappa_top'] / k0['kappa_bottom']).mean():.3f}."),
+           f"- deviation from Eq. 5: {k0['dev_eq5'].min():+.1%} to {k0['dev_eq5'].max():+.1%} "
+           f"(mean {k0['dev_eq5'].mean():+.1%}); temperature jumps: hot wall {k0['T_jump_bottom_rel'].min():.1%}"
+           f" to {k0['T_jump_bottom_rel'].max():.1%} of T_hot, cold wall {k0['T_jump_top_rel'].min():.1%} to "
+           f"{k0['T_jump_top_rel'].max():.1%} of T_cold.\n",
+           markdown_table(k0, ["nu", "seed", "g", "kappa_bottom", "kappa_bottom_err", "kappa_top", "kappa_top_err",
+                               "kappa", "kappa_err", "kappa_eq5", "dev_eq5", "pull_eq5", "wall_pull",
+                               "density_contrast", "T_jump_bottom", "T_jump_top", "collisions", "cpu_seconds"]), ""]
+    fit = V.dense_coefficient_fit(k0)
+    save(fit, args.tables, "kappa_dense_coefficient")
+    md += ["### Eq. 5's dense coefficient fitted to these points\n", markdown_table(fit), ""]
+    windows = val.get("fit_windows") or [window]
+    skips = val.get("fit_skips") or [skip]
+    sens = V.fit_window_sensitivity(cond_main, windows, skips, window, skip)
+    sens = sens.merge(k0[["nu", "seed"]], on=["nu", "seed"])
+    save(sens, args.tables, "kappa_fit_windows")
+    summ = (sens.groupby(["window", "skip"])[["ratio_bottom", "ratio_top"]]
+            .agg(["mean", "min", "max"]).reset_index())
+    summ.columns = ["_".join(c).strip("_") for c in summ.columns]
+    md += ["### Wall-fit window\n",
+           f"kappa at each wall for other windows (fraction of H) and skips (d), as the ratio to the "
+           f"default ({window:g}, {skip:g}); mean, min and max over the {len(k0)} runs "
+           f"(per run: `{args.tables}/kappa_fit_windows.csv`).\n", markdown_table(summ), ""]
+    if len(cond_size):
+        sized_nu = cond[(cond["N"] != n0)]["nu"].unique()
+        fs = V.finite_size(cond[cond["nu"].isin(sized_nu) & (cond["r"] == r0)], "kappa")
+        fs = fs.merge(cond[["nu", "N", "kappa_eq5", "dev_eq5", "density_contrast", "H"]].drop_duplicates(["nu", "N"]),
+                      on=["nu", "N"])
+        save(fs, args.tables, "kappa_finite_size")
+        md += ["### Finite size: kappa at three system sizes\n", markdown_table(fs), ""]
+    if len(cond_r):
+        rr = V.restitution(cond[(cond["N"] == n0) & cond["nu"].isin([float(val["restitution"]["conduction"])])
+                                & (cond["seed"] == int(config["conduction"]["seeds"][0]))], "kappa")
+        cr = V.cooling_check(load(cool_resti) + [d for d in cool_main if abs(float(d.attrs["nu"]) -
+                                                  float(val["restitution"]["cooling"])) < 1e-9
+                                                  and int(d.attrs["seed"]) == int(config["cooling"]["seeds"][0])])
+        ir = V.restitution(cr, "I_haff")
+        save(rr, args.tables, "restitution_kappa")
+        save(ir, args.tables, "restitution_cooling")
+        md += ["### Restitution: the quasi-elastic limit\n", markdown_table(rr), "", markdown_table(ir), ""]
+
+    # ------------------------------------------------------------------ leidenfrost
+    lf_rel = sweep.run_paths(config, "leidenfrost") + extra["tc"]
+    lf = load(lf_rel)
+    hydro_rel = [p.replace("runs/leidenfrost/", "hydro/") for p in lf_rel]
+    hy = [open_run(path(p)) for p in hydro_rel]
+    cases = [os.path.basename(p).split("_")[0] for p in lf_rel]
+    targets = {c: {k: float(v[k]) for k in ("R", "F", "f")} for c, v in config["leidenfrost"]["cases"].items()}
+    lt = V.leidenfrost_check(lf, hy, targets, cases)
+    save(lt, args.tables, "leidenfrost")
+    md += ["## Figs. 5 and 7: the Leidenfrost state, MD against hydrodynamics\n",
+           "Hydrodynamic solution for each run's measured (R, F, f). Heights in units of H, T in units of T_b; "
+           "cluster top/bottom = height where nu falls to half its maximum.\n"]
+    for case in sorted(set(cases)):
+        sub = lt[(lt["case"] == case) & (lt["tc"] == 0)]
+        if len(sub) == 0:
+            continue
+        w = 1 / sub["F_err"] ** 2
+        Fm, eF = float((w * sub["F"]).sum() / w.sum()), float(w.sum() ** -0.5)
+        md.append(verdict(abs(Fm / targets[case]["F"] - 1) <= 0.02,
+                          f"{case}: F = {Fm:.4f} +- {eF:.4f} over {len(sub)} run(s) against the paper's "
+                          f"{targets[case]['F']:g} ({Fm / targets[case]['F'] - 1:+.1%})."))
+    if extra["tc"]:
+        case = val["tc"]["case"]
+        sub = lt[lt["case"] == case]
+        md.append(f"- TC model ({case}): " + "; ".join(
+            f"t_c = {r.tc:g} (elastic fraction {r.tc_elastic_fraction:.1e}): nu_max {r.nu_max_md:.4f}, "
+            f"top {r.y_top_md:.3f} H, T_at_max {r.T_at_max_md:.2e} T_b, F {r.F:.4f} +- {r.F_err:.4f}"
+            for r in sub.itertuples()))
+    md += ["", markdown_table(lt, ["case", "N", "tc", "seed", "T_wall", "T_b", "T_jump_rel", "F", "F_err", "dev_F",
+                                   "nu_max_md", "nu_max_hydro", "dnu_max_rel", "y_top_md", "y_top_hydro", "dy_top",
+                                   "y_bottom_md", "y_bottom_hydro", "T_at_max_md", "T_at_max_hydro", "T_min_md",
+                                   "T_min_hydro", "com_md", "com_hydro", "com_amplitude_d", "collisions",
+                                   "cpu_seconds"]), ""]
+
+    # ------------------------------------------------------------------ appendix
+    total_c = sum(c for _, _, c in used)
+    md += ["## Appendix: the runs and their commands\n",
+           f"{len(used)} runs, {total_c:.3g} collisions in all.\n", "```"]
+    md += [cmd or f"(no command recorded: {f})" for f, cmd, _ in used]
+    md += ["```", ""]
+    write_atomic(args.out, "\n".join(md))
+    print(f"wrote {args.out} and {args.tables}/*.csv", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    from granular.analysis import entry
+
+    entry.run(main, globals(), lambda smk: ["--results", smk.params.results, "--config", smk.params.config,
+                                            "--out", smk.output.report, "--tables", smk.params.tables])
