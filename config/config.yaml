@@ -114,7 +114,8 @@ error_vs_time:              # standard error against CPU time (one figure, one t
 validation:                 # the validation report: `snakemake --cores 2 validation` (docs/validation.md)
   finite_size:              # the default size is the sweep's own run; these add bigger boxes
     eos: {nu: ["0.810", "0.885"], N: [8000]}
-    conduction: {nu: ["0.800", "0.890"], N: [10000, 40000]}   # 40000: the paper's size, ~25 CPU min per run
+    conduction: {nu: ["0.800", "0.890"], N: [10000, 40000]}   # 40000: the paper's size, ~15 CPU min per run
+    leidenfrost: {cases: [fig7], N: [7500]}                   # 7500: the paper's Fig. 7 box (H/L = 3)
   tc: {case: fig7, tc: ["0.001"]}    # Fig. 7 again with the TC model on (t_c in d sqrt(m / T_ref))
   restitution: {r: ["0.9999"], cooling: "0.875", conduction: "0.870"}   # against the sweeps' r = 0.99999
   equilibrium_r: "0.999999999"      # cooling runs this close to elastic are the equilibrium reference

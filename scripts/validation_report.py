@@ -221,7 +221,7 @@ def main(argv=None):
         md += ["### Restitution: the quasi-elastic limit\n", markdown_table(rr), "", markdown_table(ir), ""]
 
     # ------------------------------------------------------------------ leidenfrost
-    lf_rel = sweep.run_paths(config, "leidenfrost") + extra["tc"]
+    lf_rel = sweep.run_paths(config, "leidenfrost") + extra["finite_size_leidenfrost"] + extra["tc"]
     lf = load(lf_rel)
     hydro_rel = [p.replace("runs/leidenfrost/", "hydro/") for p in lf_rel]
     hy = [open_run(path(p)) for p in hydro_rel]
@@ -233,7 +233,8 @@ def main(argv=None):
            "Hydrodynamic solution for each run's measured (R, F, f). Heights in units of H, T in units of T_b; "
            "cluster top/bottom = height where nu falls to half its maximum.\n"]
     for case in sorted(set(cases)):
-        sub = lt[(lt["case"] == case) & (lt["tc"] == 0)]
+        sub = lt[(lt["case"] == case) & (lt["tc"] == 0)
+                 & (lt["N"] == int(config["leidenfrost"]["cases"][case]["N"]))]
         if len(sub) == 0:
             continue
         w = 1 / sub["F_err"] ** 2

@@ -164,3 +164,25 @@ def test_bin_temperature_is_unbiased_with_few_disks_per_bin():
     _, T_blk = profiles.block_profiles(m, [(0, n_samples)], bin_area=1.0)
     T_mean = np.nanmean(T_blk)
     assert T_mean == pytest.approx(T_true, rel=0.01)  # plain mean: 2.0 * (1 - 1/30) = 1.93
+
+
+def test_smooth_window_removes_layer_aliasing():
+    """A crystal-like layered density (period 0.87 d, strong peaks): a box window's mean depends on
+    where its edges cut the layers; the sin^2 window's mean is the true mean to < 1e-3."""
+    from granular.scenes import profiles
+
+    edges = profiles.fine_edges(60.0)
+    yc = 0.5 * (edges[1:] + edges[:-1])
+    period = 0.866
+    layered = 1.0 + 0.9 * np.cos(2 * np.pi * yc / period)  # true mean 1
+    box, smooth = [], []
+    for a in np.linspace(2.0, 2.8, 9):
+        b = a + 15.0
+        inside = (yc >= a) & (yc <= b)
+        box.append(layered[inside].mean())
+        smooth.append(profiles.hann_window_mean(yc, layered, a, b))
+    assert np.ptp(box) > 5e-3  # the box window aliases
+    np.testing.assert_allclose(smooth, 1.0, atol=1e-3)
+    sm = profiles.gaussian_smooth(layered, edges[1] - edges[0], 2.0)
+    inner = (yc > 10) & (yc < 50)
+    np.testing.assert_allclose(sm[inner], 1.0, atol=1e-4)  # kernel cut at 4 sigma

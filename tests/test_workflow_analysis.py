@@ -315,3 +315,17 @@ def test_collect_runs_builds_dataset_with_coordinates(tmp_path):
     assert ds["cpu_seconds_measured"].values[0] == pytest.approx(1.6)
     with pytest.raises(ValueError, match="expected 'cooling'"):
         collect.collect_runs(paths, "cooling")
+
+
+def test_cluster_summary_of_a_top_hat_cluster():
+    from granular.analysis.validation import cluster_summary
+
+    y = np.linspace(0.0, 1.0, 1001)
+    nu = np.where((y > 0.5) & (y < 0.8), 0.9, 0.05)
+    T = np.where(nu > 0.5, 1e-3, 1.0)
+    s = cluster_summary(y, nu, T)
+    assert s["nu_max"] == 0.9 and 0.5 < s["y_max"] < 0.8
+    assert s["y_top"] == pytest.approx(0.8, abs=2e-3) and s["y_bottom"] == pytest.approx(0.5, abs=2e-3)
+    assert s["T_at_max"] == 1e-3 and s["T_min"] == 1e-3
+    s = cluster_summary(y, np.where(y > 0.5, 0.9, 0.05), T)  # touching the lid: no top
+    assert np.isnan(s["y_top"])

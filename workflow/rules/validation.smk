@@ -33,7 +33,8 @@ rule validation_report:
     input:
         runs=[out(p) for scene in ("eos", "cooling", "conduction", "leidenfrost") for p in sweep.run_paths(config, scene)],
         extra=[out(p) for paths in VALIDATION_RUNS.values() for p in paths],
-        hydro=leidenfrost_hydro_of() + [out(p.replace("runs/leidenfrost/", "hydro/")) for p in VALIDATION_RUNS["tc"]],
+        hydro=leidenfrost_hydro_of() + [out(p.replace("runs/leidenfrost/", "hydro/"))
+                                        for p in VALIDATION_RUNS["finite_size_leidenfrost"] + VALIDATION_RUNS["tc"]],
     output:
         report=report(out("report/validation.md"), caption="../report/validation.rst", category="Validation"),
     log:

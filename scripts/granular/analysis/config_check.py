@@ -117,6 +117,12 @@ def _check_validation(config):
     """The validation report compares its extra runs with sweep points: those must exist."""
     v = config.get("validation") or {}
     for scene, spec in (v.get("finite_size") or {}).items():
+        if scene == "leidenfrost":
+            for case in spec["cases"]:
+                if case not in config["leidenfrost"]["cases"]:
+                    raise ConfigError(f"config error: validation.finite_size.leidenfrost.cases has {case!r}, which "
+                                      f"is not one of the cases {sorted(config['leidenfrost']['cases'])}")
+            continue
         for nu in spec["nu"]:
             if nu not in config[scene]["nu"]:
                 raise ConfigError(f"config error: validation.finite_size.{scene}.nu has {nu!r}, which is not in "

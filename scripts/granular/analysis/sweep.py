@@ -141,7 +141,8 @@ def validation_runs(config):
     (cooling at ``equilibrium_r``, effectively elastic) follow ``RESTITUTION_PATTERN``.
     """
     v = config.get("validation") or {}
-    out = {"finite_size_eos": [], "finite_size_conduction": [], "tc": [], "restitution": [], "equilibrium": []}
+    out = {"finite_size_eos": [], "finite_size_conduction": [], "finite_size_leidenfrost": [], "tc": [],
+           "restitution": [], "equilibrium": []}
     fs = v.get("finite_size") or {}
     for scene in ("eos", "conduction"):
         spec = fs.get(scene)
@@ -152,6 +153,13 @@ def validation_runs(config):
             for N in spec["N"]:
                 wc = {"nu": nu, "N": str(N), "seed": seed, "g": conduction_g(config, nu)}
                 out[f"finite_size_{scene}"].append(PATTERNS[scene].format(**wc))
+    lf = fs.get("leidenfrost")
+    if lf:
+        for case in lf["cases"]:
+            cc = config["leidenfrost"]["cases"][case]
+            for N in lf["N"]:
+                out["finite_size_leidenfrost"].append(PATTERNS["leidenfrost"].format(
+                    case=case, N=N, tc=cc["tc"][0], seed=cc["seeds"][0]))
     tc = v.get("tc")
     if tc:
         cc = config["leidenfrost"]["cases"][tc["case"]]

@@ -26,6 +26,15 @@ EQUILIBRATION_CHUNKS = 10
 PILOT_COLLISIONS = 2.0
 
 
+def _collisions_done(step, n_equil, equil_per_chunk, p, system):
+    """Collisions already done at ``step`` (0 on a fresh start; on resume, estimated from the step)."""
+    if step == 0:
+        return 0.0
+    if step <= n_equil:
+        return step * equil_per_chunk
+    return n_equil * equil_per_chunk + (step - n_equil) / (p["blocks"] * p["samples"]) * p["collisions"] * p["N"]
+
+
 class Progress:
     """Progress lines on stderr: fraction done, collision rate, simulated time, ETA."""
 
@@ -127,6 +136,8 @@ def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress
     last_ckpt = time.monotonic()
     steps_this_run = 0
     total = n_equil + n_meas
+    planned = (max(p["equilibrate"], PILOT_COLLISIONS) + p["collisions"]) * p["N"]
+    coll_at_start = system.pair_collisions - _collisions_done(step, n_equil, equil_per_chunk, p, system)
     while step < total:
         if step < n_equil:
             system.advance_collisions(int(round(equil_per_chunk)))
@@ -149,7 +160,9 @@ def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress
             phase = "measure"
         step += 1
         steps_this_run += 1
-        prog.update(step / total, system.pair_collisions, system.time, phase)
+        # collisions, not steps: equilibration chunks and samples are very different amounts of work
+        done = (system.pair_collisions - coll_at_start) / planned if planned > 0 else step / total
+        prog.update(min(done, 0.999), system.pair_collisions, system.time, phase)
         due = checkpoint and (time.monotonic() - last_ckpt >= checkpoint_every)
         if checkpoint and step < total and (due or abort_after_steps is not None):
             ex = dict(extra, cpu_before=extra["cpu_before"] + time.process_time() - cpu0,
