@@ -60,6 +60,10 @@ def main(argv=None):
         print(f"{scene:12s} {b['runs']:5d} {b['collisions']:12.3e} {r:10.3g} {cpu:9.0f}")
     print(f"total CPU {total:.0f} s = {total / 3600:.2f} h; on {args.cores} cores about "
           f"{total / args.cores / 60:.1f} min of MD")
+    extra = sweep.validation_collisions(config)
+    if extra:
+        print(f"validation target (not in `all`): {extra:.3e} more collisions, about {extra / rate:.0f} CPU s "
+              f"at {rate:.3g}/s; the largest runs set its wall time")
 
 
 if __name__ == "__main__":

@@ -186,3 +186,11 @@ def test_smooth_window_removes_layer_aliasing():
     sm = profiles.gaussian_smooth(layered, edges[1] - edges[0], 2.0)
     inner = (yc > 10) & (yc < 50)
     np.testing.assert_allclose(sm[inner], 1.0, atol=1e-4)  # kernel cut at 4 sigma
+
+
+def test_jackknife_error_of_a_mean_is_the_standard_error():
+    from granular.scenes.conduction import jackknife_error
+
+    x = np.random.default_rng(4).normal(size=20)
+    loo = [(x.sum() - xi) / 19 for xi in x]
+    assert jackknife_error(loo) == pytest.approx(x.std(ddof=1) / np.sqrt(20), rel=1e-12)

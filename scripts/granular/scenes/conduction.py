@@ -27,6 +27,13 @@ def gravity_rule(nu, T_hot, T_cold, H):
     return float(closures.Z(nu)) * (T_hot - T_cold) / H
 
 
+def jackknife_error(leave_one_out):
+    """Standard error from leave-one-block-out estimates: sqrt((n - 1)/n sum (x_j - mean)^2)."""
+    x = np.asarray(leave_one_out, float)
+    n = len(x)
+    return float(np.sqrt((n - 1) / n * np.sum((x - x.mean()) ** 2))) if n > 1 else float("nan")
+
+
 def wall_fit_masks(y, H, window, skip):
     """Bins used for the T^1.5 fits next to the bottom and the top wall."""
     bottom = (y >= skip) & (y <= skip + window * H)
@@ -140,12 +147,20 @@ class HeatConduction(Scene):
         n_blk, T_blk = profiles.block_profiles(m, blocks, bin_area)
         T15_blk = T_blk ** 1.5
         y = 0.5 * (self.edges[1:] + self.edges[:-1])
-        kb, kt = [], []
-        for j in range(len(blocks)):
-            a, b, _, _ = kappa_from_profile(y, T15_blk[j], qb[j], qt[j], H, p["fit_window"], p["fit_skip"])
-            kb.append(a)
-            kt.append(b)
-        kb, kt = np.array(kb), np.array(kt)
+        # kappa = flux / slope from the run's mean profile and flux, error by jackknife over blocks:
+        # a mean of per-block ratios is biased high by the per-block slope's relative variance
+        # (~10% at the hot wall, where T^1.5 is noisiest)
+        nblk = len(blocks)
+        kb_jk, kt_jk = [], []
+        for j in range(nblk):
+            keep = np.arange(nblk) != j
+            a, b, _, _ = kappa_from_profile(y, np.nanmean(T15_blk[keep], axis=0), qb[keep].mean(), qt[keep].mean(),
+                                            H, p["fit_window"], p["fit_skip"])
+            kb_jk.append(a)
+            kt_jk.append(b)
+        kb_jk, kt_jk = np.array(kb_jk), np.array(kt_jk)
+        kb_all, kt_all, _, _ = kappa_from_profile(y, np.nanmean(T15_blk, axis=0), qb.mean(), qt.mean(), H,
+                                                  p["fit_window"], p["fit_skip"])
         T15, T15_err = profiles._nanblock(T15_blk)
         n_mean, _ = block_mean(n_blk)
         _, _, fit_b, fit_t = kappa_from_profile(y, T15, qb.mean(), qt.mean(), H, p["fit_window"], p["fit_skip"])
@@ -168,9 +183,12 @@ class HeatConduction(Scene):
 
         add_scalar(v, "heat_flux_bottom", qb, "m / tau^3", "energy per unit time and wall length given to the gas by the bottom (hot) wall")
         add_scalar(v, "heat_flux_top", qt, "m / tau^3", "energy per unit time and wall length given to the gas by the top (cold) wall")
-        add_scalar(v, "kappa_bottom", kb, "1", "thermal conductivity coefficient kappa(nu) (flux = kappa T^1/2 dT/dy) at the bottom wall")
-        add_scalar(v, "kappa_top", kt, "1", "thermal conductivity coefficient kappa(nu) at the top wall")
-        add_scalar(v, "kappa", 0.5 * (kb + kt), "1", "thermal conductivity coefficient, mean of the two walls")
+        for name, value, jk, what in (
+                ("kappa_bottom", kb_all, kb_jk, "thermal conductivity coefficient kappa(nu) (flux = kappa T^1/2 dT/dy) at the bottom wall"),
+                ("kappa_top", kt_all, kt_jk, "thermal conductivity coefficient kappa(nu) at the top wall"),
+                ("kappa", 0.5 * (kb_all + kt_all), 0.5 * (kb_jk + kt_jk), "thermal conductivity coefficient, mean of the two walls")):
+            v[name] = ((), float(value), dict(units="1", long_name=what + " (run-mean profile and flux)"))
+            v[name + "_err"] = ((), jackknife_error(jk), dict(units="1", long_name="jackknife standard error of " + what))
         add_scalar(v, "nu_bulk", nu_bulk_blk, "1", "area fraction between the skipped wall layers (sin^2 window)")
         add_scalar(v, "nu_fit_bottom", nu_b_blk, "1", "area fraction in the bottom fit window (sin^2 window)")
         add_scalar(v, "nu_fit_top", nu_t_blk, "1", "area fraction in the top fit window (sin^2 window)")

@@ -70,6 +70,8 @@ def parameters_hash(scene):
 
 def _atomic_savez(path, arrays):
     tmp = f"{path}.tmp-{os.getpid()}.npz"
+    # the folder may have gone since the run started (a workflow manager removes empty output folders)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     np.savez(tmp, **arrays)
     os.replace(tmp, path)
 
