@@ -81,7 +81,7 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       g: "1"
       r: "0.98815"
       N: 3000
-      T_wall: "377"          # 382 gave F = 0.6711 +- 0.0152 (N = 3000): 382 x 0.6711 / 0.6793
+      T_wall: "367"          # 377 gave T_b/T_wall = 0.6275 +- 0.0043 (N = 3000): T_b = g H / F = 230.0 -> 367
       tc: ["0"]
       seeds: [1]
     fig7:
@@ -91,7 +91,7 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       g: "0.00067"
       r: "0.992"
       N: 3000
-      T_wall: "1.67"         # 1.72 gave F = 0.1371 +- 0.0037 (N = 3000, 2 seeds): 1.72 x 0.1371 / 0.1414
+      T_wall: "1.48"         # N = 3000: F = 0.1438 +- 0.0020 at 1.45 and 0.1353 +- 0.0020 at 1.55 (T_b/T_wall 0.68)
       tc: ["0"]
       seeds: [1]
   snapshot_case: fig7       # Fig. 6 draws the final configuration of this case
@@ -113,7 +113,7 @@ error_vs_time:              # standard error against CPU time (one figure, one t
 
 validation:                 # the validation report: `snakemake --cores 2 validation` (docs/validation.md)
   finite_size:              # the default size is the sweep's own run; these add bigger boxes
-    eos: {nu: ["0.810", "0.885"], N: [8000]}
+    eos: {nu: ["0.810", "0.885"], N: [8000, 32000]}
     conduction: {nu: ["0.800", "0.890"], N: [10000, 40000]}   # 40000: the paper's size, ~15 CPU min per run
     leidenfrost: {cases: [fig7], N: [7500]}                   # 7500: the paper's Fig. 7 box (H/L = 3)
   tc: {case: fig7, tc: ["0.001"]}    # Fig. 7 again with the TC model on (t_c in d sqrt(m / T_ref))

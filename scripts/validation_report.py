@@ -269,5 +269,7 @@ def main(argv=None):
 if __name__ == "__main__":
     from granular.analysis import entry
 
-    entry.run(main, globals(), lambda smk: ["--results", smk.params.results, "--config", smk.params.config,
+    # the results root is the report's grandparent (<results>/report/validation.md)
+    entry.run(main, globals(), lambda smk: ["--results", os.path.dirname(os.path.dirname(smk.output.report)),
+                                            "--config", smk.params.config,
                                             "--out", smk.output.report, "--tables", smk.params.tables])

@@ -42,7 +42,6 @@ rule validation_report:
     benchmark:
         benchfile("validation_report", "validation")
     params:
-        results=OUT,
         config=json.dumps(config),
         tables=out("tables/validation"),
     threads: 1

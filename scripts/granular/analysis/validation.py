@@ -19,7 +19,8 @@ from .runio import NU_C, open_run
 
 
 def _nominal_nu(ds):
-    return float(ds.attrs.get("nu_nominal", ds.attrs["nu"]))
+    """The sweep point's area fraction (the requested value; ``nu_nominal`` is the box average)."""
+    return float(ds.attrs["nu"])
 
 
 def _cost(ds):
@@ -47,12 +48,18 @@ def eos_check(runs):
         z12, zahy = float(closures.Z(nu_b)), float(closures.Z_alder_hoover_young(nu_b))
         pl, pr = float(ds["pressure_left"]), float(ds["pressure_right"])
         epl, epr = float(ds["pressure_left_err"]), float(ds["pressure_right_err"])
+        if "block_pressure_left" in ds and "block_pressure_right" in ds:
+            # the walls see the same bulk fluctuations: the difference's error comes from the blocks
+            diff = ds["block_pressure_left"].values - ds["block_pressure_right"].values
+            wall_pull = float(diff.mean() / (diff.std(ddof=1) / np.sqrt(len(diff))))
+        else:
+            wall_pull = _pull(pl, epl, pr, epr)
         rows.append({"nu": _nominal_nu(ds), "N": int(ds.attrs["N"]), "seed": int(ds.attrs["seed"]),
                      "nu_bulk": nu_b, "nu_bulk_err": float(ds["nu_bulk_err"]), "Z": Z, "Z_err": eZ,
                      "Z_eq12": z12, "dev_eq12": Z / z12 - 1, "pull_eq12": (Z - z12) / eZ,
                      "Z_ahy": zahy, "dev_ahy": Z / zahy - 1, "pull_ahy": (Z - zahy) / eZ,
                      "P_left": pl, "P_left_err": epl, "P_right": pr, "P_right_err": epr,
-                     "wall_pull": _pull(pl, epl, pr, epr), **_cost(ds)})
+                     "wall_diff_rel": (pl - pr) / (0.5 * (pl + pr)), "wall_pull": wall_pull, **_cost(ds)})
     return pd.DataFrame(rows).sort_values(["nu", "N", "seed"], ignore_index=True)
 
 
@@ -120,8 +127,14 @@ def conduction_check(runs, window=0.25, skip=2.0):
         T_gas_b = max(f["intercept_bottom"], 0.0) ** (2 / 3)
         T_gas_t = max(f["intercept_top"] + f["slope_top"] * H, 0.0) ** (2 / 3)
         Th, Tc = float(ds.attrs["T_hot"]), float(ds.attrs["T_cold"])
+        nu_b = float(ds["nu_fit_bottom"]) if "nu_fit_bottom" in ds else nu
+        nu_t = float(ds["nu_fit_top"]) if "nu_fit_top" in ds else nu
+        kb5, kt5 = float(closures.kappa(nu_b)), float(closures.kappa(nu_t))
         rows.append({"nu": nu, "N": int(ds.attrs["N"]), "r": float(ds.attrs["r"]), "seed": int(ds.attrs["seed"]),
-                     "g": float(ds.attrs["g"]), "H": H,
+                     "g": float(ds.attrs["g"]), "H": H, "nu_box": float(ds.attrs.get("nu_nominal", nu)),
+                     "nu_fit_bottom": nu_b, "nu_fit_top": nu_t,
+                     "dev_eq5_local_bottom": f["kappa_bottom"] / kb5 - 1, "dev_eq5_local_top": f["kappa_top"] / kt5 - 1,
+                     "dev_eq5_local": 0.5 * (f["kappa_bottom"] / kb5 + f["kappa_top"] / kt5) - 1,
                      "kappa_bottom": f["kappa_bottom"], "kappa_bottom_err": f["kappa_bottom_err"],
                      "kappa_top": f["kappa_top"], "kappa_top_err": f["kappa_top_err"],
                      "kappa": f["kappa"], "kappa_err": f["kappa_err"], "kappa_eq5": k5,
