@@ -43,7 +43,8 @@ def main(argv=None):
 
     with xr.open_dataset(args.dataset) as ds:
         ds = ds.load()
-    walls = wallfit.kappa_wall_fits(ds, window=args.window, skip=args.skip)
+    walls = wallfit.kappa_wall_fits(ds, window=args.window, skip=args.skip,
+                                    heat_loss_rescaled=closures.heat_loss_rescaled)
     collect.write_atomic(walls, args.walls)
 
     df = pd.DataFrame({k: walls[k].values for k in ("nu", "g", "kappa", "kappa_err", "collisions", "cpu_seconds")})

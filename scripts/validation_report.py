@@ -74,6 +74,7 @@ def verdict(ok, text):
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    import pandas as pd
     import yaml
 
     from granular.analysis import sweep, validation as V
@@ -180,14 +181,22 @@ def main(argv=None):
            verdict(bool((k0["wall_pull"].abs() < 2).all()),
                    f"both walls agree within 2 sigma: pulls {k0['wall_pull'].min():+.1f} to {k0['wall_pull'].max():+.1f};"
                    f" mean kappa_top/kappa_bottom = {(k0['kappa_top'] / k0['kappa_bottom']).mean():.3f}."),
+           f"- energy balance (q_bottom - q_top) / bulk loss (Eq. 4 with the measured T^1.5): "
+           f"{k0['energy_balance'].min():.2f} to {k0['energy_balance'].max():.2f}; fluxes are carried to the "
+           "fit windows' centres through that loss.",
            f"- deviation from Eq. 5: {k0['dev_eq5'].min():+.1%} to {k0['dev_eq5'].max():+.1%} "
            f"(mean {k0['dev_eq5'].mean():+.1%}); temperature jumps: hot wall {k0['T_jump_bottom_rel'].min():.1%}"
            f" to {k0['T_jump_bottom_rel'].max():.1%} of T_hot, cold wall {k0['T_jump_top_rel'].min():.1%} to "
            f"{k0['T_jump_top_rel'].max():.1%} of T_cold.\n",
            markdown_table(k0, ["nu", "seed", "g", "kappa_bottom", "kappa_bottom_err", "kappa_top", "kappa_top_err",
-                               "kappa", "kappa_err", "kappa_eq5", "dev_eq5", "pull_eq5", "wall_pull",
-                               "density_contrast", "T_jump_bottom", "T_jump_top", "collisions", "cpu_seconds"]), ""]
-    fit = V.dense_coefficient_fit(k0)
+                               "kappa", "kappa_err", "kappa_eq5", "dev_eq5", "pull_eq5", "dev_eq5_local", "wall_pull",
+                               "density_contrast", "energy_balance", "T_jump_bottom", "T_jump_top", "collisions",
+                               "cpu_seconds"]), ""]
+    fit = V.dense_coefficient_fit(k0).assign(N=n0)
+    for n_big in sorted(set(cond["N"]) - {n0}):
+        big = cond[(cond["N"] == n_big) & (cond["r"] == r0)]
+        if big["nu"].nunique() >= 2:  # the bigger boxes: the dense prefactor alone (one parameter)
+            fit = pd.concat([fit, V.dense_coefficient_fit(big).iloc[:1].assign(N=n_big)], ignore_index=True)
     save(fit, args.tables, "kappa_dense_coefficient")
     md += ["### Eq. 5's dense coefficient fitted to these points\n", markdown_table(fit), ""]
     windows = val.get("fit_windows") or [window]

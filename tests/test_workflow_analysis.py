@@ -67,6 +67,25 @@ def test_wall_fit_recovers_kappa_from_exact_profile():
     assert res["kappa_bottom_err"] / res["kappa_bottom"] == pytest.approx(np.hypot(0.01, rel_slope), rel=1e-6)
 
 
+def test_wall_fit_with_bulk_loss_recovers_kappa_at_both_walls():
+    """Uniform loss D: q(y) = q_b - D y and (2/3) kappa dT^1.5/dy = -q(y), so T^1.5 is a parabola.
+    The wall's own flux misstates kappa (hot wall high, cold wall low); carried to the fit
+    window's centre it is exact, and the energy balance closes."""
+    H, kappa, D, q_b = 60.0, 97.5, 0.02, 4.0
+    y = np.arange(0.5, H, 1.0)
+    t15 = 8.0 - 1.5 / kappa * (q_b * y - 0.5 * D * y**2)
+    q_t = q_b - D * H
+    args = (y, t15, np.full_like(y, 1e-4), np.full_like(y, 1.1), H, q_b, 0.01 * q_b, -q_t, 0.01 * q_t)
+    plain = wallfit.fit_run(*args, window=0.25, skip=2.0)
+    assert plain["kappa_bottom"] > 1.04 * kappa and plain["kappa_top"] < 0.98 * kappa
+    res = wallfit.fit_run(*args, window=0.25, skip=2.0, dissipation=np.full_like(y, D))
+    assert res["kappa_bottom"] == pytest.approx(kappa, rel=1e-9)
+    assert res["kappa_top"] == pytest.approx(kappa, rel=1e-9)
+    assert res["energy_balance"] == pytest.approx(1.0, rel=1e-9)
+    # D from Eq. 4's form is (1 - r) I T^1.5, zero in empty bins
+    np.testing.assert_allclose(wallfit.dissipation_profile([8.0, np.nan], 0.99999, 120.0), [1e-5 * 120 * 8.0, 0.0])
+
+
 def test_wall_fit_flags_heat_flowing_up_the_gradient():
     y = np.linspace(0.5, 39.5, 40)
     res = wallfit.fit_run(y, 5.0 - 0.08 * y, np.full_like(y, 1e-3), np.ones_like(y), 40.0, -1.0, 0.01, 1.0, 0.01)

@@ -105,11 +105,13 @@ def _profile(ds):
 
 
 def conduction_fit(ds, window, skip):
-    """``wallfit.fit_run`` on one conduction run file."""
+    """``wallfit.fit_run`` on one conduction run file, fluxes carried to the fit windows' centres."""
     y, T15, T15e, n = _profile(ds)
+    D = wallfit.dissipation_profile(T15, float(ds.attrs["r"]), float(closures.heat_loss_rescaled(float(ds["nu_bulk"]))))
     return wallfit.fit_run(y, T15, T15e, n, float(ds.attrs["Ly"]),
                            float(ds["heat_flux_bottom"]), float(ds["heat_flux_bottom_err"]),
-                           float(ds["heat_flux_top"]), float(ds["heat_flux_top_err"]), window=window, skip=skip)
+                           float(ds["heat_flux_top"]), float(ds["heat_flux_top_err"]), window=window, skip=skip,
+                           dissipation=D)
 
 
 def conduction_check(runs, window=0.25, skip=2.0):
@@ -145,6 +147,9 @@ def conduction_check(runs, window=0.25, skip=2.0):
                      "nu_bulk": float(ds["nu_bulk"]),
                      "T_jump_bottom": Th - T_gas_b, "T_jump_top": Tc - T_gas_t,
                      "T_jump_bottom_rel": (Th - T_gas_b) / Th, "T_jump_top_rel": (Tc - T_gas_t) / Tc,
+                     "R": (1 - float(ds.attrs["r"])) * H * H,
+                     "energy_balance": f["energy_balance"], "flux_correction_bottom": f["flux_correction_bottom"],
+                     "flux_correction_top": f["flux_correction_top"],
                      "chi2_red_bottom": f["chi2_red_bottom"], "chi2_red_top": f["chi2_red_top"], **_cost(ds)})
     return pd.DataFrame(rows).sort_values(["nu", "N", "r", "seed"], ignore_index=True)
 

@@ -106,10 +106,43 @@ def kappa_from_flux(flux, flux_err, slope, slope_err):
     return float(kappa), float(kappa * rel)
 
 
+def dissipation_profile(T15, r, heat_loss_rescaled):
+    """Energy lost in collisions per unit area and time, D(y) = (1 - r) I(nu) T^1.5 (Eq. 4's form).
+
+    ``heat_loss_rescaled`` is I / ((1 - r) T^1.5) at the run's area fraction (closures, checked
+    against the cooling runs to 0.3%). Empty bins (NaN T^1.5) lose nothing.
+    """
+    return (1.0 - r) * heat_loss_rescaled * np.nan_to_num(np.asarray(T15, float), nan=0.0)
+
+
+def flux_at(y, D, flux_bottom, y_eval):
+    """Heat flux at height ``y_eval`` from the bottom wall's flux minus what dissipates below:
+    q(y) = q_bottom - int_0^y D dy' (D on bins centred at ``y``, uniform width)."""
+    y = np.asarray(y, float)
+    dy = float(np.median(np.diff(y)))
+    cum = np.concatenate([[0.0], np.cumsum(D * dy)])
+    edges = np.concatenate([[y[0] - dy / 2], y + dy / 2])
+    return flux_bottom - float(np.interp(y_eval, edges, cum))
+
+
 def fit_run(y, T15, T15_err, n, height, flux_bottom, flux_bottom_err, flux_top, flux_top_err,
-            window=0.25, skip=2.0):
-    """Both wall fits of one run; returns a flat dict of results (see ``kappa_wall_fits``)."""
+            window=0.25, skip=2.0, dissipation=None):
+    """Both wall fits of one run; returns a flat dict of results (see ``kappa_wall_fits``).
+
+    With ``dissipation`` (D(y) on the bins, see ``dissipation_profile``) each wall's flux is carried
+    to the centre of its fit window, where a straight line's slope is the profile's slope (exactly
+    for a quadratic profile): q(y_c) = q_bottom - int_0^y_c D. At r = 0.99999 and H = 190 d a
+    third of the heat is lost in the bulk, so the wall's own flux overstates kappa at the hot
+    wall and understates it at the cold one. Without it the wall's flux is used (R << 1).
+    """
     out = {}
+    total_loss = None
+    if dissipation is not None:
+        D = np.asarray(dissipation, float)
+        total_loss = float(np.sum(D) * np.median(np.diff(np.asarray(y, float))))
+        out["bulk_loss"] = total_loss
+        # energy balance: in - out = lost in collisions (a check of the flux and of D)
+        out["energy_balance"] = (abs(flux_bottom) - abs(flux_top)) / total_loss if total_loss > 0 else np.nan
     for wall, flux, flux_err in (("bottom", flux_bottom, flux_bottom_err), ("top", flux_top, flux_top_err)):
         mask = wall_window(y, height, wall, window, skip)
         try:
@@ -117,6 +150,11 @@ def fit_run(y, T15, T15_err, n, height, flux_bottom, flux_bottom_err, flux_top, 
         except FitWindowError as exc:
             raise FitWindowError(f"{wall} wall: {exc} in window={window} H, skip={skip} d "
                                  f"(height {height:.3g}, {len(y)} bins); widen kappa_fit.window") from None
+        if dissipation is not None:
+            yc = float(np.mean(np.asarray(y)[mask]))
+            q_c = flux_at(y, D, abs(flux_bottom), yc)
+            out[f"flux_correction_{wall}"] = q_c / abs(flux) - 1
+            flux = np.sign(flux) * q_c
         kappa, kappa_err = kappa_from_flux(flux, flux_err, fit["slope"], fit["slope_err"])
         nwin = np.asarray(n)[mask]
         out.update({
@@ -151,7 +189,7 @@ _UNITS = {
 }
 
 
-def kappa_wall_fits(ds, window=0.25, skip=2.0):
+def kappa_wall_fits(ds, window=0.25, skip=2.0, heat_loss_rescaled=None):
     """Wall fits for every run of a collected conduction dataset.
 
     Returns a dataset on ``run`` (same coords as ``ds``) with, per wall
@@ -159,17 +197,22 @@ def kappa_wall_fits(ds, window=0.25, skip=2.0):
     ends, reduced chi^2, area fraction in the window, the wall's flux and
     ``kappa_<wall>`` with ``_err``; and ``kappa`` (mean of the walls) with
     ``kappa_err``, ``kappa_spread`` = |k_bottom - k_top| / kappa and ``sign_ok``.
+    With ``heat_loss_rescaled`` (closures.heat_loss_rescaled) the fluxes are carried to the fit
+    windows' centres through the bulk's dissipation (``fit_run``); the dataset needs ``r`` and ``nu_bulk``.
     """
     rows = []
     for i in range(ds.sizes["run"]):
         d = ds.isel(run=i)
         ok = np.isfinite(d["y"].values)
         height = float(d["Ly"].values)
+        D = None
+        if heat_loss_rescaled is not None and "r" in d and "nu_bulk" in d:
+            D = dissipation_profile(d["T15"].values[ok], float(d["r"]), heat_loss_rescaled(float(d["nu_bulk"])))
         rows.append(fit_run(d["y"].values[ok], d["T15"].values[ok], d["T15_err"].values[ok],
                             d["n"].values[ok], height,
                             float(d["heat_flux_bottom"]), float(d.get("heat_flux_bottom_err", np.nan)),
                             float(d["heat_flux_top"]), float(d.get("heat_flux_top_err", np.nan)),
-                            window=window, skip=skip))
+                            window=window, skip=skip, dissipation=D))
     out = xr.Dataset(coords={k: ds.coords[k] for k in ds.coords if ds.coords[k].dims == ("run",)})
     for key in rows[0]:
         vals = np.array([r[key] for r in rows])
