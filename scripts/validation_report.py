@@ -115,7 +115,7 @@ def main(argv=None):
     eos_size = load(extra["finite_size_eos"])
     eos = V.eos_check(eos_main + eos_size)
     save(eos, args.tables, "eos")
-    n0 = int(config["eos"]["N"])
+    n0 = int(eos_main[0].attrs["N"])  # the lattice rounds the configured N
     e0 = eos[eos["N"] == n0]
     band = e0[(e0["nu"] >= 0.75 - 1e-9) & (e0["nu"] <= 0.90 + 1e-9)]
     md += ["## Fig. 1: equation of state\n",
@@ -134,7 +134,13 @@ def main(argv=None):
         fs = V.finite_size(eos[eos["nu"].isin(eos[eos["N"] != n0]["nu"])], "Z")
         fs = fs.merge(eos[["nu", "N", "seed", "dev_eq12", "dev_ahy"]].drop_duplicates(["nu", "N"]), on=["nu", "N"])
         save(fs, args.tables, "eos_finite_size")
-        md += ["### Z at two system sizes\n", markdown_table(fs), ""]
+        big = eos[eos["N"] == eos["N"].max()]
+        md += ["### Z at other system sizes\n",
+               verdict(bool((big["dev_eq12"].abs() <= 0.01).all()),
+                       f"at N = {int(big['N'].iloc[0])}: Z within 1% of Eqs. 1-2 at nu = "
+                       + ", ".join(f"{r.nu:g} ({r.dev_eq12:+.2%} +- {r.Z_err / r.Z_eq12:.2%})" for r in big.itertuples())
+                       + "; AHY: " + ", ".join(f"{r.dev_ahy:+.2%}" for r in big.itertuples()) + ".\n"),
+               markdown_table(fs), ""]
 
     # ------------------------------------------------------------------ cooling
     cool_main = load(sweep.run_paths(config, "cooling"))
@@ -168,9 +174,11 @@ def main(argv=None):
     cond_r = load(resti)
     cond = V.conduction_check(cond_main + cond_size + cond_r, window, skip)
     save(cond, args.tables, "conduction")
-    n0 = int(config["conduction"]["N"])
+    n0 = int(cond_main[0].attrs["N"])
     r0 = float(config["conduction"].get("r", "0.99999"))
     k0 = cond[(cond["N"] == n0) & (cond["r"] == r0)]
+    ratios = k0["kappa_top"] / k0["kappa_bottom"]
+    ratio_mean, ratio_err = float(ratios.mean()), float(ratios.std(ddof=1) / np.sqrt(len(ratios)))
     md += ["## Figs. 3-4: thermal conductivity\n",
            f"kappa from linear fits of T^1.5 over {window:g} H next to each wall after skipping {skip:g} d "
            "(kappa_fit in the config); kappa = mean of the walls.\n",
@@ -180,7 +188,7 @@ def main(argv=None):
                    f"density contrast under 2%: largest {k0['density_contrast'].max():.2%}."),
            verdict(bool((k0["wall_pull"].abs() < 2).all()),
                    f"both walls agree within 2 sigma: pulls {k0['wall_pull'].min():+.1f} to {k0['wall_pull'].max():+.1f};"
-                   f" mean kappa_top/kappa_bottom = {(k0['kappa_top'] / k0['kappa_bottom']).mean():.3f}."),
+                   f" kappa_top/kappa_bottom = {ratio_mean:.3f} +- {ratio_err:.3f} (mean over runs, its standard error)."),
            f"- energy balance (q_bottom - q_top) / bulk loss (Eq. 4 with the measured T^1.5): "
            f"{k0['energy_balance'].min():.2f} to {k0['energy_balance'].max():.2f}; fluxes are carried to the "
            "fit windows' centres through that loss.",
@@ -217,7 +225,14 @@ def main(argv=None):
         fs = fs.merge(cond[["nu", "N", "kappa_eq5", "dev_eq5", "density_contrast", "H"]].drop_duplicates(["nu", "N"]),
                       on=["nu", "N"])
         save(fs, args.tables, "kappa_finite_size")
-        md += ["### Finite size: kappa at three system sizes\n", markdown_table(fs), ""]
+        nmax = int(fs["N"].max())
+        top = fs[fs["N"] == nmax]
+        md += ["### Finite size: kappa at several system sizes\n",
+               f"- kappa(N = {n0}) / kappa(N = {nmax}): "
+               + ", ".join(f"{r.nu:g}: {getattr(r, f'ratio_to_N{nmax}'):.3f}" for r in fs[fs['N'] == n0].itertuples())
+               + f"; at N = {nmax} against Eq. 5: "
+               + ", ".join(f"{r.nu:g}: {r.dev_eq5:+.1%} +- {r.kappa_err / r.kappa_eq5:.1%}" for r in top.itertuples())
+               + ".\n", markdown_table(fs), ""]
     if len(cond_r):
         rr = V.restitution(cond[(cond["N"] == n0) & cond["nu"].isin([float(val["restitution"]["conduction"])])
                                 & (cond["seed"] == int(config["conduction"]["seeds"][0]))], "kappa")
@@ -243,7 +258,7 @@ def main(argv=None):
            "cluster top/bottom = height where nu falls to half its maximum.\n"]
     for case in sorted(set(cases)):
         sub = lt[(lt["case"] == case) & (lt["tc"] == 0)
-                 & (lt["N"] == int(config["leidenfrost"]["cases"][case]["N"]))]
+                 & (lt["N"] == int(lf[cases.index(case)].attrs["N"]))]
         if len(sub) == 0:
             continue
         w = 1 / sub["F_err"] ** 2
@@ -253,9 +268,10 @@ def main(argv=None):
                           f"{targets[case]['F']:g} ({Fm / targets[case]['F'] - 1:+.1%})."))
     if extra["tc"]:
         case = val["tc"]["case"]
-        sub = lt[lt["case"] == case]
+        n_case = int(lf[cases.index(case)].attrs["N"])
+        sub = lt[(lt["case"] == case) & (lt["N"] == n_case)]
         md.append(f"- TC model ({case}): " + "; ".join(
-            f"t_c = {r.tc:g} (elastic fraction {r.tc_elastic_fraction:.1e}): nu_max {r.nu_max_md:.4f}, "
+            f"t_c = {r.tc:g}, seed {r.seed} (elastic fraction {r.tc_elastic_fraction:.1e}): nu_max {r.nu_max_md:.4f}, "
             f"top {r.y_top_md:.3f} H, T_at_max {r.T_at_max_md:.2e} T_b, F {r.F:.4f} +- {r.F_err:.4f}"
             for r in sub.itertuples()))
     md += ["", markdown_table(lt, ["case", "N", "tc", "seed", "T_wall", "T_b", "T_jump_rel", "F", "F_err", "dev_F",
