@@ -59,4 +59,5 @@ def param_box(ax, text, loc="upper right"):
     box = AnchoredText(text, loc=loc, prop=dict(size=8), frameon=True, borderpad=0.6)
     box.patch.set_boxstyle("round,pad=0.3")
     box.patch.set_alpha(0.85)
+    box.set_zorder(20)  # above the data markers, which would otherwise hide the text
     ax.add_artist(box)
