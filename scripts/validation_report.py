@@ -26,6 +26,7 @@ def parser():
     p.add_argument("--config", required=True, help="the workflow's config: a YAML file or an inline JSON object")
     p.add_argument("--out", required=True, help="output Markdown report")
     p.add_argument("--tables", required=True, help="output directory of the CSV tables")
+    p.add_argument("--figure", help="output PNG: Z and kappa over the closures against N")
     return p
 
 
@@ -110,6 +111,7 @@ def main(argv=None):
           "Errors are one standard error (block averages, 20 blocks; seeds combined where a point has several). "
           "`pull` = difference / its standard error. Interpretation: docs/validation.md.\n"]
 
+    eos_fs = kappa_fs = None
     # ------------------------------------------------------------------ eos
     eos_main = load(sweep.run_paths(config, "eos"))
     eos_size = load(extra["finite_size_eos"])
@@ -134,6 +136,7 @@ def main(argv=None):
         fs = V.finite_size(eos[eos["nu"].isin(eos[eos["N"] != n0]["nu"])], "Z")
         fs = fs.merge(eos[["nu", "N", "seed", "dev_eq12", "dev_ahy"]].drop_duplicates(["nu", "N"]), on=["nu", "N"])
         save(fs, args.tables, "eos_finite_size")
+        eos_fs = fs
         big = eos[eos["N"] == eos["N"].max()]
         md += ["### Z at other system sizes\n",
                verdict(bool((big["dev_eq12"].abs() <= 0.01).all()),
@@ -225,6 +228,7 @@ def main(argv=None):
         fs = fs.merge(cond[["nu", "N", "kappa_eq5", "dev_eq5", "density_contrast", "H"]].drop_duplicates(["nu", "N"]),
                       on=["nu", "N"])
         save(fs, args.tables, "kappa_finite_size")
+        kappa_fs = fs
         nmax = int(fs["N"].max())
         top = fs[fs["N"] == nmax]
         md += ["### Finite size: kappa at several system sizes\n",
@@ -280,6 +284,12 @@ def main(argv=None):
                                    "T_min_hydro", "com_md", "com_hydro", "com_amplitude_d", "collisions",
                                    "cpu_seconds"]), ""]
 
+    if args.figure:
+        from granular.plotting.validation import plot_finite_size
+
+        plot_finite_size(eos_fs, kappa_fs, [args.figure])
+        md += [f"Finite-size figure: `{args.figure}`.\n"]
+
     # ------------------------------------------------------------------ appendix
     total_c = sum(c for _, _, c in used)
     md += ["## Appendix: the runs and their commands\n",
@@ -297,4 +307,5 @@ if __name__ == "__main__":
     # the results root is the report's grandparent (<results>/report/validation.md)
     entry.run(main, globals(), lambda smk: ["--results", os.path.dirname(os.path.dirname(smk.output.report)),
                                             "--config", smk.params.config,
-                                            "--out", smk.output.report, "--tables", smk.params.tables])
+                                            "--out", smk.output.report, "--tables", smk.params.tables,
+                                            "--figure", smk.output.figure])

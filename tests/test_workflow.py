@@ -192,6 +192,8 @@ def test_tiny_validation_report(tiny_run):
         assert heading in text, heading
     assert "met" in text or "MISSED" in text
     assert "python scripts/simulate.py" in text  # every run's command
+    with open(res / "figures" / "validation_finite_size.png", "rb") as fh:
+        assert fh.read(4) == b"\x89PNG"
     tables = res / "tables" / "validation"
     eos = pd.read_csv(tables / "eos.csv")
     assert eos["N"].nunique() == 2 and np.isfinite(eos[["Z", "Z_err", "Z_ahy", "wall_pull"]]).all().all()

@@ -37,6 +37,8 @@ rule validation_report:
                                         for p in VALIDATION_RUNS["finite_size_leidenfrost"] + VALIDATION_RUNS["tc"]],
     output:
         report=report(out("report/validation.md"), caption="../report/validation.rst", category="Validation"),
+        figure=report(out("figures/validation_finite_size.png"), caption="../report/validation_finite_size.rst",
+                      category="Validation"),
     log:
         logfile("validation_report", "validation"),
     benchmark:
