@@ -115,7 +115,7 @@ validation:                 # the validation report: `snakemake --cores 2 valida
   finite_size:              # the default size is the sweep's own run; these add bigger boxes
     eos: {nu: ["0.810", "0.885"], N: [8000, 32000]}
     conduction: {nu: ["0.800", "0.890"], N: [10000, 40000]}   # 40000: the paper's size, ~15 CPU min per run
-    leidenfrost: {cases: [fig7], N: [7500]}                   # 7500: the paper's Fig. 7 box (H/L = 3)
+    leidenfrost: {fig5: [10000], fig7: [7500]}                # the paper's boxes (H/L = 1.5625 and 3)
   tc: {case: fig7, tc: ["0.001"]}    # Fig. 7 again with the TC model on (t_c in d sqrt(m / T_ref))
   restitution: {r: ["0.9999"], cooling: "0.875", conduction: "0.870"}   # against the sweeps' r = 0.99999
   equilibrium_r: "0.999999999"      # cooling runs this close to elastic are the equilibrium reference

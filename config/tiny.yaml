@@ -93,7 +93,7 @@ validation:
   finite_size:
     eos: {nu: ["0.880"], N: [400]}
     conduction: {nu: ["0.870"], N: [600]}
-    leidenfrost: {cases: [fig7], N: [400]}
+    leidenfrost: {fig7: [400]}
   tc: {case: fig7, tc: ["0.001"]}
   restitution: {r: ["0.9999"], cooling: "0.880", conduction: "0.870"}
   equilibrium_r: "0.999999999"

@@ -218,13 +218,9 @@ properties:
           eos: {$ref: "#/$defs/size_study"}
           conduction: {$ref: "#/$defs/size_study"}
           leidenfrost:
-            description: Leidenfrost cases again at other N (same R, F, f; the box widens with N)
+            description: "Leidenfrost cases again at other N, {case: [N, ...]} (same R, F, f; the box widens with N)"
             type: object
-            additionalProperties: false
-            required: [cases, N]
-            properties:
-              cases: {type: array, items: {type: string}, minItems: 1}
-              N: {type: array, items: {type: integer, minimum: 1}, minItems: 1, uniqueItems: true}
+            additionalProperties: {type: array, items: {type: integer, minimum: 1}, minItems: 1, uniqueItems: true}
       tc:
         description: Leidenfrost runs of one case at other TC times t_c (the case's own tc list is the reference)
         type: object

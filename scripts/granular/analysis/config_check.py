@@ -118,9 +118,9 @@ def _check_validation(config):
     v = config.get("validation") or {}
     for scene, spec in (v.get("finite_size") or {}).items():
         if scene == "leidenfrost":
-            for case in spec["cases"]:
+            for case in spec:
                 if case not in config["leidenfrost"]["cases"]:
-                    raise ConfigError(f"config error: validation.finite_size.leidenfrost.cases has {case!r}, which "
+                    raise ConfigError(f"config error: validation.finite_size.leidenfrost has {case!r}, which "
                                       f"is not one of the cases {sorted(config['leidenfrost']['cases'])}")
             continue
         for nu in spec["nu"]:

@@ -155,9 +155,9 @@ def validation_runs(config):
                 out[f"finite_size_{scene}"].append(PATTERNS[scene].format(**wc))
     lf = fs.get("leidenfrost")
     if lf:
-        for case in lf["cases"]:
+        for case, sizes in lf.items():
             cc = config["leidenfrost"]["cases"][case]
-            for N in lf["N"]:
+            for N in sizes:
                 out["finite_size_leidenfrost"].append(PATTERNS["leidenfrost"].format(
                     case=case, N=N, tc=cc["tc"][0], seed=cc["seeds"][0]))
     tc = v.get("tc")
