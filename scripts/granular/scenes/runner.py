@@ -162,8 +162,13 @@ def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress
             phase = "measure"
         step += 1
         steps_this_run += 1
-        # collisions, not steps: equilibration chunks and samples are very different amounts of work
-        done = (system.pair_collisions - coll_at_start) / planned if planned > 0 else step / total
+        # equilibration by collisions; the measurement by samples, since it runs for a fixed time
+        # whose collision count follows the state (a Leidenfrost cluster densifies and collides more)
+        f_eq = n_equil * equil_per_chunk / planned if planned > 0 else n_equil / total
+        if step <= n_equil:
+            done = (system.pair_collisions - coll_at_start) / planned if planned > 0 else step / total
+        else:
+            done = f_eq + (1.0 - f_eq) * (step - n_equil) / n_meas
         prog.update(min(done, 0.999), system.pair_collisions, system.time, phase)
         due = checkpoint and (time.monotonic() - last_ckpt >= checkpoint_every)
         if checkpoint and step < total and (due or abort_after_steps is not None):
