@@ -281,7 +281,8 @@ def main(argv=None):
     md += ["", markdown_table(lt, ["case", "N", "tc", "seed", "T_wall", "T_b", "T_jump_rel", "F", "F_err", "dev_F",
                                    "nu_max_md", "nu_max_hydro", "dnu_max_rel", "y_top_md", "y_top_hydro", "dy_top",
                                    "y_bottom_md", "y_bottom_hydro", "T_at_max_md", "T_at_max_hydro", "T_min_md",
-                                   "T_min_hydro", "com_md", "com_hydro", "com_amplitude_d", "collisions",
+                                   "T_min_hydro", "gap_ratio", "six_fold_fraction", "com_md", "com_hydro",
+                                   "com_amplitude_d", "collisions",
                                    "cpu_seconds"]), ""]
 
     if args.figure:

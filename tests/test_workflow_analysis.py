@@ -348,3 +348,16 @@ def test_cluster_summary_of_a_top_hat_cluster():
     assert s["T_at_max"] == 1e-3 and s["T_min"] == 1e-3
     s = cluster_summary(y, np.where(y > 0.5, 0.9, 0.05), T)  # touching the lid: no top
     assert np.isnan(s["y_top"])
+
+
+def test_six_fold_fraction_of_a_perfect_and_a_holey_crystal():
+    from granular.analysis.validation import six_fold_fraction
+    from granular.engine.initial import triangular
+
+    lat = triangular(800, 0.89, walls_along="y")
+    x, y = lat.positions[:, 0], lat.positions[:, 1]
+    inner = (y.min() + 2, y.max() - 2)
+    assert six_fold_fraction(x, y, lat.Lx, *inner) == 1.0
+    keep = np.random.default_rng(1).random(len(x)) > 0.05  # 5% vacancies: ~6 x 5% lose a neighbour
+    f = six_fold_fraction(x[keep], y[keep], lat.Lx, *inner)
+    assert 0.6 < f < 0.8

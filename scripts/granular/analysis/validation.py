@@ -263,6 +263,23 @@ def cluster_summary(y, nu, T):
             "T_at_max": float(T[k]), "T_min": float(np.min(Tf))}
 
 
+def six_fold_fraction(x, y, Lx, y_lo, y_hi, cutoff=1.15):
+    """Fraction of the disks with y in [y_lo, y_hi] that have exactly six neighbours closer than
+    ``cutoff`` (d), periodic in x. A perfect triangular crystal above nu = 0.69 gives 1 (its
+    nearest-neighbour distance is d sqrt(nu_c/nu) < 1.15 d); vacancies, grain boundaries and
+    surface disks lower it."""
+    from scipy.spatial import cKDTree
+
+    x = np.mod(np.asarray(x, float), Lx)
+    y = np.asarray(y, float)
+    sel = (y >= y_lo) & (y <= y_hi)
+    if not sel.any():
+        return np.nan
+    tree = cKDTree(np.c_[x, y], boxsize=[Lx, 1e12])
+    counts = np.array([len(tree.query_ball_point(p, cutoff)) - 1 for p in np.c_[x, y][sel]])
+    return float(np.mean(counts == 6))
+
+
 def leidenfrost_check(runs, hydros, targets, cases=None):
     """Measured (R, F, f) against the paper's, and MD profiles against the hydrodynamic solution
     for the measured (R, F, f): peak density, cluster top and bottom (half-maximum heights),
@@ -294,6 +311,13 @@ def leidenfrost_check(runs, hydros, targets, cases=None):
             row[f"{q}_md"] = md[q]
             row[f"{q}_hydro"] = hs[q]
         row["dnu_max_rel"] = md["nu_max"] / hs["nu_max"] - 1
+        # the cluster's crystal quality in the final snapshot, inside its half-maximum heights
+        # shrunk by 0.05 H so that surface disks do not count
+        if np.isfinite(md["y_top"]) and np.isfinite(md["y_bottom"]) and "snapshot_x" in ds:
+            row["six_fold_fraction"] = six_fold_fraction(ds["snapshot_x"].values, ds["snapshot_y"].values,
+                                                         float(ds.attrs["Lx"]), (md["y_bottom"] + 0.05) * H,
+                                                         (md["y_top"] - 0.05) * H)
+        row["gap_ratio"] = (NU_C - md["nu_max"]) / (NU_C - hs["nu_max"])
         row["dy_top"] = md["y_top"] - hs["y_top"]
         row["T_at_max_ratio"] = md["T_at_max"] / hs["T_at_max"]
         row.update(_cost(ds))
