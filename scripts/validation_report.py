@@ -222,6 +222,19 @@ def main(argv=None):
            f"kappa at each wall for other windows (fraction of H) and skips (d), as the ratio to the "
            f"default ({window:g}, {skip:g}); mean, min and max over the {len(k0)} runs "
            f"(per run: `{args.tables}/kappa_fit_windows.csv`).\n", markdown_table(summ), ""]
+    prof = pd.concat([V.local_kappa_profile(d) for d in cond_main + cond_size
+                      if float(d.attrs["r"]) == r0], ignore_index=True)
+    save(prof, args.tables, "kappa_local_profile")
+    pos = (prof.assign(position=prof.groupby(["nu", "N", "seed"]).cumcount())
+           .groupby(["N", "position"])[["y_over_H", "kappa_over_eq5"]].agg(["mean", "std", "count"]).reset_index())
+    pos.columns = ["_".join(c).strip("_") for c in pos.columns]
+    pos["kappa_over_eq5_stderr"] = pos["kappa_over_eq5_std"] / np.sqrt(pos["kappa_over_eq5_count"])
+    md += ["### kappa along the height\n",
+           "Slopes of T^1.5 in windows of 0.15 H at seven heights, flux there (bottom wall's minus the bulk "
+           "loss below), over Eq. 5 at the smoothed local area fraction; mean and scatter over the runs of "
+           f"each size (per run: `{args.tables}/kappa_local_profile.csv`). The wall fits use the end windows.\n",
+           markdown_table(pos[["N", "y_over_H_mean", "kappa_over_eq5_mean", "kappa_over_eq5_stderr",
+                               "kappa_over_eq5_std", "kappa_over_eq5_count"]]), ""]
     if len(cond_size):
         sized_nu = cond[(cond["N"] != n0)]["nu"].unique()
         fs = V.finite_size(cond[cond["nu"].isin(sized_nu) & (cond["r"] == r0)], "kappa")

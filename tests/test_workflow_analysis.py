@@ -361,3 +361,23 @@ def test_six_fold_fraction_of_a_perfect_and_a_holey_crystal():
     keep = np.random.default_rng(1).random(len(x)) > 0.05  # 5% vacancies: ~6 x 5% lose a neighbour
     f = six_fold_fraction(x[keep], y[keep], lat.Lx, *inner)
     assert 0.6 < f < 0.8
+
+
+def test_local_kappa_profile_of_an_exact_linear_profile():
+    import xarray as xr
+
+    from granular import closures
+    from granular.analysis.validation import local_kappa_profile
+
+    H, nu = 60.0, 0.85
+    y = np.arange(0.5, H, 1.0)
+    kappa = float(closures.kappa(nu))
+    q = 2.0
+    t15 = 6.0 - 1.5 * q / kappa * y  # r = 1: no bulk loss, flux uniform
+    ds = xr.Dataset({"T15": ("y", t15), "T15_err": ("y", np.full_like(y, 1e-3)), "n": ("y", np.full_like(y, 1.0)),
+                     "n_smooth": ("y", np.full_like(y, 4 * nu / np.pi)), "nu_bulk": ((), nu),
+                     "heat_flux_bottom": ((), q)}, coords={"y": y})
+    ds.attrs.update(Ly=H, r=1.0, nu=nu, N=100, seed=1)
+    prof = local_kappa_profile(ds)
+    np.testing.assert_allclose(prof["kappa_over_eq5"], 1.0, rtol=1e-9)
+    assert len(prof) == 7 and prof["y_over_H"].is_monotonic_increasing

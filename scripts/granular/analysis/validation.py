@@ -181,6 +181,33 @@ def fit_window_sensitivity(runs, windows, skips, window=0.25, skip=2.0):
     return pd.DataFrame(rows)
 
 
+def local_kappa_profile(ds, width=0.15, points=7, skip=2.0):
+    """kappa along the height: straight-line slopes of T^1.5 in windows of ``width`` H centred at
+    ``points`` heights between the skipped wall layers, the flux there (the bottom wall's minus the
+    bulk loss below), and Eq. 5 at the smoothed local area fraction.
+
+    Returns rows (y_c / H, kappa, kappa / Eq. 5(local nu), local nu). The wall fits are the two
+    end windows of this profile; the profile shows whether the layers next to the walls conduct
+    like the bulk. Slopes from the run-mean profile, no error bars (neighbouring windows overlap).
+    """
+    y, T15, _, _ = _profile(ds)
+    H = float(ds.attrs["Ly"])
+    nu_s = np.interp(y, ds["y"].values, ds["n_smooth"].values * np.pi / 4) if "n_smooth" in ds else None
+    D = wallfit.dissipation_profile(T15, float(ds.attrs["r"]), float(closures.heat_loss_rescaled(float(ds["nu_bulk"]))))
+    q_b = abs(float(ds["heat_flux_bottom"]))
+    w = width * H
+    rows = []
+    for yc in np.linspace(skip + w / 2, H - skip - w / 2, points):
+        m = (y >= yc - w / 2) & (y <= yc + w / 2)
+        slope = np.polyfit(y[m], T15[m], 1)[0]
+        k = 1.5 * wallfit.flux_at(y, D, q_b, yc) / abs(slope)
+        nu_l = float(np.interp(yc, y, nu_s)) if nu_s is not None else float(ds["nu_bulk"])
+        rows.append({"nu": _nominal_nu(ds), "N": int(ds.attrs["N"]), "seed": int(ds.attrs["seed"]),
+                     "y_over_H": yc / H, "kappa": k, "kappa_over_eq5": k / float(closures.kappa(nu_l)),
+                     "nu_local": nu_l})
+    return pd.DataFrame(rows)
+
+
 def dense_coefficient_fit(table):
     """Eq. 5's dense prefactor (paper: 3/2) and the free (c1, c2) fit, from ``conduction_check`` rows
     (one system size; seeds of a point combined first)."""
