@@ -64,9 +64,8 @@ def run(repeat, outdir):
 
 
 def plot(df, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from granular.plotting import style
+    from granular.plotting.style import plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.4))
     for k, (case, g) in enumerate(df[df.converged == 1].groupby("case")):
@@ -100,9 +99,7 @@ def plot(df, path):
     fig.suptitle("Leidenfrost solver on the paper's cases (reference: tol 1e-8, mesh halved once more)",
                  fontsize=10)
     fig.tight_layout()
-    fig.savefig(path + ".tmp.png", dpi=150)
-    os.replace(path + ".tmp.png", path)
-    plt.close(fig)
+    style.save(fig, [path], dpi=150)  # atomic, closes the figure
 
 
 if __name__ == "__main__":

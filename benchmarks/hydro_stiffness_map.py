@@ -81,9 +81,8 @@ def _save(df, csv):
 
 
 def plot(df, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from granular.plotting import style
+    from granular.plotting.style import plt
     from matplotlib.colors import LogNorm
 
     fills = sorted(df.f.unique())
@@ -117,9 +116,7 @@ def plot(df, path):
     n_bad = int((df.converged != 1).sum())
     fig.suptitle(f"Leidenfrost solver at tol 1e-6: {len(df) - n_bad}/{len(df)} converged "
                  "(red X: not converged; white dot: gap to close packing < 1e-12)", fontsize=10)
-    fig.savefig(path + ".tmp.png", dpi=140)
-    os.replace(path + ".tmp.png", path)
-    plt.close(fig)
+    style.save(fig, [path], dpi=140)  # atomic, closes the figure
 
 
 if __name__ == "__main__":

@@ -17,14 +17,8 @@ purge=0
 
 log() { echo "[slurm-down] $*" >&2; }
 
-pid_alive() {  # pid_alive PID NAME: true when PID runs a program called NAME and is no zombie
-    local pid=$1 name=$2 state
-    [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || return 1
-    [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "$name" ] || return 1
-    # A killed daemon stays a zombie until init reaps it: kill -0 still succeeds then.
-    state=$(sed -e 's/^.*) //' "/proc/$pid/stat" 2>/dev/null | cut -d' ' -f1)
-    [ -n "$state" ] && [ "$state" != Z ] && [ "$state" != X ]
-}
+# shellcheck source=pids.sh
+. "$(cd "$(dirname "$0")" && pwd)/pids.sh"
 
 if [ ! -f "$PIDS" ]; then
     log "no pid file at $PIDS: nothing to stop"
