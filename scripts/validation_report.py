@@ -104,7 +104,7 @@ def main(argv=None):
 
     window = float(config["kappa_fit"].get("window", 0.25))
     skip = float(config["kappa_fit"].get("skip", 2.0))
-    md = [f"# Validation report\n",
+    md = ["# Validation report\n",
           f"Made by `snakemake --cores 2 validation` (this file: `python scripts/validation_report.py "
           f"--results {R} --config {config_name} --out {args.out} --tables {args.tables}`) on "
           f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC. Tables: `{args.tables}/*.csv`. "

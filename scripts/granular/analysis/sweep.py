@@ -140,6 +140,17 @@ def validation_runs(config):
     restitution runs and the equilibrium reference of the cooling homogeneity check
     (cooling at ``equilibrium_r``, effectively elastic) follow ``RESTITUTION_PATTERN``.
     """
+    return {study: [path for path, _, _ in runs] for study, runs in _validation_specs(config).items()}
+
+
+def validation_collisions(config):
+    """Total collisions of the validation report's extra runs (finite size, TC, restitution, equilibrium)."""
+    return sum(collisions(config, scene, {"N": N}) for runs in _validation_specs(config).values()
+               for _, scene, N in runs)
+
+
+def _validation_specs(config):
+    """{study: [(relative path, scene, N)]} of the validation report's extra runs."""
     v = config.get("validation") or {}
     out = {"finite_size_eos": [], "finite_size_conduction": [], "finite_size_leidenfrost": [], "tc": [],
            "restitution": [], "equilibrium": []}
@@ -152,54 +163,33 @@ def validation_runs(config):
         for nu in spec["nu"]:
             for N in spec["N"]:
                 wc = {"nu": nu, "N": str(N), "seed": seed, "g": conduction_g(config, nu)}
-                out[f"finite_size_{scene}"].append(PATTERNS[scene].format(**wc))
-    lf = fs.get("leidenfrost")
-    if lf:
-        for case, sizes in lf.items():
-            cc = config["leidenfrost"]["cases"][case]
-            for N in sizes:
-                out["finite_size_leidenfrost"].append(PATTERNS["leidenfrost"].format(
-                    case=case, N=N, tc=cc["tc"][0], seed=cc["seeds"][0]))
+                out[f"finite_size_{scene}"].append((PATTERNS[scene].format(**wc), scene, N))
+    for case, sizes in (fs.get("leidenfrost") or {}).items():
+        cc = config["leidenfrost"]["cases"][case]
+        for N in sizes:
+            path = PATTERNS["leidenfrost"].format(case=case, N=N, tc=cc["tc"][0], seed=cc["seeds"][0])
+            out["finite_size_leidenfrost"].append((path, "leidenfrost", N))
     tc = v.get("tc")
     if tc:
         cc = config["leidenfrost"]["cases"][tc["case"]]
         for t in tc["tc"]:
             for seed in cc["seeds"]:
-                out["tc"].append(PATTERNS["leidenfrost"].format(case=tc["case"], N=cc["N"], tc=t, seed=seed))
+                path = PATTERNS["leidenfrost"].format(case=tc["case"], N=cc["N"], tc=t, seed=seed)
+                out["tc"].append((path, "leidenfrost", cc["N"]))
     rs = v.get("restitution")
     if rs:
         for scene in ("cooling", "conduction"):
-            wc = {"scene": scene, "nu": rs[scene], "N": str(config[scene]["N"]), "seed": str(config[scene]["seeds"][0])}
+            N = config[scene]["N"]
+            wc = {"scene": scene, "nu": rs[scene], "N": str(N), "seed": str(config[scene]["seeds"][0])}
             for r in rs["r"]:
-                out["restitution"].append(RESTITUTION_PATTERN.format(r=r, **wc))
+                out["restitution"].append((RESTITUTION_PATTERN.format(r=r, **wc), scene, N))
     eq_r = v.get("equilibrium_r")
     if eq_r:
         c = config["cooling"]
         for nu in c["nu"]:
-            out["equilibrium"].append(RESTITUTION_PATTERN.format(scene="cooling", nu=nu, r=eq_r, N=c["N"],
-                                                                 seed=c["seeds"][0]))
+            path = RESTITUTION_PATTERN.format(scene="cooling", nu=nu, r=eq_r, N=c["N"], seed=c["seeds"][0])
+            out["equilibrium"].append((path, "cooling", c["N"]))
     return out
-
-
-def validation_collisions(config):
-    """Total collisions of the validation report's extra runs (finite size, TC, restitution, equilibrium)."""
-    import re
-
-    total = 0
-    for paths in validation_runs(config).values():
-        for p in paths:
-            name = p.rsplit("/", 1)[1]
-            scene = p.split("/")[1]
-            if scene == "restitution":
-                scene = name.split("_", 1)[0]
-            if scene == "leidenfrost":
-                m = re.match(r"(?P<case>[A-Za-z0-9]+)_N(?P<N>\d+)_", name)
-                c = config["leidenfrost"]
-                total += int(m["N"]) * (float(c.get("equilibrate", 0)) + float(c["collisions"]))
-                continue
-            N = re.search(r"_N(\d+)_", name)[1]
-            total += collisions(config, scene, {"N": N})
-    return total
 
 
 def collisions(config, scene, wc):

@@ -302,8 +302,9 @@ def six_fold_fraction(x, y, Lx, y_lo, y_hi, cutoff=1.15):
     sel = (y >= y_lo) & (y <= y_hi)
     if not sel.any():
         return np.nan
-    tree = cKDTree(np.c_[x, y], boxsize=[Lx, 1e12])
-    counts = np.array([len(tree.query_ball_point(p, cutoff)) - 1 for p in np.c_[x, y][sel]])
+    pts = np.c_[x, y]
+    tree = cKDTree(pts, boxsize=[Lx, 1e12])
+    counts = tree.query_ball_point(pts[sel], cutoff, return_length=True) - 1  # minus the disk itself
     return float(np.mean(counts == 6))
 
 

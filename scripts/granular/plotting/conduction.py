@@ -75,15 +75,10 @@ def plot_fig4(walls, fit, closures, options, paths, dpi=150):
     The zoom on MD against Eq. (5) is an inset with ``inset: true`` (the paper's layout) and
     a second panel otherwise (default: the curves span a factor 50, the MD points 10 %).
     """
-    import matplotlib.pyplot as plt
 
     pts = kappa_points(walls)
     inset = options.get("inset", False)
-    if inset:
-        fig, ax = style.new_figure(options)
-    else:
-        w = options.get("width", 6.0)
-        fig, (ax, zoom) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", 4.5)))
+    fig, ax, zoom = style.main_and_side(options)
     nu = NU_C - np.geomspace(NU_C - 0.70, 1.5e-3, 400)
     gap = NU_C - nu
     x = np.log(gap)

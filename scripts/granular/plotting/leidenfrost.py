@@ -40,16 +40,11 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
     With ``inset`` (the paper's layout) n(y) is an inset of the T(y) axes; without it (default,
     easier to read when T spans decades) T(y) and n(y) are side by side.
     """
-    import matplotlib.pyplot as plt
 
     main, hyd = runs[0], hydros[0]
     logT = options.get("logT", True)
     inset = options.get("inset", False)
-    if inset:
-        fig, ax = style.new_figure(options)
-    else:
-        w = options.get("width", 6.0)
-        fig, (ax, axn) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", 4.5)))
+    fig, ax, axn = style.main_and_side(options)
     y, T, Te, n, ne = _md_profiles(main)
     ax.errorbar(y, T, yerr=Te, label=f"MD ({_label(main)})", **{**style.MD_STYLE, "ms": 3.5})
     ax.plot(hyd["y"].values, hyd["T"].values, label="hydrodynamics, Eqs. (8)", **style.CURVE["hydro"])

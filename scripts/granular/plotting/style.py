@@ -33,6 +33,17 @@ def new_figure(options, width=None, height=None):
     return fig, ax
 
 
+def main_and_side(options):
+    """The layout of Figs. 4, 5 and 7: with ``inset: true`` one axes (the caller adds the inset,
+    the paper's layout) and side = None; otherwise the main axes and a second panel beside it."""
+    if options.get("inset", False):
+        fig, ax = new_figure(options)
+        return fig, ax, None
+    w = options.get("width", 6.0)
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", 4.5)))
+    return fig, ax, side
+
+
 def apply_limits(ax, options):
     """Apply ``xlim``/``ylim`` plot options when given."""
     if options.get("xlim"):

@@ -1,7 +1,6 @@
 """The validation report's figure: MD over the closures against system size (Z and kappa)."""
 from __future__ import annotations
 
-import numpy as np
 
 from .style import MD_STYLE, plt, save
 

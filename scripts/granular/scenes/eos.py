@@ -15,7 +15,7 @@ import numpy as np
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import thermal_velocities, triangular
 from .base import Scene, check_area_fraction, check_positive, ParameterError
-from .stats import add_scalar, block_mean
+from .stats import add_scalar
 
 T_UNIT = "m d^2 / tau^2"
 
