@@ -509,3 +509,22 @@ def test_local_kappa_profile_of_an_exact_linear_profile():
     prof = local_kappa_profile(ds)
     np.testing.assert_allclose(prof["kappa_over_eq5"], 1.0, rtol=1e-9)
     assert len(prof) == 7 and prof["y_over_H"].is_monotonic_increasing
+
+
+def test_sweep_point_of_a_cluster_at_the_lid_has_its_top_at_one():
+    """MD and hydrodynamics share one convention: a dense phase touching the lid has y_top = 1 (H)."""
+    import xarray as xr
+    from granular.analysis.leidenfrost_sweep import md_point
+
+    H, nb = 100.0, 4
+    y = np.linspace(0.5, 99.5, 100)
+    nu = np.where(y > 50.0, 0.85, 0.05)
+    T = np.where(nu > 0.5, 1e-3, 1.0)
+    ds = xr.Dataset({"y": ("y", y), "nu_profile": ("y", nu), "T": ("y", T),
+                     "n_block": (("block", "y"), np.tile(nu * 4 / np.pi, (nb, 1))),
+                     "T_block": (("block", "y"), np.tile(T, (nb, 1))),
+                     "T_b": 1.0, "T_b_err": 0.01, "R": 100.0, "F": 0.15, "F_err": 0.002, "f": 0.433},
+                    attrs=dict(Ly=H, N=800, seed=1, T_wall=1.5, collisions=1e6, cpu_seconds=1.0))
+    p = md_point(ds)
+    assert p["y_top"] == 1.0 and p["y_top_err"] == 0.0
+    assert p["nu_max"] == pytest.approx(0.85)
