@@ -5,7 +5,7 @@
 For each case the reference is the tol = 1e-8 solution re-solved on its mesh halved once
 more (the last halving changes it by ~1e-12).  Each tolerance is solved ``--repeat`` times
 after a warm-up; the median wall time is reported (the machine is shared and noisy).
-The error is granular.leidenfrost_hydro.profile_difference(...)["error"]: the max of
+The error is granular.hydro.profile_difference(...)["error"]: the max of
 max |ln T - ln T_ref| and integral |n - n_ref| dy / f at equal height, and the relative
 error of the wall heat flux.  Writes hydro_error_vs_time.csv and .png (log-log).
 """
@@ -24,7 +24,7 @@ TOLS = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8]
 def run(repeat, outdir):
     import pandas as pd
 
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
 
     rows = []
     for case, (R, F, f) in CASES.items():

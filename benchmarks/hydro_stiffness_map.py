@@ -29,7 +29,7 @@ QUICK = ([1e-3, 1.0, 1e4], [1e-3, 10.0], [0.01, 0.95])
 
 def _solve(args):
     R, F, f, time_limit = args
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
     t0 = time.perf_counter()
     try:
         s = lh.solve_leidenfrost(R, F, f, tol=1e-6, time_limit=time_limit, raise_on_failure=False)

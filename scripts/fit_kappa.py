@@ -39,7 +39,7 @@ def main(argv=None):
     from granular import closures
     from granular.analysis import collect, kappa_fit, tables, wallfit
     from granular.analysis.replicas import combine_points
-    from granular.analysis.runio import NU_C
+    from granular.closures import NU_C
 
     with xr.open_dataset(args.dataset) as ds:
         ds = ds.load()

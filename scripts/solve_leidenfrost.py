@@ -55,7 +55,7 @@ def check_options(args):
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
     from granular.io import check_output_path
 
     provenance = {"command": " ".join(["python", "scripts/solve_leidenfrost.py"]

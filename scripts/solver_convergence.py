@@ -9,7 +9,7 @@ at max(tol, 1e-4), no refined-mesh error estimate: this study measures the
 error directly) and once more, as the reference, at tol/10 of the finest level
 (tol/3 or the finest level itself if that fails) with the solver's default
 continuation and its refined mesh (one more halving of every interval). The error of a
-level is ``leidenfrost_hydro.profile_difference`` against the reference:
+level is ``hydro.profile_difference`` against the reference:
 max(max |ln T - ln T_ref|, integral |n - n_ref| dy / f, relative wall heat flux).
 Solve time = median CPU seconds of ``--repeat`` solves (the continuation from the
 isothermal profile is included: it is part of every solve).
@@ -50,7 +50,7 @@ def _timed_solve(lh, R, F, f, repeat, **kw):
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
 
     p = lh.params_from_md_run(args.run)
     R, F, f = float(p["R"]), float(p["F"]), float(p["f"])

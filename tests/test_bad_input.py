@@ -223,7 +223,7 @@ def solve():
 
 
 def test_files_that_are_not_md_runs(tmp_path, capsys, solve, monkeypatch):
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
 
     text = tmp_path / "notes.txt"
     text.write_text("not a run\n")
@@ -257,7 +257,7 @@ def test_files_that_are_not_md_runs(tmp_path, capsys, solve, monkeypatch):
 
 
 def test_solver_options_are_validated_before_solving(tmp_path, capsys, solve, monkeypatch):
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
 
     def no_work(*a, **k):
         raise AssertionError("solved bad input")

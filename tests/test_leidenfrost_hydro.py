@@ -12,7 +12,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from granular import closures as C
-from granular import leidenfrost_hydro as L
+from granular import hydro as L
+from granular.hydro.collocation import collocation_residual_numpy
 
 PAPER = {"fig5": (289.3066, 0.6793, 0.5543), "fig7": (360.0, 0.1414, 0.433)}
 
@@ -238,7 +239,7 @@ def test_fused_collocation_kernel_matches_numpy_reference():
     sol = L.solve_leidenfrost(*PAPER["fig7"], tol=1e-4, estimate_error=False)
     prob, x, Z, p = sol._state
     r1, b1 = L.collocation_residual(prob, x, Z, p, with_jacobian=True)
-    r2, b2 = L._collocation_residual_numpy(prob, x, Z, p)
+    r2, b2 = collocation_residual_numpy(prob, x, Z, p)
     assert np.allclose(r1, r2, rtol=0, atol=1e-14)
     for a, b in zip(b1, b2):
         assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(b)))

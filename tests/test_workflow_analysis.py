@@ -15,8 +15,11 @@ NU_C = np.pi / (2 * np.sqrt(3))
 
 def test_nu_c_matches_closures():
     from granular import closures
+    from granular.engine import initial
 
-    assert runio.NU_C == pytest.approx(closures.NU_C, rel=1e-15)
+    # one definition (closures.NU_C) that the engine and the analysis share
+    assert initial.NU_C is closures.NU_C and leidenfrost.NU_C is closures.NU_C
+    assert closures.NU_C == pytest.approx(NU_C, rel=1e-15)
 
 
 # ---------------------------------------------------------------- wall fits

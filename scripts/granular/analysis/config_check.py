@@ -16,7 +16,7 @@ import difflib
 import math
 import shlex
 
-from .runio import NU_C
+from ..closures import NU_C
 
 
 class ConfigError(ValueError):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .runio import NU_C
+from ..closures import NU_C
 
 PAPER_C1 = 1.5
 PAPER_C2 = 3.0

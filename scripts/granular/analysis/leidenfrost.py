@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .runio import NU_C
+from ..closures import NU_C
 
 
 def profile_summary(y, nu, nu_err=None):

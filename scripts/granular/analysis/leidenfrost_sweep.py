@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from .runio import NU_C
+from ..closures import NU_C
 from .validation import cluster_summary
 
 #: compared quantities: (name, long name, units)
@@ -62,7 +62,7 @@ def md_point(ds):
 
 def _lid_and_wall(sol):
     """Indicators of a converged solution: ln(nu_lid / (nu_max/2)) and dchi/dy at the wall (chi = logit nu)."""
-    from .. import leidenfrost_hydro as lh
+    from .. import hydro as lh
 
     prob, x, Z, p = sol._state
     chi_lid = float(Z[lh.ICHI][-1])
@@ -77,7 +77,7 @@ def hydro_point(R, F, f, tol=1e-6):
 
     A solve that fails (or raises) gives converged = False and NaNs.
     """
-    from .. import leidenfrost_hydro as lh
+    from .. import hydro as lh
 
     out = {"R": R, "F": F, "f": f, "converged": False, "message": ""}
     try:

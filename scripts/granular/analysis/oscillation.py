@@ -26,7 +26,7 @@ from scipy.optimize import least_squares
 from scipy.special import digamma, erfc
 
 from ..scenes.stats import block_mean
-from .runio import NU_C
+from ..closures import NU_C
 
 
 # ----------------------------------------------------------------------------- spectrum

@@ -10,10 +10,7 @@ from __future__ import annotations
 import json
 import os
 
-import numpy as np
 import xarray as xr
-
-NU_C = np.pi / (2.0 * np.sqrt(3.0))
 
 #: attributes copied into datasets as per-run variables (name -> units, long name)
 RUN_ATTRS = {

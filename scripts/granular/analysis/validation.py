@@ -15,7 +15,8 @@ from .. import closures
 from . import kappa_fit, wallfit
 from .leidenfrost import profile_summary
 from .replicas import combine_points
-from .runio import NU_C, open_run
+from ..closures import NU_C
+from .runio import open_run
 
 
 def _nominal_nu(ds):

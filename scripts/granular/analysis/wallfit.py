@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .runio import NU_C
+from ..closures import NU_C
 
 
 class FitWindowError(ValueError):

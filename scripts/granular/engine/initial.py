@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-NU_C = np.pi / (2.0 * np.sqrt(3.0))
+from ..closures import NU_C
+
 SQ3 = np.sqrt(3.0)
 
 

@@ -13,7 +13,7 @@ import pandas as pd
 
 from ..analysis.kappa_fit import eq5_form
 from ..analysis.replicas import combine_points
-from ..analysis.runio import NU_C
+from ..closures import NU_C
 from . import style
 
 

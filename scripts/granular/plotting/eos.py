@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.replicas import combine_points
-from ..analysis.runio import NU_C
+from ..closures import NU_C
 from . import style
 
 

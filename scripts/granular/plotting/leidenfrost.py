@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.runio import NU_C
+from ..closures import NU_C
 from . import style
 
 _EXTRA_MARKERS = ["o", "^", "v", "D", "x", "+"]

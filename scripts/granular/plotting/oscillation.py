@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis import oscillation as osc
-from ..analysis.runio import NU_C
+from ..closures import NU_C
 from . import style
 
 
