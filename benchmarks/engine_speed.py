@@ -187,6 +187,8 @@ def uptime():
 
 
 def main():
+    from granular.io import write_text_atomic
+
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     ap.add_argument("--quick", action="store_true", help="small sizes only: periodic N <= 1e4, default-size scenes")
@@ -287,20 +289,14 @@ def main():
                  f"on {os.cpu_count()} cores.")
     text = "\n".join(lines)
     print(text)
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    tmp = args.out + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write(text + "\n")
-    os.replace(tmp, args.out)
+    write_text_atomic(args.out, text + "\n")
     # per-scene rates (collisions per CPU second) by size: what a run of that scene costs
     rates = {}
     for r in scenes:
         rates.setdefault(r["size"], {}).setdefault(r["scene"], []).append(r["median"])
     data["scene_rates"] = {size: {k: float(min(v)) for k, v in d.items()} for size, d in rates.items()}
     jpath = os.path.splitext(args.out)[0] + ".json"
-    with open(jpath + ".tmp", "w") as fh:
-        json.dump(data, fh, indent=1)
-    os.replace(jpath + ".tmp", jpath)
+    write_text_atomic(jpath, json.dumps(data, indent=1))
 
 
 if __name__ == "__main__":

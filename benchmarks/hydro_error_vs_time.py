@@ -24,6 +24,8 @@ TOLS = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8]
 def run(repeat, outdir):
     import pandas as pd
 
+    from granular.io import write_csv_atomic
+
     from granular import hydro as lh
 
     rows = []
@@ -57,8 +59,7 @@ def run(repeat, outdir):
     df = pd.DataFrame(rows)
     os.makedirs(outdir, exist_ok=True)
     csv = os.path.join(outdir, "hydro_error_vs_time.csv")
-    df.to_csv(csv + ".tmp", index=False, float_format="%.4g")
-    os.replace(csv + ".tmp", csv)
+    write_csv_atomic(df, csv, float_format="%.4g")
     plot(df, os.path.join(outdir, "hydro_error_vs_time.png"))
     return df
 

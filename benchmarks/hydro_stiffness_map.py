@@ -51,6 +51,8 @@ def _solve(args):
 def run(grid, workers, time_limit, outdir):
     import pandas as pd
 
+    from granular.io import write_csv_atomic
+
     os.makedirs(outdir, exist_ok=True)
     csv = os.path.join(outdir, "hydro_stiffness_map.csv")
     done = pd.read_csv(csv) if os.path.exists(csv) else pd.DataFrame(columns=["R", "F", "f"])
@@ -76,8 +78,7 @@ def run(grid, workers, time_limit, outdir):
 
 
 def _save(df, csv):
-    df.to_csv(csv + ".tmp", index=False, float_format="%.6g")
-    os.replace(csv + ".tmp", csv)
+    write_csv_atomic(df, csv)
 
 
 def plot(df, path):

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from granular.analysis import entry
+from granular.io import write_csv_atomic
 
 SCENES = ("eos", "cooling", "conduction", "leidenfrost")
 
@@ -103,8 +104,7 @@ def main(argv=None):
                          "value": mean, "stderr": se, "rel_err": abs(se / mean) if mean else np.nan})
     df = pd.DataFrame(rows)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)) or ".", exist_ok=True)
-    df.to_csv(args.out + ".tmp", index=False, float_format="%.6g")
-    os.replace(args.out + ".tmp", args.out)
+    write_csv_atomic(df, args.out)
     for (scene, method), grp in df.groupby(["scene", "method"], sort=False):
         first = grp[grp["seed"] == grp["seed"].iloc[0]]
         slope = error_time.loglog_slope(first["cpu_seconds"], first["stderr"]) if method == "blocks" else np.nan

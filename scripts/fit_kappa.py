@@ -12,13 +12,13 @@
    paper's fixed form compared, with residuals (granular.analysis.kappa_fit).
 """
 import argparse
-import os
 
 import numpy as np
 import pandas as pd
 import xarray as xr
 
 from granular.analysis import entry
+from granular.io import write_csv_atomic, write_text_atomic
 
 
 def parser():
@@ -98,14 +98,10 @@ def main(argv=None):
          "stderr": np.nan},
     ])
     for frame, path in ((table, args.table), (coef, args.coefficients)):
-        os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-        frame.to_csv(path + ".tmp", index=False, float_format="%.6g")
-        os.replace(path + ".tmp", path)
-    with open(args.html + ".tmp", "w") as fh:
-        fh.write(tables.to_html(coef, "Eq. (5): dense-branch coefficients, free fit vs paper",
-                                sections=[("kappa per point: residuals of Eq. (5) and of the free fit", table)],
-                                note=note))
-    os.replace(args.html + ".tmp", args.html)
+        write_csv_atomic(frame, path)
+    write_text_atomic(args.html, tables.to_html(coef, "Eq. (5): dense-branch coefficients, free fit vs paper",
+                                                sections=[("kappa per point: residuals of Eq. (5) and of the "
+                                                           "free fit", table)], note=note))
     print(f"kappa: {walls.sizes['run']} runs, {len(nu)} points; free fit a = {free['a']:.4g} +- {free['a_err']:.2g}, "
           f"b = {free['b']:.4g} +- {free['b_err']:.2g}; Eq. 5 chi2/point = {fixed['chi2_per_point']:.3g}")
 

@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from granular.analysis import entry
+from granular.io import write_csv_atomic
 
 
 def parser():
@@ -84,8 +85,7 @@ def main(argv=None):
                  "R": R, "F": F, "f": f, "reference": 1})
     df = pd.DataFrame(rows)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)) or ".", exist_ok=True)
-    df.to_csv(args.out + ".tmp", index=False, float_format="%.6g")
-    os.replace(args.out + ".tmp", args.out)
+    write_csv_atomic(df, args.out)
 
 
 def from_snakemake(smk):

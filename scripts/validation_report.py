@@ -19,6 +19,8 @@ import sys
 
 import numpy as np
 
+from granular.io import write_csv_atomic, write_text_atomic
+
 
 def parser():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -55,17 +57,12 @@ def markdown_table(df, columns=None):
 
 
 def write_atomic(path, text):
-    os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-    with open(path + ".tmp", "w") as fh:
-        fh.write(text)
-    os.replace(path + ".tmp", path)
+    write_text_atomic(path, text)
 
 
 def save(df, tables, name):
     path = os.path.join(tables, f"{name}.csv")
-    os.makedirs(tables, exist_ok=True)
-    df.to_csv(path + ".tmp", index=False, float_format="%.6g")
-    os.replace(path + ".tmp", path)
+    write_csv_atomic(df, path)
     return path
 
 

@@ -1,22 +1,71 @@
-"""Output files that exist only when complete."""
+"""Output files that exist only when complete, and output-path checks.
+
+Every output of the package and of ``scripts/`` is written through :func:`atomic_output`: to a
+temporary name beside the target, then renamed (``os.replace`` is atomic on one file system), so
+a reader (or a workflow manager) never sees a half-written file and a failed write leaves neither
+a partial target nor a temporary file behind. The helpers below are its uses for text, bytes,
+netCDF, CSV, figures and numpy archives; add a new kind here rather than another copy.
+"""
 import os
+from contextlib import contextmanager
 
 
-def write_netcdf_atomic(ds, path):
-    """Write an xarray Dataset to ``path`` through a temporary name in the same folder, then rename.
+@contextmanager
+def atomic_output(path):
+    """Yield a temporary path beside ``path``; on success rename it to ``path``, on failure remove it.
 
-    A reader (or a workflow manager) never sees a half-written file; a failed write leaves
-    no temporary file behind.
+    The folder is created if missing (a workflow manager may remove empty output folders while a
+    long run works). The temporary name keeps the target's extension, so writers that infer the
+    format from it (matplotlib, ``numpy.savez``) write the right format.
     """
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
-    tmp = os.path.join(directory, f".{os.path.basename(path)}.tmp-{os.getpid()}")
+    base = os.path.basename(path)
+    tmp = os.path.join(directory, f".{base}.tmp-{os.getpid()}{os.path.splitext(base)[1]}")
     try:
-        ds.to_netcdf(tmp)
+        yield tmp
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def write_text_atomic(path, text):
+    """Write the str ``text`` to ``path`` atomically."""
+    with atomic_output(path) as tmp, open(tmp, "w") as fh:
+        fh.write(text)
+
+
+def write_bytes_atomic(path, data):
+    """Write the bytes ``data`` to ``path`` atomically."""
+    with atomic_output(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(data)
+
+
+def write_netcdf_atomic(ds, path):
+    """Write an xarray Dataset to ``path`` atomically (:func:`atomic_output`)."""
+    with atomic_output(path) as tmp:
+        ds.to_netcdf(tmp)
+
+
+def write_csv_atomic(df, path, float_format="%.6g"):
+    """Write a pandas DataFrame to ``path`` as CSV (no index; floats with ``float_format``) atomically."""
+    with atomic_output(path) as tmp:
+        df.to_csv(tmp, index=False, float_format=float_format)
+
+
+def write_figure_atomic(fig, path, dpi=150):
+    """Save a matplotlib figure to ``path`` atomically, the format from the extension."""
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=os.path.splitext(path)[1].lstrip("."))
+
+
+def write_npz_atomic(path, arrays):
+    """Write a dict of arrays as an uncompressed ``.npz`` archive to ``path`` atomically."""
+    import numpy as np
+
+    with atomic_output(path) as tmp, open(tmp, "wb") as fh:   # a file object: savez adds no ".npz"
+        np.savez(fh, **arrays)
 
 
 class OutputPathError(ValueError):
@@ -24,8 +73,8 @@ class OutputPathError(ValueError):
 
 
 def check_output_path(path, option="--out"):
-    """Raise OutputPathError unless a file can be written at ``path`` by ``write_netcdf_atomic``
-    (or any writer using a temporary name beside it). Nothing is created.
+    """Raise OutputPathError unless a file can be written at ``path`` by ``atomic_output``
+    (a temporary name beside it). Nothing is created.
 
     Catches an empty path, a path naming a folder, a path under a regular file and a folder
     that cannot be written (read-only file system or permissions: a probe file is tried,

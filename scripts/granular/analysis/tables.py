@@ -157,13 +157,8 @@ def to_html(df, title, floatfmt="{:.4g}", sections=(), note=""):
 
 
 def write_table(df, csv_path, html_path, title, **kw):
-    """Write ``df`` as CSV and as an HTML page, each through a temporary name."""
-    import os
+    """Write ``df`` as CSV and as an HTML page, each atomically (granular.io)."""
+    from ..io import write_csv_atomic, write_text_atomic
 
-    for path in (csv_path, html_path):
-        os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-    df.to_csv(csv_path + ".tmp", index=False, float_format="%.6g")
-    os.replace(csv_path + ".tmp", csv_path)
-    with open(html_path + ".tmp", "w") as fh:
-        fh.write(to_html(df, title, **kw))
-    os.replace(html_path + ".tmp", html_path)
+    write_csv_atomic(df, csv_path)
+    write_text_atomic(html_path, to_html(df, title, **kw))

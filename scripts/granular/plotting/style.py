@@ -1,12 +1,12 @@
 """Shared figure set-up: non-interactive backend, sizes from the config, atomic saving."""
 from __future__ import annotations
 
-import os
-
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from ..io import write_figure_atomic  # noqa: E402
 
 NU_C_LABEL = r"\nu_c"
 MD_STYLE = dict(marker="s", ms=5, mfc="white", mec="k", ecolor="k", color="k", ls="none", capsize=2.5,
@@ -55,11 +55,7 @@ def apply_limits(ax, options):
 def save(fig, paths, dpi=150):
     """Save ``fig`` to every path (format from the extension) through temporary names."""
     for path in paths:
-        os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-        root, ext = os.path.splitext(path)
-        tmp = f"{root}.tmp{os.getpid()}{ext}"
-        fig.savefig(tmp, dpi=dpi, format=ext.lstrip("."))
-        os.replace(tmp, path)
+        write_figure_atomic(fig, path, dpi)
     plt.close(fig)
 
 

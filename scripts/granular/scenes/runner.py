@@ -20,7 +20,7 @@ import numpy as np
 from .. import __version__
 from ..engine import HardDiskSystem
 from ..engine.system import _ARRAYS
-from ..io import write_netcdf_atomic
+from ..io import write_netcdf_atomic, write_npz_atomic
 
 EQUILIBRATION_CHUNKS = 10
 #: when no equilibration is asked for, this many collisions per particle still
@@ -72,21 +72,13 @@ def parameters_hash(scene):
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def _atomic_savez(path, arrays):
-    tmp = f"{path}.tmp-{os.getpid()}.npz"
-    # the folder may have gone since the run started (a workflow manager removes empty output folders)
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    np.savez(tmp, **arrays)
-    os.replace(tmp, path)
-
-
 def save_checkpoint(path, scene, system, m, step, extra):
     arrays = {"sys__" + k: v for k, v in system.state_dict().items()}
     arrays.update({"m__" + k: v for k, v in m.items()})
     meta = dict(extra, step=step, hash=parameters_hash(scene), geometry=scene.geometry(),
                 params=json.loads(json.dumps(scene.p, default=str)))
     arrays["meta"] = np.array(json.dumps(meta))
-    _atomic_savez(path, arrays)
+    write_npz_atomic(path, arrays)
 
 
 #: meta entries that are not run state carried over on resume
