@@ -24,10 +24,9 @@ import argparse
 import numpy as np
 import pandas as pd
 import xarray as xr
-from scipy import stats
 
 from granular import closures
-from granular.analysis import wallfit
+from granular.analysis import replicas, wallfit
 
 QUANTITIES = ("kappa_bottom", "kappa_top", "kappa", "kappa_asymmetry", "flux_bottom", "flux_top",
               "slope_bottom", "slope_top")
@@ -55,19 +54,20 @@ def per_run(paths, window, skip):
 
 def replica_check(df):
     """Rows per quantity: replicas' mean, its standard error, scatter, mean claimed error per grouping,
-    ratio scatter / claimed and the 95% interval of that ratio for correct errors."""
+    ratio scatter / claimed and the 95% interval of that ratio for correct errors
+    (granular.analysis.replicas, as the validation report's replica check)."""
     n = len(df)
-    lo, hi = np.sqrt(stats.chi2.ppf([0.025, 0.975], n - 1) / (n - 1))
+    lo, hi = replicas.chi2_ratio_interval(n)
     out = []
     for q in QUANTITIES:
-        s = float(df[q].std(ddof=1))
-        row = {"quantity": q, "n_replicas": n, "mean": float(df[q].mean()), "mean_err": s / np.sqrt(n),
-               "scatter": s, "ratio_95_low": lo, "ratio_95_high": hi}
+        row = {"quantity": q, "n_replicas": n, "mean": np.nan, "mean_err": np.nan, "scatter": np.nan,
+               "ratio_95_low": lo, "ratio_95_high": hi}
         for g in GROUPS:
             if f"{q}_err_g{g}" in df:
-                e = float(df[f"{q}_err_g{g}"].mean())
-                row[f"claimed_g{g}"] = e
-                row[f"ratio_g{g}"] = s / e
+                s = replicas.scatter_summary(df[q], df[f"{q}_err_g{g}"], average="mean")
+                row.update(mean=s["mean"], mean_err=s["err"], scatter=s["scatter"])
+                row[f"claimed_g{g}"] = s["claimed"]
+                row[f"ratio_g{g}"] = s["ratio"]
         out.append(row)
     return pd.DataFrame(out)
 

@@ -7,7 +7,8 @@ import pytest
 import xarray as xr
 import yaml
 
-from granular.analysis import (collect, config_check, configs, error_time, kappa_fit, leidenfrost, replicas, runio,
+from granular import cluster
+from granular.analysis import (collect, config_check, configs, error_time, kappa_fit, leidenfrost, linefit, replicas, runio,
                                sweep, wallfit)
 
 NU_C = np.pi / (2 * np.sqrt(3))
@@ -26,7 +27,7 @@ def test_nu_c_matches_closures():
 def test_weighted_linear_fit_recovers_line_and_textbook_errors():
     x = np.linspace(0, 10, 11)
     sigma = 0.1 * np.ones_like(x)
-    fit = wallfit.weighted_linear_fit(x, 2.0 - 0.3 * x, sigma)
+    fit = linefit.weighted_linear_fit(x, 2.0 - 0.3 * x, sigma)
     assert fit["slope"] == pytest.approx(-0.3, abs=1e-12)
     assert fit["intercept"] == pytest.approx(2.0, abs=1e-12)
     # exact data: chi2 = 0 < 1, so the errors are the textbook sigma / sqrt(sum (x - xbar)^2)
@@ -39,7 +40,7 @@ def test_weighted_linear_fit_error_covers_scatter():
     slopes, errs = [], []
     for _ in range(400):
         y = 1 + 2 * x + rng.normal(0, 0.05, x.size)
-        f = wallfit.weighted_linear_fit(x, y, np.full(x.size, 0.05))
+        f = linefit.weighted_linear_fit(x, y, np.full(x.size, 0.05))
         slopes.append(f["slope"])
         errs.append(f["slope_err"])
     # the quoted error matches the spread of the estimate (within the sampling noise of 400 trials)
@@ -47,8 +48,8 @@ def test_weighted_linear_fit_error_covers_scatter():
 
 
 def test_weighted_linear_fit_needs_three_points():
-    with pytest.raises(wallfit.FitWindowError):
-        wallfit.weighted_linear_fit([0, 1], [0, 1], [1, 1])
+    with pytest.raises(linefit.FitWindowError):
+        linefit.weighted_linear_fit([0, 1], [0, 1], [1, 1])
 
 
 def _blocks(profile, q_b, q_t, nb=20):
@@ -270,7 +271,7 @@ def test_box_for_case_reproduces_paper_geometry(R, f, r, N, aspect, H):
 
 def test_profile_summary_of_a_uniform_profile():
     y = (np.arange(50) + 0.5) / 50
-    s = leidenfrost.profile_summary(y, np.full(50, 0.4), np.full(50, 0.01))
+    s = cluster.profile_summary(y, np.full(50, 0.4), np.full(50, 0.01))
     assert s["com"] == pytest.approx(0.5)
     assert s["nu_peak"] == pytest.approx(0.4)
     assert s["com_err"] > 0
@@ -468,7 +469,7 @@ def test_collect_runs_builds_dataset_with_coordinates(tmp_path):
 
 
 def test_cluster_summary_of_a_top_hat_cluster():
-    from granular.analysis.validation import cluster_summary
+    from granular.cluster import cluster_summary
 
     y = np.linspace(0.0, 1.0, 1001)
     nu = np.where((y > 0.5) & (y < 0.8), 0.9, 0.05)

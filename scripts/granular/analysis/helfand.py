@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .replicas import scatter_summary
+
 #: the parts of the moment: G = kinetic + collisional; "cross" is twice their covariance
 PARTS = ("total", "kinetic", "collisional", "cross")
 
@@ -169,27 +171,8 @@ def analyse(kin, col, dt, area, T, t_unit, lag_min, lag_max, blocks=4, curve_poi
 
 
 def replica_summary(values, claimed_errors):
-    """Mean of independent replicas, its error from their scatter, and a check of the claimed errors.
-
-    Returns dict(mean, err (std / sqrt(n)), n, scatter (std of the replicas), claimed (rms of the
-    claimed per-run errors), ratio = scatter / claimed: ~1 when the claimed (block) error is right;
-    with n replicas its own relative uncertainty is about 1 / sqrt(2 (n - 1))).
-    """
-    v = np.asarray(values, float)
-    e = np.asarray(claimed_errors, float)
-    ok = np.isfinite(v)
-    v, e = v[ok], e[ok]
-    n = len(v)
-    if n == 0:
-        return dict(mean=np.nan, err=np.nan, n=0, scatter=np.nan, claimed=np.nan, ratio=np.nan)
-    mean = float(v.mean())
-    if n < 2:
-        return dict(mean=mean, err=float(e[0]) if len(e) else np.nan, n=1, scatter=np.nan,
-                    claimed=float(e[0]) if len(e) else np.nan, ratio=np.nan)
-    scatter = float(v.std(ddof=1))
-    claimed = float(np.sqrt(np.nanmean(e**2))) if np.any(np.isfinite(e)) else np.nan
-    return dict(mean=mean, err=scatter / np.sqrt(n), n=n, scatter=scatter, claimed=claimed,
-                ratio=scatter / claimed if claimed and np.isfinite(claimed) else np.nan)
+    """``replicas.scatter_summary`` with the rms of the claimed per-run errors (see there)."""
+    return scatter_summary(values, claimed_errors, average="rms")
 
 
 def points(ds, closures=None):

@@ -47,7 +47,7 @@ def fit_eq5(nu, kappa, kappa_err, kappa_enskog, m_interp):
     -------
     dict: ``c1``, ``c2``, their errors and covariance, ``a`` = c1 and ``b`` = c2/c1
     with propagated errors, ``chi2_red`` (NaN with no degrees of freedom) and
-    ``n``. As in ``wallfit.weighted_linear_fit``, the covariance is scaled by
+    ``n``. As in ``linefit.weighted_linear_fit``, the covariance is scaled by
     chi2_red when that exceeds 1.
 
     Raises

@@ -1,49 +1,11 @@
-"""Summaries of Leidenfrost profiles for the comparison of MD with hydrodynamics.
-
-The full profiles are compared in Figs. 5 and 7; the table needs a few numbers
-with error bars: the centre-of-mass height of the density profile (where the
-cluster floats), the peak area fraction and the height of the peak.
+"""The parameters of a Leidenfrost case: (R, F, f) of a run and the box that keeps a case's
+(R, f) at any N. The profile summaries compared with hydrodynamics live in granular.cluster.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..closures import NU_C
-
-
-def profile_summary(y, nu, nu_err=None):
-    """Centre of mass, peak area fraction and its height of an area-fraction profile.
-
-    Parameters
-    ----------
-    y : array_like
-        Heights in units of H (bin centres for MD, any increasing grid for the solver).
-    nu : array_like
-        Area fraction at ``y``.
-    nu_err : array_like, optional
-        One-sigma errors; bins are treated as independent for the centre-of-mass error.
-
-    Returns
-    -------
-    dict with ``com``, ``nu_peak``, ``y_peak`` and their ``_err`` (NaN without errors).
-    """
-    y = np.asarray(y, float)
-    nu = np.asarray(nu, float)
-    ok = np.isfinite(y) & np.isfinite(nu)
-    y, nu = y[ok], nu[ok]
-    if len(y) < 2:
-        raise ValueError("a profile summary needs at least 2 finite points")
-    w = np.gradient(y)  # cell widths: exact for uniform MD bins, trapezoid-like for solver grids
-    mass = np.sum(nu * w)
-    com = float(np.sum(y * nu * w) / mass)
-    k = int(np.argmax(nu))
-    out = {"com": com, "nu_peak": float(nu[k]), "y_peak": float(y[k]),
-           "com_err": np.nan, "nu_peak_err": np.nan, "y_peak_err": float(0.5 * w[k])}
-    if nu_err is not None:
-        e = np.asarray(nu_err, float)[ok]
-        out["com_err"] = float(np.sqrt(np.nansum(((y - com) * w / mass) ** 2 * e**2)))
-        out["nu_peak_err"] = float(e[k])
-    return out
 
 
 def hydro_parameters(H, r, g, T_b, nu_mean):

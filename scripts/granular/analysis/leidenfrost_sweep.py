@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from ..closures import NU_C
-from .validation import cluster_summary
+from ..cluster import cluster_summary
 
 #: compared quantities: (name, long name, units)
 QUANTITIES = (("y_top", "height of the cluster's top (half the peak area fraction)", "H"),

@@ -90,7 +90,7 @@ def leidenfrost_table(ds, hydros, paper_targets):
     ``paper_targets``: {case: {"R": .., "F": .., "f": ..}}.
     Profile summaries: centre-of-mass height of nu(y), the peak area fraction and its height (y in H).
     """
-    from .leidenfrost import profile_summary
+    from ..cluster import profile_summary
 
     rows = []
     for i in range(ds.sizes["run"]):

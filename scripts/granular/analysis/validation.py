@@ -12,10 +12,11 @@ import numpy as np
 import pandas as pd
 
 from .. import closures
-from . import kappa_fit, wallfit
-from .leidenfrost import profile_summary
-from .replicas import combine_points
 from ..closures import NU_C
+from ..cluster import cluster_summary, profile_summary
+from . import kappa_fit, wallfit
+from .linefit import line_fit
+from .replicas import chi2_ratio_interval, combine_points, scatter_summary
 from .runio import open_run
 
 
@@ -234,8 +235,9 @@ def fit_window_sensitivity(runs, windows, skips, window=0.25, skip=2.0):
 def local_kappa_profile(ds, width=0.15, points=7, skip=2.0):
     """kappa along the height: straight-line slopes of T^1.5 in windows of ``width`` H centred at
     ``points`` heights between the skipped wall layers, the flux there (the nearer wall's flux
-    carried through the bulk loss, bins weighted as in ``wallfit.wall_kappa``), and Eq. 5 at the smoothed local
-    area fraction.
+    carried through the bulk loss, bins weighted as in ``wallfit.wall_kappa``, kappa from the two by
+    ``wallfit.kappa_from_flux``: the wall estimator applied to interior windows), and Eq. 5 at the
+    smoothed local area fraction.
 
     Returns rows (y_c / H, kappa, kappa / Eq. 5(local nu), local nu). The wall fits are the two
     end windows of this profile; the profile shows whether the layers next to the walls conduct
@@ -251,10 +253,10 @@ def local_kappa_profile(ds, width=0.15, points=7, skip=2.0):
     w = width * H
     rows = []
     for yc in np.linspace(skip + w / 2, H - skip - w / 2, points):
-        _, slope, centre = wallfit.line_fit(y, T15, (y >= yc - w / 2) & (y <= yc + w / 2), weights,
-                                            min_bins=2)  # a small box's narrow windows: no error needed
+        _, slope, centre = line_fit(y, T15, (y >= yc - w / 2) & (y <= yc + w / 2), weights,
+                                    min_bins=2)  # a small box's narrow windows: no error needed
         q = wallfit.upward_flux(y, D, q_b, q_t, "bottom" if centre < H / 2 else "top", centre)
-        k = 1.5 * q / abs(slope)
+        k = wallfit.kappa_from_flux(q, slope)
         nu_l = float(np.interp(yc, y, nu_s)) if nu_s is not None else float(ds["nu_bulk"])
         rows.append({"nu": _nominal_nu(ds), "N": int(ds.attrs["N"]), "seed": int(ds.attrs["seed"]),
                      "y_over_H": yc / H, "kappa": k, "kappa_over_eq5": k / float(closures.kappa(nu_l)),
@@ -315,35 +317,6 @@ def restitution(table, quantity, group=("nu",)):
 
 
 # ------------------------------------------------------------------------------ Figs. 5, 7
-def cluster_summary(y, nu, T):
-    """Where the cluster is: peak area fraction and its height, the cluster's top (height where nu
-    falls to half its peak above the peak), and the temperature at the peak and its minimum.
-
-    ``y`` in units of H, ``T`` in units of T_b. Returns a dict; ``y_top`` is NaN when nu never falls
-    to half the peak above it (cluster touching the lid).
-    """
-    y, nu, T = (np.asarray(a, float) for a in (y, nu, T))
-    ok = np.isfinite(y) & np.isfinite(nu)
-    y, nu, T = y[ok], nu[ok], T[ok]
-    k = int(np.argmax(nu))
-    half = 0.5 * nu[k]
-    above = np.nonzero(nu[k:] < half)[0]
-    if len(above):
-        j = k + int(above[0])
-        y_top = float(np.interp(half, [nu[j], nu[j - 1]], [y[j], y[j - 1]]))
-    else:
-        y_top = np.nan
-    below = np.nonzero(nu[:k + 1] < half)[0]
-    if len(below):
-        j = int(below[-1])
-        y_bottom = float(np.interp(half, [nu[j], nu[j + 1]], [y[j], y[j + 1]]))
-    else:
-        y_bottom = np.nan
-    Tf = np.where(np.isfinite(T), T, np.inf)
-    return {"nu_max": float(nu[k]), "y_max": float(y[k]), "y_top": y_top, "y_bottom": y_bottom,
-            "T_at_max": float(T[k]), "T_min": float(np.min(Tf))}
-
-
 def six_fold_fraction(x, y, Lx, y_lo, y_hi, cutoff=1.15):
     """Fraction of the disks with y in [y_lo, y_hi] that have exactly six neighbours closer than
     ``cutoff`` (d), periodic in x. A perfect triangular crystal above nu = 0.69 gives 1 (its
@@ -448,14 +421,6 @@ def replica_values(scene, runs, window=0.25, skip=2.0):
     return pd.DataFrame(rows)
 
 
-def chi2_ratio_interval(n, level=0.95):
-    """Central ``level`` interval of (sample std / true std) for n values: ratio^2 (n - 1) ~ chi2(n - 1)."""
-    from scipy.stats import chi2
-
-    a = (1 - level) / 2
-    return float(np.sqrt(chi2.ppf(a, n - 1) / (n - 1))), float(np.sqrt(chi2.ppf(1 - a, n - 1) / (n - 1)))
-
-
 def replica_check(scene, values, band=(0.7, 1.4), band_min_n=8):
     """Replica scatter against the claimed standard errors, per quantity.
 
@@ -476,12 +441,11 @@ def replica_check(scene, values, band=(0.7, 1.4), band_min_n=8):
                "collisions": float(values["collisions"].sum()), "cpu_seconds": float(values["cpu_seconds"].sum())}
         if k >= 2:
             lo, hi = chi2_ratio_interval(k)
-            sc = float(np.std(v[ok], ddof=1))
-            ce = float(np.mean(e[ok]))
-            ratio = sc / ce
+            s = scatter_summary(v[ok], e[ok], average="mean")
+            ratio = s["ratio"]
             consistent = bool(lo <= ratio <= hi)
             in_band = (band[0] <= ratio <= band[1]) if k >= band_min_n else True
-            row.update(mean=float(np.mean(v[ok])), scatter=sc, mean_claimed_err=ce, ratio=ratio,
+            row.update(mean=s["mean"], scatter=s["scatter"], mean_claimed_err=s["claimed"], ratio=ratio,
                        ratio_lo95=lo, ratio_hi95=hi, consistent=consistent, met=bool(consistent and in_band))
         rows.append(row)
     return pd.DataFrame(rows)

@@ -28,64 +28,7 @@ import numpy as np
 import xarray as xr
 
 from ..closures import NU_C
-
-
-class FitWindowError(ValueError):
-    """The fit window holds too few usable bins."""
-
-
-def weighted_linear_fit(x, y, yerr=None):
-    """Weighted least-squares line y = a + b x.
-
-    Parameters
-    ----------
-    x, y : array_like
-        Abscissae and data (finite values only are used).
-    yerr : array_like, optional
-        One-sigma errors of ``y``; zero or missing errors fall back to an
-        unweighted fit.
-
-    Returns
-    -------
-    dict with ``slope``, ``intercept``, their one-sigma errors, ``cov`` (2x2),
-    ``chi2_red`` and ``n``. When chi2_red > 1 the covariance is scaled by it
-    (the bin errors underestimate the scatter, e.g. from correlated bins), so
-    the errors are never smaller than the scatter about the line implies.
-
-    Raises
-    ------
-    FitWindowError
-        Fewer than 3 finite points (a line through 2 points has no error).
-    """
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    if yerr is not None:
-        yerr = np.asarray(yerr, float)
-        ok &= np.isfinite(yerr)
-    if ok.sum() < 3:
-        raise FitWindowError(f"a linear fit needs at least 3 finite points, got {int(ok.sum())}")
-    x, y = x[ok], y[ok]
-    if yerr is None or np.any(yerr[ok] <= 0):
-        w = np.ones_like(x)
-        weighted = False
-    else:
-        w = 1.0 / yerr[ok] ** 2
-        weighted = True
-    A = np.vstack([np.ones_like(x), x]).T
-    AtW = A.T * w
-    cov = np.linalg.inv(AtW @ A)
-    a, b = cov @ (AtW @ y)
-    resid = y - (a + b * x)
-    dof = max(len(x) - 2, 1)
-    chi2_red = float(np.sum(w * resid**2) / dof)
-    if not weighted:
-        cov = cov * chi2_red  # unweighted: errors from the scatter alone
-    elif chi2_red > 1.0:
-        cov = cov * chi2_red
-    return {"slope": float(b), "intercept": float(a),
-            "slope_err": float(np.sqrt(cov[1, 1])), "intercept_err": float(np.sqrt(cov[0, 0])),
-            "cov": cov, "chi2_red": chi2_red, "n": int(len(x))}
+from .linefit import FitWindowError, line_fit
 
 
 def wall_window(y, height, wall, window, skip):
@@ -125,11 +68,6 @@ def cumulative_loss(y, D):
     return np.concatenate([[y[0] - dy / 2], y + dy / 2]), cum
 
 
-def loss_below(y, D, y_eval):
-    """int_0^y_eval D dy' (``cumulative_loss``)."""
-    return float(np.interp(y_eval, *cumulative_loss(y, D)))
-
-
 def upward_flux(y, D, flux_bottom, flux_top, wall, y_eval, cumulative=None):
     """Upward heat flux at ``y_eval`` from one wall's own measured flux and the bulk loss:
     bottom: |q_bottom| - int_0^y D; top: |q_top| + int_y^H D (energy the gas gives the wall).
@@ -139,25 +77,6 @@ def upward_flux(y, D, flux_bottom, flux_top, wall, y_eval, cumulative=None):
     if wall == "bottom":
         return abs(flux_bottom) - below
     return abs(flux_top) + float(cum[-1]) - below
-
-
-def line_fit(y, T15, mask, weights=None, min_bins=3):
-    """Least-squares line through T^1.5 over ``mask``: (intercept, slope, weighted centre of the bins).
-
-    ``weights``: per bin, e.g. 1 / variance of the bin's T^1.5; None = unweighted. Fewer than
-    ``min_bins`` usable bins raise FitWindowError.
-    """
-    y = np.asarray(y, float)
-    T15 = np.asarray(T15, float)
-    mask = np.asarray(mask, bool) & np.isfinite(T15)
-    w = np.ones_like(y) if weights is None else np.asarray(weights, float)
-    mask &= np.isfinite(w) & (w > 0)
-    if mask.sum() < max(min_bins, 2):
-        raise FitWindowError(f"a linear fit needs at least {max(min_bins, 2)} finite bins, got {int(mask.sum())}")
-    x, t, w = y[mask], T15[mask], w[mask]
-    xm, tm = np.average(x, weights=w), np.average(t, weights=w)
-    slope = float(np.sum(w * (x - xm) * (t - tm)) / np.sum(w * (x - xm) ** 2))
-    return float(tm - slope * xm), slope, float(xm)
 
 
 def window_line(y, T15, height, wall, window, skip, weights=None):
@@ -178,6 +97,12 @@ def loss_rate(r, nu_bulk):
     return (1.0 - float(r)) * float(closures.heat_loss_rescaled(float(nu_bulk)))
 
 
+def kappa_from_flux(q, slope):
+    """kappa = q / ((2/3) |d(T^1.5)/dy|): the heat flux q = -kappa(nu) T^1/2 dT/dy at the height where
+    the slope of T^1.5 is taken (lengths in d). NaN for a flat profile (slope 0)."""
+    return q / (2.0 / 3.0 * abs(slope)) if slope else np.nan
+
+
 def kappa_point(y, T15, flux_bottom, flux_top, height, loss_rate, window=0.25, skip=2.0, weights=None):
     """Both walls' kappa from one mean profile and one pair of fluxes (no errors), see the module doc.
 
@@ -196,7 +121,7 @@ def kappa_point(y, T15, flux_bottom, flux_top, height, loss_rate, window=0.25, s
                     f"y0_{wall}": float(np.min(np.asarray(y)[mask])), f"y1_{wall}": float(np.max(np.asarray(y)[mask])),
                     f"flux_{wall}": float(flux), f"flux_centre_{wall}": q_c,
                     f"flux_correction_{wall}": q_c / abs(flux) - 1 if flux else np.nan,
-                    f"kappa_{wall}": q_c / (2.0 / 3.0 * abs(b)) if b else np.nan,
+                    f"kappa_{wall}": kappa_from_flux(q_c, b),
                     f"nbins_{wall}": int(mask.sum())})
     # heat must run down the gradient at both walls: into the gas at the bottom, out at the top,
     # T^1.5 falling upwards in both windows

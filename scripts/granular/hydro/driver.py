@@ -7,6 +7,7 @@ from dataclasses import asdict
 
 import numpy as np
 
+from ..cluster import half_maximum_heights
 from .collocation import newton_collocation
 from .continuation import continuation_in_R
 from .kernels import EXP_MAX
@@ -121,13 +122,8 @@ def _finish(prob, x, Z, p, tol, t0, cont, err_comp, raise_on_failure):
     k = int(np.argmin(ds_["gap"]))             # the gap keeps its precision where nu rounds to nu_c
     nu_max = float(ds_["nu"][k])
     gap_min = float(ds_["gap"][k])
-    below = np.nonzero(ds_["nu"][k:] < 0.5 * nu_max)[0]
-    if below.size:
-        j = k + int(below[0])
-        nu1, nu2 = ds_["nu"][j - 1], ds_["nu"][j]
-        y1, y2 = ds_["y"][j - 1], ds_["y"][j]
-        y_top = float(y1 + (0.5 * nu_max - nu1) * (y2 - y1) / (nu2 - nu1))
-    else:
+    y_top = half_maximum_heights(ds_["y"], ds_["nu"], k)[1]
+    if not math.isfinite(y_top):               # the cluster reaches the lid
         y_top = 1.0
     log_P_lid = float(d["log_P"][-1])
     if gap_min < 1e-12:
