@@ -7,6 +7,14 @@ import numpy as np
 import pandas as pd
 
 
+def _finite(values, errors):
+    """The replicas with a finite value, as float arrays (values, errors)."""
+    v = np.asarray(values, float)
+    e = np.asarray(errors, float)
+    ok = np.isfinite(v)
+    return v[ok], e[ok]
+
+
 def combine(values, errors):
     """Inverse-variance mean of replicas and its standard error.
 
@@ -16,10 +24,7 @@ def combine(values, errors):
     underestimated block error (correlated blocks) cannot shrink the bar.
     Replicas without a finite positive error enter with equal weights.
     """
-    v = np.asarray(values, float)
-    e = np.asarray(errors, float)
-    ok = np.isfinite(v)
-    v, e = v[ok], e[ok]
+    v, e = _finite(values, errors)
     n = len(v)
     if n == 0:
         return np.nan, np.nan, 0
@@ -57,10 +62,7 @@ def scatter_summary(values, claimed_errors, average="mean"):
     """
     if average not in ("mean", "rms"):
         raise ValueError(f"average={average!r}: 'mean' or 'rms'")
-    v = np.asarray(values, float)
-    e = np.asarray(claimed_errors, float)
-    ok = np.isfinite(v)
-    v, e = v[ok], e[ok]
+    v, e = _finite(values, claimed_errors)
     n = len(v)
     if n == 0:
         return dict(mean=np.nan, err=np.nan, n=0, scatter=np.nan, claimed=np.nan, ratio=np.nan)

@@ -30,12 +30,18 @@ def _row(scene, quantity, d, value, stderr, closure, closure_name, **extra):
     return row
 
 
+def _runs(ds):
+    """Each run of a collected dataset (or of a wall-fit dataset) as (one-run view, its nominal nu)."""
+    for i in range(ds.sizes["run"]):
+        d = ds.isel(run=i)
+        yield d, float(d["nu"])
+
+
 def eos_table(ds, closures):
     """Z = P/(n T) at the run's area fraction (periodic: the box's; walls: measured in the bulk) against
     1 + 2 nu g_l (Eqs. 1-2), with the Alder-Hoover-Young solid-branch fit alongside."""
     rows = []
-    for i in range(ds.sizes["run"]):
-        d = ds.isel(run=i)
+    for d, _ in _runs(ds):
         nu_b = float(d["nu_bulk"])
         rows.append(_row("eos", "Z", d, d["Z"], d["Z_err"], closures.Z(nu_b), "Eqs. 1-2: 1 + 2 nu g_l",
                          nu_bulk=nu_b, Z_gzb=float(closures.Z_gzb(nu_b)),
@@ -55,9 +61,7 @@ def _wall_asym(d):
 def cooling_table(ds, closures):
     """Rescaled heat loss from Haff's t0 and from the dissipated energy against (32/pi^1.5) nu^2 g_l."""
     rows = []
-    for i in range(ds.sizes["run"]):
-        d = ds.isel(run=i)
-        nu = float(d["nu"])
+    for d, nu in _runs(ds):
         cl = closures.heat_loss_rescaled(nu)
         extra = {"I_gzb": float(closures.heat_loss_gzb_rescaled(nu)),
                  "t0": float(d["t0"]), "t0_err": float(d["t0_err"]),
@@ -70,9 +74,7 @@ def cooling_table(ds, closures):
 def conduction_table(walls, closures):
     """kappa at each wall and their mean against Eq. (5); ``walls`` from ``wallfit.kappa_wall_fits``."""
     rows = []
-    for i in range(walls.sizes["run"]):
-        d = walls.isel(run=i)
-        nu = float(d["nu"])
+    for d, nu in _runs(walls):
         cl = closures.kappa(nu)
         extra = {"density_contrast": float(d.get("density_contrast", np.nan)),
                  "kappa_spread": float(d["kappa_spread"]), "nu_bottom": float(d["nu_bottom"]),

@@ -234,6 +234,8 @@ def wall_kappa_of_run(d, window=0.25, skip=2.0, groups=None, weighted=True):
                       n=d["n"].values[ok] if "n" in d else None, groups=groups, weighted=weighted)
 
 
+# units and long names of the wall-fit variables: a data table of the same shape as
+# runio.RUN_ATTRS (name -> (units, long name)) for other quantities, not a copy of it
 _UNITS = {
     "slope": ("T_ref^1.5 / d", "slope of T^1.5 in the fit window"),
     "intercept": ("T_ref^1.5", "intercept of the T^1.5 fit line at y = 0"),

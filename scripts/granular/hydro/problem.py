@@ -18,8 +18,9 @@ from .kernels import (ALPHA, BETA, EXP_MAX, GAMMA, ICHI, IG, IMU, ITH, IY, NPAR,
 class LeidenfrostError(ValueError):
     """Bad input to the Leidenfrost solver (names the parameter)."""
 
-
-# input
+# The number parsing below has the shape of config_check's: deliberately separate, since each
+# names the input in its caller's terms (a solver parameter here, a config key there) and the
+# solver must not depend on the workflow's configuration code.
 def validate_parameters(R, F, f):
     """Check (R, F, f) before any work; raise LeidenfrostError naming the parameter.
 
@@ -43,7 +44,6 @@ def validate_parameters(R, F, f):
     if not (0.0 < f < 1.0):
         raise LeidenfrostError(f"parameter f = mean(nu)/nu_c must satisfy 0 < f < 1; got {f!r}")
     return R, F, f
-
 
 
 class Problem:
