@@ -17,6 +17,12 @@ _BAND_PATTERNS = {}
 
 
 def band_pattern(N, arc):
+    """Rows, columns and LAPACK band-storage positions of the Newton matrix's non-zeros on N intervals.
+
+    ``arc``: with the arclength border (9 unknowns per node instead of 7). Returns a dict (rows,
+    cols, flat positions, order n, sub/super-diagonals kl/ku, ldab, nloc, nL); cached for the 64
+    most recent (N, arc). Exact index arithmetic: no tolerance, no failure mode.
+    """
     key = (N, arc)
     if key in _BAND_PATTERNS:
         return _BAND_PATTERNS[key]
@@ -107,6 +113,12 @@ class BandSystem:
         self.lu, self.piv = lu, piv
 
     def solve(self, res, g=0.0):
+        """Newton correction d with J d = -res (and c.d + tau_l d_lnR = -g in arclength mode), packed.
+
+        Backward stable (LU with partial pivoting); no failure mode once factorised (a singular
+        matrix was rejected in the constructor), but the result may be inaccurate if J is nearly
+        singular -- the caller checks its finiteness and the Newton contraction.
+        """
         N, pat = self.N, self.pat
         nloc, nL = pat["nloc"], pat["nL"]
         b = np.zeros(pat["n"])

@@ -102,9 +102,11 @@ class _Continuation:
 
     @property
     def lam_t(self):
+        """ln R of the target."""
         return math.log(self.R)
 
     def info(self, converged, message, R_reached, *, failed_extra=0):
+        """ContinuationInfo with the running counts (``failed_extra`` added to the failed steps)."""
         return ContinuationInfo(converged, message, self.steps, self.failed + failed_extra, self.newton,
                                 R_reached, self.folds)
 

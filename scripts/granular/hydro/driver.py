@@ -60,6 +60,7 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     ctol = float(continuation_tol)
 
     def fail(msg, cont=None):
+        # the unconverged result with its diagnostics, raised or returned as asked
         sol = LeidenfrostSolution(R=R, F=F, f=f, converged=False, message=msg, tol=tol,
                                   run_time=time.perf_counter() - t0,
                                   continuation={} if cont is None else asdict(cont))

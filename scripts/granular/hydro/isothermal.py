@@ -34,6 +34,7 @@ def isothermal_profile(F, f, n_points=400):
     u = np.linspace(0.0, 1.0, n_points)
 
     def profile(lp_lid):
+        # the profile for a trial ln P_lid: (y, chi, mu, P, ln P_0); y(lid) = 1 picks P_lid
         p_lid = math.exp(lp_lid)
         P0 = p_lid + F * f
         lam = math.log1p(F * f / p_lid)

@@ -49,6 +49,7 @@ def rhs_from_state(st, th, G, S, R, F):
 
 @nb.njit(cache=True)
 def rhs_kernel(Z, S, R, F):
+    """dZ/ds (5 x m) at every column of Z (5 x m) for parameters S, R, F (exact up to rounding)."""
     m = Z.shape[1]
     out = np.empty((5, m))
     for i in range(m):

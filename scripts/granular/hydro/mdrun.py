@@ -30,6 +30,7 @@ def params_from_md_run(run):
         close = True
     try:
         def get(name):
+            # a 0-d variable or a global attribute of the run, None if neither
             if name in ds.variables:
                 return float(np.asarray(ds[name].values).ravel()[0])
             if name in ds.attrs:

@@ -16,7 +16,11 @@ from .kernels import NVAR
 
 
 def hermite(x, Z, fZ, xq):
-    """C1 cubic Hermite interpolant of the collocation solution and its derivative at xq."""
+    """C1 cubic Hermite interpolant of the collocation solution and its derivative at xq.
+
+    ``fZ`` = dZ/ds at the nodes. Points outside [x_0, x_N] are extrapolated from the end
+    intervals. Interpolation error O(h^4) (value) and O(h^3) (derivative) for smooth solutions.
+    """
     i = np.clip(np.searchsorted(x, xq, side="right") - 1, 0, x.size - 2)
     h = x[i + 1] - x[i]
     s = (xq - x[i]) / h
@@ -36,7 +40,9 @@ def estimate_mesh_error(prob, x, Z, p):
     divided by (1 + |f|) componentwise and combined into an rms over the interval
     (Lobatto quadrature) and the components.  It is O(h^3) in smooth regions.  The part
     below the rounding error of the interpolant's derivative, 64 eps (|z|/h + |f|), is
-    discarded, so that refinement cannot chase rounding noise.
+    discarded, so that refinement cannot chase rounding noise.  Returns one value per
+    interval; a non-finite residual (the interpolant leaving the closures' range) gives inf,
+    which :func:`adapt_mesh` refines and :func:`solve_on_mesh` never accepts.
     """
     with np.errstate(all="ignore"):
         fZ = prob.rhs(Z, p)
@@ -62,7 +68,10 @@ def adapt_mesh(x, err, tol, *, order=3.0, n_min=40, n_max=20000, safety=0.5, coa
     The node density 1/h_new (piecewise constant) is smoothed so that neighbouring
     intervals differ by at most a factor 2, and new nodes are placed at equal
     increments of its integral.  Without ``coarsen`` no interval grows.  The number of
-    intervals is clipped to [n_min, n_max]; returns the new mesh (on [0, 1]).
+    intervals is clipped to [n_min, n_max]; returns the new mesh (on [0, 1]).  Each interval
+    shrinks by at most x20 and grows by at most x4 per call, so one call need not reach tol:
+    :func:`solve_on_mesh` repeats it.  Errors of 0 or below 1e-300 count as 1e-300; an infinite
+    error gives the largest refinement.
     """
     h = np.diff(x)
     e = np.maximum(err, 1e-300)
@@ -79,6 +88,11 @@ def adapt_mesh(x, err, tol, *, order=3.0, n_min=40, n_max=20000, safety=0.5, coa
 
 
 def interpolate(prob, x, Z, p, xn):
+    """The collocation solution on a new mesh xn by its C1 cubic Hermite interpolant (end points kept exactly).
+
+    Error O(h^4) of the old mesh where the solution is smooth: a starting guess for Newton, not a
+    solution on xn.
+    """
     with np.errstate(all="ignore"):
         fZ = prob.rhs(Z, p)
     val, _ = hermite(x, Z, fZ, xn)
@@ -95,6 +109,8 @@ def interp_linear(x, v, xn):
 
 @dataclass
 class MeshSolveInfo:
+    """Outcome of :func:`solve_on_mesh`: converged, reason, Newton iterations, rounds, largest mesh error."""
+
     converged: bool
     message: str
     newton_iterations: int
@@ -147,5 +163,6 @@ def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=10, coarsen=
 
 
 def halve_intervals(x):
+    """The mesh x with the midpoint of every interval added (the error estimate's refined mesh)."""
     return np.sort(np.concatenate([x, 0.5 * (x[1:] + x[:-1])]))
 

@@ -63,6 +63,7 @@ class Problem:
         return Problem(R, self.F, self.f)
 
     def rhs(self, Z, p):
+        """dZ/ds at every column of Z."""
         return rhs_kernel(np.ascontiguousarray(Z), float(p[0]), self.R, self.F)
 
     def rhs_jac(self, Z, p):
@@ -83,11 +84,13 @@ class Problem:
         return s, t, a, w, dchi
 
     def bc(self, za, zb, p):
+        """The 7 boundary residuals at the wall (za) and the lid (zb): y, theta, ln P(0) - p0, mu; y - 1, G, mu - f."""
         zeta0 = state_scalar(float(za[ICHI]))[4]
         return np.array([za[IY], za[ITH], zeta0 - p[1] - za[ITH], za[IMU],
                          zb[IY] - 1.0, zb[IG], zb[IMU] - self.f])
 
     def bc_jac(self, za, zb, p):
+        """Jacobians of :meth:`bc` with respect to za, zb and p (exact)."""
         Ja = np.zeros((7, NVAR))
         Jb = np.zeros((7, NVAR))
         Jp = np.zeros((7, NPAR))
