@@ -27,6 +27,7 @@ import xarray as xr
 
 from granular import closures
 from granular.analysis import replicas, wallfit
+from granular.io import write_csv_atomic
 
 QUANTITIES = ("kappa_bottom", "kappa_top", "kappa", "kappa_asymmetry", "flux_bottom", "flux_top",
               "slope_bottom", "slope_top")
@@ -85,7 +86,7 @@ def main(argv=None):
     if df[["nu", "N"]].drop_duplicates().shape[0] != 1:
         raise SystemExit("runs: the files are not replicas of one (nu, N) point")
     if args.csv:
-        df.to_csv(args.csv, index=False)
+        write_csv_atomic(df, args.csv, float_format=None)
     pd.set_option("display.width", 250)
     cols = ["seed", "kappa_bottom", "kappa_bottom_err_g20", "kappa_top", "kappa_top_err_g20", "kappa_asymmetry",
             "kappa_asymmetry_err_g20", "energy_balance", "nu_bulk", "collisions", "cpu_seconds"]

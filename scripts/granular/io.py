@@ -49,7 +49,8 @@ def write_netcdf_atomic(ds, path):
 
 
 def write_csv_atomic(df, path, float_format="%.6g"):
-    """Write a pandas DataFrame to ``path`` as CSV (no index; floats with ``float_format``) atomically."""
+    """Write a pandas DataFrame to ``path`` as CSV (no index; floats with ``float_format``, None: full
+    precision) atomically."""
     with atomic_output(path) as tmp:
         df.to_csv(tmp, index=False, float_format=float_format)
 
