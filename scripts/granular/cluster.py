@@ -30,6 +30,13 @@ def half_maximum_heights(y, nu, k):
     return y_bottom, y_top
 
 
+def top_or_lid(y_top):
+    """The cluster's top in units of H, 1 where the dense phase touches the lid (the profile never
+    falls to half its peak above the peak, ``half_maximum_heights`` gives NaN): the convention of
+    the solver's ``y_cluster_top`` and of the Leidenfrost sweep's MD and hydrodynamic points."""
+    return 1.0 if not np.isfinite(y_top) else float(y_top)
+
+
 def cluster_summary(y, nu, T):
     """Peak area fraction and its height, the half-maximum heights and the temperature at the peak
     and its minimum.

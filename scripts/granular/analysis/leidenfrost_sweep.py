@@ -25,19 +25,13 @@ import math
 import numpy as np
 
 from ..closures import NU_C
-from ..cluster import cluster_summary
+from ..cluster import cluster_summary, top_or_lid
 
 #: compared quantities: (name, long name, units)
 QUANTITIES = (("y_top", "height of the cluster's top (half the peak area fraction)", "H"),
               ("nu_max", "peak area fraction", "1"),
               ("T_at_max", "temperature at the density peak", "T_b"),
               ("T_jump", "temperature jump at the thermal wall, 1 - T_b / T_wall", "1"))
-
-
-def _top_at_lid(y_top):
-    """The cluster's top in units of H: 1 where the dense phase touches the lid (the profile never
-    falls to half its peak above the peak), as for the hydrodynamic solutions in ``hydro_point``."""
-    return 1.0 if not np.isfinite(y_top) else float(y_top)
 
 
 def md_point(ds):
@@ -56,8 +50,8 @@ def md_point(ds):
         T_b = ds["T_block"].values / Tb
         per = [cluster_summary(y, nu_b[i], T_b[i]) for i in range(nu_b.shape[0])]
     for q in ("y_top", "nu_max", "T_at_max"):
-        out[q] = _top_at_lid(whole[q]) if q == "y_top" else whole[q]
-        vals = np.array([_top_at_lid(p[q]) if q == "y_top" else p[q] for p in per], float)
+        out[q] = top_or_lid(whole[q]) if q == "y_top" else whole[q]
+        vals = np.array([top_or_lid(p[q]) if q == "y_top" else p[q] for p in per], float)
         vals = vals[np.isfinite(vals)]
         out[q + "_err"] = float(vals.std(ddof=1) / math.sqrt(vals.size)) if vals.size >= 2 else math.nan
     Tw = float(ds.attrs["T_wall"])
@@ -98,7 +92,7 @@ def hydro_point(R, F, f, tol=1e-6):
         return out
     s = cluster_summary(sol.y, sol.nu, sol.T)
     lev, inv = _lid_and_wall(sol)
-    out.update(converged=True, message="converged", y_top=_top_at_lid(s["y_top"]),
+    out.update(converged=True, message="converged", y_top=top_or_lid(s["y_top"]),
                nu_max=s["nu_max"], T_at_max=s["T_at_max"], T_jump=math.nan, levitation=lev, inversion=inv,
                y_nu_max=sol.y_nu_max)
     return out

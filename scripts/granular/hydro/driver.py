@@ -7,7 +7,7 @@ from dataclasses import asdict
 
 import numpy as np
 
-from ..cluster import half_maximum_heights
+from ..cluster import half_maximum_heights, top_or_lid
 from .collocation import newton_collocation
 from .continuation import continuation_in_R
 from .kernels import EXP_MAX
@@ -123,9 +123,7 @@ def _finish(prob, x, Z, p, tol, t0, cont, err_comp, raise_on_failure):
     k = int(np.argmin(ds_["gap"]))             # the gap keeps its precision where nu rounds to nu_c
     nu_max = float(ds_["nu"][k])
     gap_min = float(ds_["gap"][k])
-    y_top = half_maximum_heights(ds_["y"], ds_["nu"], k)[1]
-    if not math.isfinite(y_top):               # the cluster reaches the lid
-        y_top = 1.0
+    y_top = top_or_lid(half_maximum_heights(ds_["y"], ds_["nu"], k)[1])
     log_P_lid = float(d["log_P"][-1])
     if gap_min < 1e-12:
         warn.append(f"the cluster comes within {gap_min:.3g} of close packing (< 1e-12): a "
