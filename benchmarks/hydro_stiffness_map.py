@@ -29,7 +29,7 @@ QUICK = ([1e-3, 1.0, 1e4], [1e-3, 10.0], [0.01, 0.95])
 
 def _solve(args):
     R, F, f, time_limit = args
-    from granular import leidenfrost_hydro as lh
+    from granular import hydro as lh
     t0 = time.perf_counter()
     try:
         s = lh.solve_leidenfrost(R, F, f, tol=1e-6, time_limit=time_limit, raise_on_failure=False)
@@ -50,6 +50,8 @@ def _solve(args):
 
 def run(grid, workers, time_limit, outdir):
     import pandas as pd
+
+    from granular.io import write_csv_atomic
 
     os.makedirs(outdir, exist_ok=True)
     csv = os.path.join(outdir, "hydro_stiffness_map.csv")
@@ -76,8 +78,7 @@ def run(grid, workers, time_limit, outdir):
 
 
 def _save(df, csv):
-    df.to_csv(csv + ".tmp", index=False, float_format="%.6g")
-    os.replace(csv + ".tmp", csv)
+    write_csv_atomic(df, csv)
 
 
 def plot(df, path):
