@@ -153,14 +153,11 @@ def run_one(spec, pythonpath=None):
 # -- the plan ------------------------------------------------------------------------------
 def scene_specs(config_path, args):
     """One spec per representative scene point, with the arguments the workflow would pass."""
-    import yaml
-
     sys.path.insert(0, os.path.join(ROOT, "scripts"))
-    from granular.analysis import sweep
+    from granular.analysis import configs, sweep
     import simulate
 
-    with open(config_path) as fh:
-        config = yaml.safe_load(fh)
+    config = configs.load(config_path)  # its extends: chain and the schema's defaults, as the workflow sees it
     points = config["error_vs_time"]["points"]
     specs = []
     for scene, case in SCENE_POINTS:

@@ -55,10 +55,9 @@ def test_replica_check_accepts_right_errors_and_rejects_inflated_ones():
 
 
 def test_replica_runs_reuse_the_sweeps_seeds_and_extend_them():
-    import yaml
+    from granular.analysis import configs
 
-    with open(sweep.__file__.replace("scripts/granular/analysis/sweep.py", "config/config.yaml")) as fh:
-        cfg = yaml.safe_load(fh)
+    cfg = configs.load(sweep.__file__.replace("scripts/granular/analysis/sweep.py", "config/config.yaml"))
     cfg["validation"]["replicas"] = {"eos": {"point": "0.885", "n": 5}, "leidenfrost": {"case": "fig7", "n": 3}}
     runs = sweep.replica_runs(cfg, "eos")
     assert [p for p, *_ in runs] == [f"runs/eos/nu0.885_N{cfg['eos']['N']}_s{s}.nc" for s in range(1, 6)]

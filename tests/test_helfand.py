@@ -121,12 +121,9 @@ def test_sweep_makes_helfand_runs_only_when_configured():
     import copy
     import os
 
-    import yaml
-
-    from granular.analysis import config_check, sweep
+    from granular.analysis import config_check, configs, sweep
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    with open(os.path.join(root, "config", "config.yaml")) as fh:
-        c = yaml.safe_load(fh)
+    c = configs.load(os.path.join(root, "config", "config.yaml"))  # with the schema's defaults
     h = c["helfand"]
     paths = sweep.run_paths(c, "helfand")
     assert len(paths) == len(h["nu"]) * len(h["seeds"]) and paths[0].startswith("runs/helfand/nu")

@@ -36,7 +36,7 @@ OUT = config["results"]
 PYTHON = sys.executable
 SIMULATE = os.path.join(workflow.basedir, "scripts", "simulate.py")
 SOLVE = os.path.join(workflow.basedir, "scripts", "solve_leidenfrost.py")
-MD_THREADS = int(config["md"].get("threads", 1))
+MD_THREADS = int(config["md"]["threads"])
 
 
 wildcard_constraints:
@@ -95,7 +95,7 @@ def md_options(scene):
 def leidenfrost_hydro_of(case=None):
     """Hydrodynamic solution files, one per Leidenfrost run (in run order)."""
     sel = {} if case is None else {"case": case}
-    return [out(p.replace("runs/leidenfrost/", "hydro/")) for p in sweep.run_paths(config, "leidenfrost", **sel)]
+    return [out(p) for p in sweep.hydro_paths(config, **sel)]
 
 
 def leidenfrost_cases():
@@ -114,16 +114,22 @@ def sweep_params(name, key):
         other = sweep.LEIDENFROST_SWEEPS[name]
         return {other: sw[other], "f": sw["f"]}
     if key == "hydro_points":
-        return int(sw.get("hydro_points", 24))
+        return int(sw["hydro_points"])
     return sw[key]
 
 
+def _oscillation_records():
+    """The main run of Fig. 5 and of Fig. 7 (first t_c, first seed)."""
+    return [sweep.run_records(config, "leidenfrost", case=c, tc=config["leidenfrost"]["cases"][c]["tc"][0])[0]
+            for c in ("fig5", "fig7")]
+
+
 def oscillation_runs():
-    return [runs_of("leidenfrost", case=c, tc=config["leidenfrost"]["cases"][c]["tc"][0])[0] for c in ("fig5", "fig7")]
+    return [out(run.path) for run in _oscillation_records()]
 
 
 def oscillation_hydro():
-    return [p.replace(out("runs/leidenfrost/"), out("hydro/")) for p in oscillation_runs()]
+    return [out(run.hydro) for run in _oscillation_records()]
 
 
 def representative_runs(scene):

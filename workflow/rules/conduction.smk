@@ -56,8 +56,8 @@ rule fit_kappa:
     benchmark:
         benchfile("fit_kappa", "kappa")
     params:
-        window=config["kappa_fit"].get("window", 0.25),
-        skip=config["kappa_fit"].get("skip", 2.0),
+        window=config["kappa_fit"]["window"],
+        skip=config["kappa_fit"]["skip"],
     threads: 1
     resources:
         runtime=5,
@@ -102,8 +102,8 @@ rule plot_fig3:
     params:
         figure="fig3",
         nu=config["conduction"]["fig3_nu"],
-        window=config["kappa_fit"].get("window", 0.25),
-        skip=config["kappa_fit"].get("skip", 2.0),
+        window=config["kappa_fit"]["window"],
+        skip=config["kappa_fit"]["skip"],
         options=plot_options("fig3"),
     threads: 1
     resources:

@@ -16,8 +16,8 @@ rule error_vs_time_md:
     benchmark:
         benchfile("error_vs_time_md", "md")
     params:
-        blocks=config["error_vs_time"].get("blocks", 10),
-        fractions=config["error_vs_time"].get("fractions", [0.1, 0.2, 0.3, 0.5, 0.7, 1.0]),
+        blocks=config["error_vs_time"]["blocks"],
+        fractions=config["error_vs_time"]["fractions"],
     threads: 1
     resources:
         runtime=5,
@@ -36,7 +36,7 @@ rule solver_convergence:
     benchmark:
         benchfile("solver_convergence", "solver")
     params:
-        levels=config["error_vs_time"].get("solver_levels", 6),
+        levels=config["error_vs_time"]["solver_levels"],
         case=config["error_vs_time"]["points"]["leidenfrost"],
     threads: 1
     resources:

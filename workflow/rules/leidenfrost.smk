@@ -26,7 +26,7 @@ rule solve_leidenfrost:
     input:
         run=out(sweep.PATTERNS["leidenfrost"]),
     output:
-        out("hydro/{case}_N{N}_tc{tc}_s{seed}.nc"),
+        out(sweep.HYDRO_PATTERN),
     log:
         logfile("solve_leidenfrost", "{case}_N{N}_tc{tc}_s{seed}"),
     benchmark:
@@ -241,7 +241,7 @@ rule table_oscillation:
         benchfile("table_oscillation", "leidenfrost")
     params:
         cases=["fig5", "fig7"],
-        segments=config["leidenfrost"].get("oscillation_segments", 6),
+        segments=config["leidenfrost"]["oscillation_segments"],
     threads: 1
     resources:
         runtime=5,
@@ -266,7 +266,7 @@ rule plot_oscillation:
         figure="oscillation",
         cases=["fig5", "fig7"],
         options=plot_options("oscillation"),
-        segments=config["leidenfrost"].get("oscillation_segments", 6),
+        segments=config["leidenfrost"]["oscillation_segments"],
     threads: 1
     resources:
         runtime=5,

@@ -4,7 +4,7 @@
 # them); runs at another restitution coefficient, and the effectively elastic cooling
 # runs that give the equilibrium density fluctuations, are made here.
 
-VALIDATION_RUNS = sweep.validation_runs(config)
+VALIDATION_INPUTS = sweep.validation_inputs(config)
 
 
 rule run_restitution:
@@ -31,11 +31,9 @@ rule run_restitution:
 
 rule validation_report:
     input:
-        runs=[out(p) for scene in ("eos", "cooling", "conduction", "leidenfrost", "helfand")
-              for p in sweep.run_paths(config, scene)],
-        extra=[out(p) for paths in VALIDATION_RUNS.values() for p in paths],
-        hydro=leidenfrost_hydro_of() + [out(p.replace("runs/leidenfrost/", "hydro/"))
-                                        for p in VALIDATION_RUNS["finite_size_leidenfrost"] + VALIDATION_RUNS["tc"]],
+        # one named list per check (sweep.validation_inputs); the script reads them, never the config
+        **{name: [out(run.path) for run in runs] for name, runs in VALIDATION_INPUTS.items()},
+        hydro=[out(run.hydro) for run in VALIDATION_INPUTS["leidenfrost"]],
     output:
         report=report(out("report/validation.md"), caption="../report/validation.rst", category="Validation"),
         figure=report(out("figures/validation_finite_size.png"), caption="../report/validation_finite_size.rst",
@@ -45,8 +43,17 @@ rule validation_report:
     benchmark:
         benchfile("validation_report", "validation")
     params:
-        config=json.dumps(config),
+        # only what the report uses from the config: an edit elsewhere does not rerun it
         tables=out("tables/validation"),
+        cases=[run.wildcards["case"] for run in VALIDATION_INPUTS["leidenfrost"]],
+        targets=paper_targets(),
+        tc_case=(config.get("validation") or {}).get("tc", {}).get("case"),
+        replica_points={scene: sweep.replica_spec(config, scene)[0] for scene in sweep.REPLICA_SCENES
+                        if sweep.replica_spec(config, scene)},
+        window=config["kappa_fit"]["window"],
+        skip=config["kappa_fit"]["skip"],
+        fit_windows=(config.get("validation") or {}).get("fit_windows"),
+        fit_skips=(config.get("validation") or {}).get("fit_skips"),
     threads: 1
     resources:
         runtime=10,

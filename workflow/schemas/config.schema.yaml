@@ -1,8 +1,9 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: granular-leidenfrost workflow configuration
 description: >
-  Structure and types of config/*.yaml. Every object forbids unknown keys, so a
-  typo in a key stops the workflow naming the key. Sweep values are decimal
+  Structure, types and defaults of config/*.yaml. Every object forbids unknown keys, so a
+  typo in a key stops the workflow naming the key. The defaults here are the only ones:
+  the Snakefile's validation and granular.analysis.configs.load fill them in. Sweep values are decimal
   strings (stable file names); their physical ranges (nu < nu_c, 0 < r <= 1, ...)
   are checked after this schema by granular.analysis.config_check with messages
   naming the offending entry.
@@ -69,10 +70,10 @@ $defs:
         type: array
         items: {$ref: "#/$defs/decimal"}
         uniqueItems: true
-      equilibrate: {type: number, minimum: 0}
+      equilibrate: {type: number, minimum: 0, description: "collisions per particle (default: leidenfrost.equilibrate)"}
       collisions: {$ref: "#/$defs/length"}
-      samples: {type: integer, minimum: 1}
-      seeds: {$ref: "#/$defs/seeds"}
+      samples: {type: integer, minimum: 1, description: "samples per block (default: leidenfrost.samples, else md.samples)"}
+      seeds: {$ref: "#/$defs/seeds", default: [1]}
       hydro_points: {type: integer, minimum: 3, default: 24, description: "hydrodynamic solutions across the sweep"}
   leidenfrost_sweep_F:
     <<: *lf_sweep

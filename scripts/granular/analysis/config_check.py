@@ -9,6 +9,9 @@ run of every sweep and of the validation report, the checks its scene makes befo
 simulating (the same code: the run's options are parsed and its scene built), so a
 box its disks cannot fill or wall-fit windows that overlap stop ``snakemake -n``
 instead of a job. Every message names the config entry.
+
+``config`` carries the schema's defaults (``configs.load``, or the Snakefile after its
+schema validation): options with a default are indexed, never given a second default here.
 """
 from __future__ import annotations
 
@@ -24,6 +27,9 @@ class ConfigError(ValueError):
 
 
 def _num(value, where):
+    # The same few lines as the hydrodynamic solver's parameter check (leidenfrost_hydro), on
+    # purpose: each raises its own error type naming its own input (a config entry here, a solver
+    # parameter there), and neither module should import the other for five lines.
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -67,28 +73,28 @@ def check(config):
         for i, nu in enumerate(h["nu"]):
             _area_fraction(nu, f"helfand.nu[{i}]")
         _check_distinct_values(h["nu"], "helfand.nu")
-        _positive(h.get("aspect", "1"), "helfand.aspect")
-        lo, hi = float(h.get("lag_min", 10)), float(h.get("lag_max", 50))
+        _positive(h["aspect"], "helfand.aspect")
+        lo, hi = float(h["lag_min"]), float(h["lag_max"])
         if not hi >= 1.5 * lo:
             raise ConfigError(f"config error: helfand.lag_max = {hi:g} must be at least 1.5 x helfand.lag_min = {lo:g}")
-        blocks = int(h.get("blocks", config["md"].get("blocks", 20)))
+        blocks = int(h.get("blocks", config["md"]["blocks"]))  # the scene's own blocks override md's
         if float(h["collisions"]) / blocks <= hi:
             raise ConfigError(f"config error: helfand.collisions = {h['collisions']} gives blocks of "
                               f"{float(h['collisions']) / blocks:g} collisions per particle, not longer than "
                               f"helfand.lag_max = {hi:g}")
-    _positive(config["eos"].get("aspect", "1"), "eos.aspect")
-    _restitution(config["cooling"].get("r", "0.99999"), "cooling.r", elastic_ok=False)
-    _positive(config["cooling"].get("T0", "1"), "cooling.T0")
+    _positive(config["eos"]["aspect"], "eos.aspect")
+    _restitution(config["cooling"]["r"], "cooling.r", elastic_ok=False)
+    _positive(config["cooling"]["T0"], "cooling.T0")
 
     c = config["conduction"]
-    _restitution(c.get("r", "0.99999"), "conduction.r")
-    t_hot = _positive(c.get("T_hot", "3"), "conduction.T_hot")
-    t_cold = _positive(c.get("T_cold", "1"), "conduction.T_cold")
+    _restitution(c["r"], "conduction.r")
+    t_hot = _positive(c["T_hot"], "conduction.T_hot")
+    t_cold = _positive(c["T_cold"], "conduction.T_cold")
     if t_hot <= t_cold:
         raise ConfigError(f"config error: conduction.T_hot = {t_hot} must exceed conduction.T_cold = {t_cold} "
                           "(the hot wall is at the bottom)")
-    _positive(c.get("aspect", "1"), "conduction.aspect")
-    for nu, g in (c.get("g") or {}).items():
+    _positive(c["aspect"], "conduction.aspect")
+    for nu, g in c["g"].items():
         if nu not in c["nu"]:
             raise ConfigError(f"config error: conduction.g has an entry for nu = {nu!r}, which is not in "
                               f"conduction.nu {c['nu']} (write the key exactly as in the list)")
@@ -123,7 +129,7 @@ def check(config):
     if pts["leidenfrost"] not in lf["cases"]:
         raise ConfigError(f"config error: error_vs_time.points.leidenfrost = {pts['leidenfrost']!r} is not one "
                           f"of the cases {sorted(lf['cases'])}")
-    fr = config["error_vs_time"].get("fractions", [1.0])
+    fr = config["error_vs_time"]["fractions"]
     if max(fr) != 1.0:
         warnings.append("error_vs_time.fractions does not include 1.0: the full-length error is not shown")
     _check_validation(config)

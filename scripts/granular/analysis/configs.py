@@ -6,6 +6,12 @@ into it: mappings merge key by key, everything else (lists, strings, numbers)
 replaces the base's value, and a key set to ``null`` removes the base's entry. So
 ``config/paper.yaml`` lists the paper's sizes, lengths and sweep points and inherits
 everything else from ``config/config.yaml``: a key added to the default reaches it.
+
+Defaults live in one place, the schema (workflow/schemas/config.schema.yaml):
+``load`` fills them in as the Snakefile's schema validation does, so code that
+reads a loaded config indexes ``config["cooling"]["r"]`` and never repeats a
+default. (The defaults of ``scripts/simulate.py``'s own options are the scenes'
+and are listed once, in docs/run-outputs.md.)
 """
 from __future__ import annotations
 
@@ -15,6 +21,10 @@ import os
 import yaml
 
 EXTENDS = "extends"
+
+#: the workflow's configuration schema (structure, types and every default)
+SCHEMA = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "workflow", "schemas",
+                                       "config.schema.yaml"))
 
 
 class ConfigInheritanceError(ValueError):
@@ -57,10 +67,41 @@ def resolve(data, folder, _chain=()):
     return merge(base, data)
 
 
-def load(path):
-    """The full configuration of the file ``path`` (its ``extends`` chain resolved)."""
+def load(path, defaults=True):
+    """The full configuration of the file ``path``: its ``extends`` chain resolved and, unless
+    ``defaults`` is false, checked against the schema with the schema's defaults filled in."""
     path = os.path.abspath(path)
-    return resolve(_read(path), os.path.dirname(path), (path,))
+    config = resolve(_read(path), os.path.dirname(path), (path,))
+    return with_defaults(config) if defaults else config
+
+
+def with_defaults(config, schema=SCHEMA):
+    """``config`` checked against the JSON ``schema`` (a dict or the path of its YAML file), with every
+    default the schema declares for a missing key filled in, in place; returns ``config``.
+
+    The same rule as Snakemake's ``validate(config, schema)`` in the Snakefile: a ``default`` applies
+    where its object is present, so a default inside an optional section (helfand, validation)
+    appears only with that section. A config that breaks the schema raises
+    ``jsonschema.ValidationError``.
+    """
+    import jsonschema
+
+    if not isinstance(schema, dict):
+        with open(schema) as fh:
+            schema = yaml.safe_load(fh)
+    base = jsonschema.validators.validator_for(schema)
+    set_properties = base.VALIDATORS["properties"]
+
+    def properties_with_defaults(validator, properties, instance, subschema):
+        if isinstance(instance, dict):
+            for key, sub in properties.items():
+                if isinstance(sub, dict) and "default" in sub:
+                    instance.setdefault(key, copy.deepcopy(sub["default"]))
+        yield from set_properties(validator, properties, instance, subschema)
+
+    validator = jsonschema.validators.extend(base, {"properties": properties_with_defaults})
+    validator(schema).validate(config)
+    return config
 
 
 def resolve_in_place(config, configfiles):

@@ -1,14 +1,20 @@
 """Expand the workflow configuration into MD runs: file names, command-line options, cost.
 
-One source of truth for the Snakefile (rules/common.smk) and for
-``scripts/estimate_budget.py``. A run is identified by its wildcards; the file
-name patterns below hold every value that selects a *different* run (nu, g,
-N, seed, case, tc). Run lengths and other options are not in the name: when
-they change, Snakemake's params trigger reruns the affected runs.
+The one place that knows the names of the run files and of their hydrodynamic
+solutions: the Snakefile (rules/common.smk), the validation report's rule and
+``scripts/estimate_budget.py`` ask here. A run is identified by its wildcards; the
+file name patterns below hold every value that selects a *different* run (nu, g,
+N, seed, case, tc). Run lengths and other options are not in the name: when they
+change, Snakemake's params trigger reruns the affected runs.
+
+``config`` is the workflow's configuration with the schema's defaults filled in
+(``configs.load``, or the Snakefile after its schema validation), so every option
+with a default is indexed directly.
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 PATTERNS = {
     "eos": "runs/eos/nu{nu}_N{N}_s{seed}.nc",
@@ -20,6 +26,9 @@ PATTERNS = {
     # Leidenfrost states along a sweep of F (fixed R, f) or of R (fixed F, f): {sweep} is F or R
     "leidenfrost_sweep": "runs/leidenfrost_sweep/{sweep}{value}_N{N}_s{seed}.nc",
 }
+
+#: the hydrodynamic solution of a Leidenfrost run (scripts/solve_leidenfrost.py), named by the run's wildcards
+HYDRO_PATTERN = "hydro/{case}_N{N}_tc{tc}_s{seed}.nc"
 
 #: the scenes whose config sections hold sweeps (``runs``)
 SWEEP_SCENES = ("eos", "cooling", "conduction", "leidenfrost", "helfand", "leidenfrost_sweep")
@@ -35,6 +44,23 @@ LEIDENFROST_SWEEPS = {"F": "R", "R": "F"}
 
 #: file-name token for a conduction point whose g comes from the hydrostatic gravity rule (docs/conventions.md)
 G_RULE = "rule"
+
+
+class Run(NamedTuple):
+    """One MD run of the workflow: its file relative to the results root, the run kind that
+    ``cli_options`` takes (a ``PATTERNS`` key), its wildcards, and the restitution coefficient
+    that replaces the scene's own (the restitution study's runs) or None."""
+    path: str
+    kind: str
+    wildcards: dict
+    r: str | None = None
+
+    @property
+    def hydro(self):
+        """The file of this Leidenfrost run's hydrodynamic solution (relative to the results root)."""
+        if self.kind != "leidenfrost":
+            raise ValueError(f"a {self.kind} run has no hydrodynamic solution (only leidenfrost runs do)")
+        return HYDRO_PATTERN.format(**self.wildcards)
 
 
 def seeds_for(config, scene, point):
@@ -56,13 +82,13 @@ def seeds_for(config, scene, point):
 
 def replicas_for(config, scene):
     """Independent seeds wanted at ``scene``'s representative point (an int for every scene, or per scene)."""
-    rep = config["error_vs_time"].get("replicas", 1)
+    rep = config["error_vs_time"]["replicas"]
     return int(rep.get(scene, 1) if isinstance(rep, dict) else rep)
 
 
 def conduction_g(config, nu):
     """The g token of a conduction point: the configured value or ``rule``."""
-    return (config["conduction"].get("g") or {}).get(nu, G_RULE)
+    return config["conduction"]["g"].get(nu, G_RULE)
 
 
 def runs(config, scene):
@@ -96,10 +122,20 @@ def runs(config, scene):
     return out
 
 
+def run_records(config, scene, **select):
+    """``Run`` records of ``scene`` in sweep order, optionally selected by wildcard values."""
+    return [Run(PATTERNS[scene].format(**wc), scene, wc) for wc in runs(config, scene)
+            if all(wc.get(k) == str(v) for k, v in select.items())]
+
+
 def run_paths(config, scene, **select):
     """Run files of ``scene`` (relative to the results root), optionally selected by wildcard values."""
-    return [PATTERNS[scene].format(**wc) for wc in runs(config, scene)
-            if all(wc.get(k) == str(v) for k, v in select.items())]
+    return [run.path for run in run_records(config, scene, **select)]
+
+
+def hydro_paths(config, **select):
+    """Hydrodynamic solutions of the Leidenfrost runs (relative to the results root), in run order."""
+    return [run.hydro for run in run_records(config, "leidenfrost", **select)]
 
 
 def cli_options(config, scene, wc, r=None):
@@ -107,27 +143,28 @@ def cli_options(config, scene, wc, r=None):
     ``r`` replaces the scene's restitution coefficient (cooling, conduction: the restitution study)."""
     md = config["md"]
     section = scene_section(config, scene, wc)
-    samples = section.get("samples", md.get("samples", 10))
-    blocks = section.get("blocks", md.get("blocks", 20))
+    # a scene's own samples and blocks (optional keys) override the common ones of md
+    samples = section.get("samples", md["samples"])
+    blocks = section.get("blocks", md["blocks"])
     common = ["--N", wc["N"], "--seed", wc["seed"], "--blocks", blocks,
-              "--samples", samples, "--checkpoint-every", md.get("checkpoint_every", 300)]
+              "--samples", samples, "--checkpoint-every", md["checkpoint_every"]]
     if scene in ("eos", "eos_walls"):
         c = config["eos"]
-        boundary = "walls" if scene == "eos_walls" else c.get("boundary", "periodic")
-        opts = ["--nu", wc["nu"], "--aspect", c.get("aspect", "1"), "--boundary", boundary]
+        boundary = "walls" if scene == "eos_walls" else c["boundary"]
+        opts = ["--nu", wc["nu"], "--aspect", c["aspect"], "--boundary", boundary]
     elif scene == "cooling":
         c = config["cooling"]
-        opts = ["--nu", wc["nu"], "--r", r or c.get("r", "0.99999"), "--T0", c.get("T0", "1")]
+        opts = ["--nu", wc["nu"], "--r", r or c["r"], "--T0", c["T0"]]
     elif scene == "conduction":
         c = config["conduction"]
-        opts = ["--nu", wc["nu"], "--r", r or c.get("r", "0.99999"), "--T-hot", c.get("T_hot", "3"),
-                "--T-cold", c.get("T_cold", "1"), "--aspect", c.get("aspect", "1"), *_bin_options(c)]
+        opts = ["--nu", wc["nu"], "--r", r or c["r"], "--T-hot", c["T_hot"],
+                "--T-cold", c["T_cold"], "--aspect", c["aspect"], *_bin_options(c)]
         if wc["g"] != G_RULE:
             opts += ["--g", wc["g"]]
     elif scene == "helfand":
         c = config["helfand"]
-        opts = ["--nu", wc["nu"], "--aspect", c.get("aspect", "1"), "--lag-min", c.get("lag_min", 10),
-                "--lag-max", c.get("lag_max", 50)]
+        opts = ["--nu", wc["nu"], "--aspect", c["aspect"], "--lag-min", c["lag_min"],
+                "--lag-max", c["lag_max"]]
     elif scene == "leidenfrost":
         c = config["leidenfrost"]
         opts = _leidenfrost_options(c, c["cases"][wc["case"]], wc["tc"])
@@ -151,7 +188,7 @@ def _leidenfrost_options(c, case, tc):
         opts += ["--g", case["g"]]
     if case.get("T_wall") is not None:
         opts += ["--T-wall", case["T_wall"]]
-    elif c.get("F_tol") is not None:
+    else:
         opts += ["--F-tol", c["F_tol"]]
     if c.get("probe_samples") is not None:
         opts += ["--probe-samples", c["probe_samples"]]
@@ -159,15 +196,14 @@ def _leidenfrost_options(c, case, tc):
 
 
 def leidenfrost_sweep(config, name):
-    """The sweep ``name`` (F or R) of ``leidenfrost.sweeps`` with the Leidenfrost defaults filled in
-    (samples, bins), or None when it is absent or has no values."""
+    """The sweep ``name`` (F or R) of ``leidenfrost.sweeps`` with what it does not set taken from the
+    Leidenfrost section (equilibrate, samples, bins), or None when it is absent or has no values."""
     sw = ((config["leidenfrost"].get("sweeps") or {}).get(name))
     if not sw or not sw.get("values"):
         return None
     lf = config["leidenfrost"]
-    out = {k: lf[k] for k in ("samples", "bins", "bin_width") if lf.get(k) is not None}
+    out = {k: lf[k] for k in ("equilibrate", "samples", "bins", "bin_width") if lf.get(k) is not None}
     out.update(sw)
-    out.setdefault("seeds", [1])
     return out
 
 
@@ -181,7 +217,7 @@ def scene_section(config, scene, wc):
 def run_lengths(c, N):
     """(equilibrate, collisions) per particle of a run with ``N`` disks in scene section ``c``:
     ``lengths_by_N[N]`` when given (a bigger box relaxes more slowly), else the section's own."""
-    own = (c.get("equilibrate", 0), c["collisions"])
+    own = (c["equilibrate"], c["collisions"])
     by_n = (c.get("lengths_by_N") or {}).get(str(N))
     if by_n is None:
         return own
@@ -208,38 +244,39 @@ def validation_runs(config):
     restitution runs and the equilibrium reference of the cooling homogeneity check
     (cooling at ``equilibrium_r``, effectively elastic) follow ``RESTITUTION_PATTERN``.
     """
-    return {study: [spec[0] for spec in runs] for study, runs in _validation_specs(config).items()}
+    return {study: [run.path for run in runs] for study, runs in validation_records(config).items()}
 
 
 def validation_collisions(config):
     """Total collisions of the validation report's extra runs (finite size, TC, restitution, equilibrium)."""
-    return sum(collisions(config, scene, {"N": N}) for runs in _validation_specs(config).values()
-               for _, scene, N, _, _ in runs)
+    return sum(collisions(config, run.kind, {"N": run.wildcards["N"]})
+               for runs in validation_records(config).values() for run in runs)
 
 
-def _validation_specs(config):
-    """{study: [(relative path, scene, N, wildcards, r or None)]} of the validation report's extra runs
-    (``r`` replaces the scene's restitution coefficient, as in ``cli_options``)."""
+def validation_records(config):
+    """{study: [Run]} of the validation report's extra runs (a restitution run's ``r`` replaces
+    the scene's restitution coefficient, as in ``cli_options``)."""
     v = config.get("validation") or {}
     out = {"finite_size_eos": [], "finite_size_conduction": [], "finite_size_leidenfrost": [], "tc": [],
            "restitution": [], "equilibrium": [], "eos_walls": [], "finite_size_helfand": []}
     for scene in REPLICA_SCENES:
-        out[f"replicas_{scene}"] = [(path, scene, N, wc, None) for path, N, wc in replica_runs(config, scene)]
+        out[f"replicas_{scene}"] = [Run(path, scene, wc) for path, _, wc in replica_runs(config, scene)]
+
+    def add(study, kind, wc, r=None, pattern=None):
+        out[study].append(Run((pattern or PATTERNS[kind]).format(**wc, **({"r": r} if r else {})), kind, wc, r))
+
     ew = v.get("eos_walls")
     if ew:
         N, seed = config["eos"]["N"], config["eos"]["seeds"][0]
         for nu in ew["nu"]:
-            wc = {"nu": nu, "N": str(N), "seed": str(seed)}
-            out["eos_walls"].append((PATTERNS["eos_walls"].format(**wc), "eos_walls", N, wc, None))
+            add("eos_walls", "eos_walls", {"nu": nu, "N": str(N), "seed": str(seed)})
     fs = v.get("finite_size") or {}
     if fs.get("helfand") and config.get("helfand"):
         # every seed: the equilibrium kappa's error comes from the scatter of independent replicas
         for nu in fs["helfand"]["nu"]:
             for N in fs["helfand"]["N"]:
                 for seed in config["helfand"]["seeds"]:
-                    path = PATTERNS["helfand"].format(nu=nu, N=N, seed=seed)
-                    wc = {"nu": nu, "N": str(N), "seed": str(seed)}
-                    out["finite_size_helfand"].append((path, "helfand", N, wc, None))
+                    add("finite_size_helfand", "helfand", {"nu": nu, "N": str(N), "seed": str(seed)})
     for scene in ("eos", "conduction"):
         spec = fs.get(scene)
         if not spec:
@@ -247,34 +284,54 @@ def _validation_specs(config):
         seed = str(config[scene]["seeds"][0])
         for nu in spec["nu"]:
             for N in spec["N"]:
-                wc = {"nu": nu, "N": str(N), "seed": seed, "g": conduction_g(config, nu)}
-                out[f"finite_size_{scene}"].append((PATTERNS[scene].format(**wc), scene, N, wc, None))
+                add(f"finite_size_{scene}", scene, {"nu": nu, "N": str(N), "seed": seed, "g": conduction_g(config, nu)})
     for case, sizes in (fs.get("leidenfrost") or {}).items():
         cc = config["leidenfrost"]["cases"][case]
         for N in sizes:
-            wc = {"case": case, "N": str(N), "tc": cc["tc"][0], "seed": str(cc["seeds"][0])}
-            out["finite_size_leidenfrost"].append((PATTERNS["leidenfrost"].format(**wc), "leidenfrost", N, wc, None))
+            add("finite_size_leidenfrost", "leidenfrost",
+                {"case": case, "N": str(N), "tc": cc["tc"][0], "seed": str(cc["seeds"][0])})
     tc = v.get("tc")
     if tc:
         cc = config["leidenfrost"]["cases"][tc["case"]]
         for t in tc["tc"]:
             for seed in cc["seeds"]:
-                wc = {"case": tc["case"], "N": str(cc["N"]), "tc": t, "seed": str(seed)}
-                out["tc"].append((PATTERNS["leidenfrost"].format(**wc), "leidenfrost", cc["N"], wc, None))
+                add("tc", "leidenfrost", {"case": tc["case"], "N": str(cc["N"]), "tc": t, "seed": str(seed)})
     rs = v.get("restitution")
     if rs:
         for scene in ("cooling", "conduction"):
-            N = config[scene]["N"]
-            wc = {"scene": scene, "nu": rs[scene], "N": str(N), "seed": str(config[scene]["seeds"][0])}
+            wc = {"scene": scene, "nu": rs[scene], "N": str(config[scene]["N"]),
+                  "seed": str(config[scene]["seeds"][0]), "g": G_RULE}
             for r in rs["r"]:
-                out["restitution"].append((RESTITUTION_PATTERN.format(r=r, **wc), scene, N,
-                                           {**wc, "g": G_RULE}, r))
+                add("restitution", scene, wc, r, RESTITUTION_PATTERN)
     eq_r = v.get("equilibrium_r")
     if eq_r:
         c = config["cooling"]
         for nu in c["nu"]:
             wc = {"scene": "cooling", "nu": nu, "N": str(c["N"]), "seed": str(c["seeds"][0])}
-            out["equilibrium"].append((RESTITUTION_PATTERN.format(r=eq_r, **wc), "cooling", c["N"], wc, eq_r))
+            add("equilibrium", "cooling", wc, eq_r, RESTITUTION_PATTERN)
+    return out
+
+
+def validation_inputs(config):
+    """The validation report's inputs, {name: [Run]}: each check's runs, in the order the report
+    reads them (scripts/validation_report.py takes one option per name). ``leidenfrost`` holds the
+    sweep's runs, then the finite-size and TC runs; each has a hydrodynamic solution (``Run.hydro``)."""
+    extra = validation_records(config)
+    out = {
+        "eos": run_records(config, "eos"),
+        "eos_finite_size": extra["finite_size_eos"],
+        "eos_walls": extra["eos_walls"],
+        "cooling": run_records(config, "cooling"),
+        "cooling_equilibrium": extra["equilibrium"],
+        "conduction": run_records(config, "conduction"),
+        "conduction_finite_size": extra["finite_size_conduction"],
+        "conduction_restitution": [run for run in extra["restitution"] if run.kind == "conduction"],
+        "cooling_restitution": [run for run in extra["restitution"] if run.kind == "cooling"],
+        "helfand": run_records(config, "helfand") + extra["finite_size_helfand"],
+        "leidenfrost": run_records(config, "leidenfrost") + extra["finite_size_leidenfrost"] + extra["tc"],
+    }
+    for scene in REPLICA_SCENES:
+        out[f"replicas_{scene}"] = extra[f"replicas_{scene}"]
     return out
 
 
@@ -339,10 +396,10 @@ def all_run_options(config):
             else:
                 where = f"{scene}.nu {wc['nu']!r} (N = {wc['N']})"
             yield where, SCENE_OF.get(scene, scene), cli_options(config, scene, wc)
-    for study, specs in _validation_specs(config).items():
-        for _, scene, N, wc, r in specs:
+    for study, specs in validation_records(config).items():
+        for scene, wc, r in ((run.kind, run.wildcards, run.r) for run in specs):
             what = f"case {wc['case']}" if scene == "leidenfrost" else f"nu {wc['nu']!r}"
-            where = f"validation {study.replace('_', ' ')} run ({scene}, {what}, N = {N}" + \
+            where = f"validation {study.replace('_', ' ')} run ({scene}, {what}, N = {wc['N']}" + \
                 (f", r = {r!r})" if r is not None else ")")
             yield where, SCENE_OF.get(scene, scene), cli_options(config, scene, wc, r=r)
 
@@ -365,7 +422,7 @@ def runtime_minutes(config, scene, wc):
     for start-up (numba compilation on a cold cache)."""
     b = config["budget"]
     cpu = collisions(config, scene, wc) / scene_rate(config, scene)
-    return int(math.ceil(cpu * float(b.get("runtime_safety_factor", 3.0)) / 60.0)) + 5
+    return int(math.ceil(cpu * float(b["runtime_safety_factor"]) / 60.0)) + 5
 
 
 def mem_mb(wc):
