@@ -18,10 +18,12 @@ if not workflow.config_settings.configfiles:
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/eos.smk"
-include: "workflow/rules/cooling.smk"
+# the MD runs and datasets, the tables and the figures: one generated rule per table entry
+include: "workflow/rules/md.smk"
+include: "workflow/rules/tables.smk"
+include: "workflow/rules/figures.smk"
+# the steps of their own: kappa fits, hydrodynamic solutions, error against time, validation
 include: "workflow/rules/conduction.smk"
-include: "workflow/rules/helfand.smk"
 include: "workflow/rules/leidenfrost.smk"
 include: "workflow/rules/error_vs_time.smk"
 include: "workflow/rules/validation.smk"
@@ -29,17 +31,9 @@ include: "workflow/rules/validation.smk"
 
 report: "workflow/report/workflow.rst"
 
-# cheap steps run where Snakemake runs, never as cluster jobs (docs/slurm.md)
-localrules:
-    all, fig1, fig2, fig3, fig4, fig5, fig6, fig7, fig_error_vs_time,
-    collect_eos, collect_cooling, collect_conduction, collect_leidenfrost, collect_helfand,
-    table_eos, table_cooling, table_conduction, table_leidenfrost, table_error_vs_time,
-    fit_kappa, error_vs_time_md, validation, validation_report,
-    plot_fig1, plot_fig2, plot_fig3, plot_fig4, plot_fig5, plot_fig6, plot_fig7, plot_error_vs_time,
-    plot_leidenfrost_sweep, plot_oscillation, table_oscillation,
-
 
 rule all:
+    default_target: True
     input:
         FIGURES,
         DATASETS,
@@ -47,57 +41,15 @@ rule all:
         FITS,
 
 
-rule fig1:
-    input:
-        rules.plot_fig1.output,
-
-
-rule fig2:
-    input:
-        rules.plot_fig2.output,
-
-
-rule fig3:
-    input:
-        rules.plot_fig3.output,
-
-
-rule fig4:
-    input:
-        rules.plot_fig4.output,
-
-
-rule fig5:
-    input:
-        rules.plot_fig5.output,
-
-
-rule fig6:
-    input:
-        rules.plot_fig6.output,
-
-
-rule fig7:
-    input:
-        rules.plot_fig7.output,
-
-
-rule fig_sweeps:
-    input:
-        [out(f"figures/leidenfrost_sweep_{s}.png") for s in ACTIVE_SWEEPS],
-
-
-rule fig_oscillation:
-    input:
-        rules.plot_oscillation.output,
-
-
-rule fig_error_vs_time:
-    input:
-        rules.plot_error_vs_time.output,
-
-
 # not part of `all`: its extra runs (the paper's N = 40000 among them) are outside the default budget
 rule validation:
     input:
         rules.validation_report.output,
+
+
+# Cheap steps run where Snakemake runs, never as cluster jobs (docs/slurm.md): every rule but the
+# compute jobs (COMPUTE_RULES, common.smk), so a new table or figure is local without a list to edit.
+_unknown = COMPUTE_RULES - {r.name for r in workflow.rules}
+if _unknown:
+    raise WorkflowError(f"COMPUTE_RULES names rules that do not exist: {sorted(_unknown)}")
+workflow.localrules(*(r.name for r in workflow.rules if r.name not in COMPUTE_RULES))

@@ -60,12 +60,37 @@ def runs_of(scene, **select):
     return [out(p) for p in sweep.run_paths(config, scene, **select)]
 
 
+def dataset(scene):
+    """The dataset collecting a scene's runs."""
+    return out(f"datasets/{scene}.nc")
+
+
 def logfile(rule, stem):
     return out(f"logs/{rule}/{stem}.log")
 
 
 def benchfile(rule, stem):
     return out(f"benchmarks/{rule}/{stem}.tsv")
+
+
+def stem(pattern):
+    """A file pattern's name without folder and extension: the log and benchmark name of its job."""
+    return os.path.splitext(os.path.basename(pattern))[0]
+
+
+def md_shell(scene):
+    """The command of an MD run of ``scripts/simulate.py SCENE`` (numba follows the job's threads)."""
+    return "NUMBA_NUM_THREADS={threads} {params.python} {params.simulate} " + scene + " {params.opts} --out {output} 2> {log}"
+
+
+#: scheduler requests of the cheap steps (runtime in minutes, memory in MB); an MD run's follow from its cost
+SMALL_JOB = {"runtime": 5, "mem_mb": 1000}  # a table, a figure, a fit
+MEDIUM_JOB = {"runtime": 10, "mem_mb": 2000}  # a dataset, the validation report
+
+#: the rules that compute (MD runs, hydrodynamic solutions): cluster jobs under an executor plugin.
+#: Every other rule runs where Snakemake runs (the Snakefile's localrules; docs/slurm.md). The MD
+#: run rules add themselves (md.smk).
+COMPUTE_RULES = {"run_restitution", "solve_leidenfrost", "leidenfrost_sweep", "solver_convergence"}
 
 
 def plot_options(figure):
@@ -144,12 +169,9 @@ def representative_runs(scene):
 
 #: the Leidenfrost sweeps that have values (each draws a figure)
 ACTIVE_SWEEPS = [name for name in sweep.LEIDENFROST_SWEEPS if sweep.leidenfrost_sweep(config, name)]
-FIGURES = [out(f"figures/{name}.{ext}") for name in
-           ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_oscillation",
-            *[f"leidenfrost_sweep_{s}" for s in ACTIVE_SWEEPS]) for ext in ("png", "pdf")]
-DATASETS = [out(f"datasets/{scene}.nc") for scene in ("eos", "cooling", "conduction", "leidenfrost")]
+DATASETS = [dataset(scene) for scene in ("eos", "cooling", "conduction", "leidenfrost")]
 #: the equilibrium (Einstein-Helfand) kappa is optional: Fig. 4 draws it when the config has a helfand section
-HELFAND = [out("datasets/helfand.nc")] if config.get("helfand") else []
+HELFAND = [dataset("helfand")] if config.get("helfand") else []
 DATASETS += HELFAND
 TABLES = [out(f"tables/{name}.{ext}") for name in
           ("eos", "cooling", "conduction", "leidenfrost", "kappa_fit", "error_vs_time", "leidenfrost_oscillation")

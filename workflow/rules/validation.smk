@@ -56,7 +56,6 @@ rule validation_report:
         fit_skips=(config.get("validation") or {}).get("fit_skips"),
     threads: 1
     resources:
-        runtime=10,
-        mem_mb=2000,
+        **MEDIUM_JOB,
     script:
         "../../scripts/validation_report.py"

@@ -52,35 +52,35 @@ def _wall_asym(d):
     return np.nan
 
 
-def cooling_table(ds, closures):
-    """Rescaled heat loss from Haff's t0 and from the dissipated energy against (32/pi^1.5) nu^2 g_l."""
+def _per_run(ds, scene, quantities, closure, closure_name, extra):
+    """One row per (run, quantity) of ``ds``: each quantity ``q`` with its error ``q_err`` against
+    ``closure(nu)``; ``extra(d, nu)`` gives the run's diagnostics shared by its rows."""
     rows = []
     for i in range(ds.sizes["run"]):
         d = ds.isel(run=i)
         nu = float(d["nu"])
-        cl = closures.heat_loss_rescaled(nu)
-        extra = {"I_gzb": float(closures.heat_loss_gzb_rescaled(nu)),
-                 "t0": float(d["t0"]), "t0_err": float(d["t0_err"]),
-                 "density_fluctuation_max": float(d.get("density_fluctuation_max", np.nan))}
-        rows.append(_row("cooling", "I_haff", d, d["I_haff"], d["I_haff_err"], cl, "Eq. 4", **extra))
-        rows.append(_row("cooling", "I_direct", d, d["I_direct"], d["I_direct_err"], cl, "Eq. 4", **extra))
+        cl = closure(nu)
+        more = extra(d, nu)
+        for q in quantities:
+            rows.append(_row(scene, q, d, d[q], d[f"{q}_err"], cl, closure_name, **more))
     return pd.DataFrame(rows)
+
+
+def cooling_table(ds, closures):
+    """Rescaled heat loss from Haff's t0 and from the dissipated energy against (32/pi^1.5) nu^2 g_l."""
+    return _per_run(ds, "cooling", ("I_haff", "I_direct"), closures.heat_loss_rescaled, "Eq. 4",
+                    lambda d, nu: {"I_gzb": float(closures.heat_loss_gzb_rescaled(nu)),
+                                   "t0": float(d["t0"]), "t0_err": float(d["t0_err"]),
+                                   "density_fluctuation_max": float(d.get("density_fluctuation_max", np.nan))})
 
 
 def conduction_table(walls, closures):
     """kappa at each wall and their mean against Eq. (5); ``walls`` from ``wallfit.kappa_wall_fits``."""
-    rows = []
-    for i in range(walls.sizes["run"]):
-        d = walls.isel(run=i)
-        nu = float(d["nu"])
-        cl = closures.kappa(nu)
-        extra = {"density_contrast": float(d.get("density_contrast", np.nan)),
-                 "kappa_spread": float(d["kappa_spread"]), "nu_bottom": float(d["nu_bottom"]),
-                 "nu_top": float(d["nu_top"]), "kappa_enskog": float(closures.kappa_enskog(nu)),
-                 "sign_ok": int(d["sign_ok"])}
-        for q in ("kappa", "kappa_bottom", "kappa_top"):
-            rows.append(_row("conduction", q, d, d[q], d[f"{q}_err"], cl, "Eq. 5", **extra))
-    return pd.DataFrame(rows)
+    return _per_run(walls, "conduction", ("kappa", "kappa_bottom", "kappa_top"), closures.kappa, "Eq. 5",
+                    lambda d, nu: {"density_contrast": float(d.get("density_contrast", np.nan)),
+                                   "kappa_spread": float(d["kappa_spread"]), "nu_bottom": float(d["nu_bottom"]),
+                                   "nu_top": float(d["nu_top"]), "kappa_enskog": float(closures.kappa_enskog(nu)),
+                                   "sign_ok": int(d["sign_ok"])})
 
 
 def leidenfrost_table(ds, hydros, paper_targets):

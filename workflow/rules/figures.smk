@@ -1,0 +1,70 @@
+# The figures (scripts/plot_figure.py <name>): one rule plot_<name> and one target rule per entry,
+# with its inputs, extra params and, where they differ from the name, its file (figures/<file>.png,
+# .pdf), caption (../report/<caption>.rst), report label, log name and target rule.
+# Options: plot_options(<name>), i.e. plots.common merged with plots.<name> of the config.
+
+FIGURE_RULES = {
+    "fig1": dict(input={"dataset": dataset("eos")}, label="Fig. 1"),
+    "fig2": dict(input={"dataset": dataset("cooling")}, label="Fig. 2"),
+    # only the drawn point's main run: `snakemake fig3` needs no other conduction run
+    "fig3": dict(input={"runs": runs_of("conduction", nu=config["conduction"]["fig3_nu"])[0]}, label="Fig. 3",
+                 params={"nu": config["conduction"]["fig3_nu"], "window": config["kappa_fit"]["window"],
+                         "skip": config["kappa_fit"]["skip"]}),
+    "fig4": dict(input={"walls": out("fits/kappa_walls.nc"), "fit": out("fits/kappa_fit.nc"), "helfand": HELFAND},
+                 label="Fig. 4"),
+    "fig5": dict(input={"runs": runs_of("leidenfrost", case="fig5"), "hydro": leidenfrost_hydro_of("fig5")},
+                 label="Fig. 5", params={"case": "fig5", "targets": paper_targets("fig5")}),
+    "fig6": dict(input={"runs": runs_of("leidenfrost", case=config["leidenfrost"]["snapshot_case"])[0]},
+                 label="Fig. 6"),
+    "fig7": dict(input={"runs": runs_of("leidenfrost", case="fig7"), "hydro": leidenfrost_hydro_of("fig7")},
+                 label="Fig. 7", params={"case": "fig7", "targets": paper_targets("fig7")}),
+    "error_vs_time": dict(input={"md_csv": out("error_vs_time/md.csv"), "solver_csv": out("error_vs_time/solver.csv")},
+                          label="Error vs run time", log="plot", target="fig_error_vs_time"),
+    # the cluster's oscillation: the main run of Fig. 5 and Fig. 7 against their hydrodynamic solutions
+    "oscillation": dict(input={"runs": oscillation_runs(), "hydro": oscillation_hydro()},
+                        params={"cases": ["fig5", "fig7"], "segments": config["leidenfrost"]["oscillation_segments"]},
+                        file="leidenfrost_oscillation", label="Leidenfrost oscillation", log="leidenfrost",
+                        target="fig_oscillation"),
+    # one figure per Leidenfrost sweep that has values (the sweep's rule: leidenfrost.smk)
+    "leidenfrost_sweep": dict(input={"dataset": out("sweeps/leidenfrost_{sweep}.nc")}, file="leidenfrost_sweep_{sweep}",
+                              label="Leidenfrost sweep over {sweep}", log="{sweep}", target="fig_sweeps",
+                              expand={"sweep": ACTIVE_SWEEPS}),
+}
+
+#: every figure file `all` makes (PNG and PDF)
+FIGURES = [out(f"figures/{file}.{ext}") for spec_name, spec in FIGURE_RULES.items()
+           for file in expand(spec.get("file", spec_name), **spec.get("expand", {})) for ext in ("png", "pdf")]
+
+for _name, _spec in FIGURE_RULES.items():
+    _file = _spec.get("file", _name)
+
+    rule:
+        name:
+            f"plot_{_name}"
+        input:
+            **_spec["input"],
+        output:
+            png=report(out(f"figures/{_file}.png"), caption=f"../report/{_spec.get('caption', _name)}.rst",
+                       category="Figures", labels={"figure": _spec["label"]}),
+            pdf=out(f"figures/{_file}.pdf"),
+        log:
+            logfile(f"plot_{_name}", _spec.get("log", _name)),
+        benchmark:
+            benchfile(f"plot_{_name}", _spec.get("log", _name))
+        params:
+            figure=_name,
+            **_spec.get("params", {}),
+            options=plot_options(_name),
+        threads: 1
+        resources:
+            **SMALL_JOB,
+        script:
+            "../../scripts/plot_figure.py"
+
+    # `snakemake fig4`: one figure and only what it needs
+    rule:
+        name:
+            _spec.get("target", _name)
+        input:
+            expand(out(f"figures/{_file}.png"), **_spec.get("expand", {})) if "expand" in _spec
+            else getattr(rules, f"plot_{_name}").output,
