@@ -78,9 +78,24 @@ def stem(pattern):
     return os.path.splitext(os.path.basename(pattern))[0]
 
 
-def md_shell(scene):
-    """The command of an MD run of ``scripts/simulate.py SCENE`` (numba follows the job's threads)."""
-    return "NUMBA_NUM_THREADS={threads} {params.python} {params.simulate} " + scene + " {params.opts} --out {output} 2> {log}"
+_MD_COMMANDS = {}
+
+
+def md_command(kind, scope):
+    """The shell command of rule ``run_<kind>``: ``scripts/simulate.py SCENE`` (numba follows the job's threads).
+
+    Snakemake evaluates a ``shell:`` expression twice: when the rule is defined and again when its job
+    runs, inside a function whose argument ``rule`` is the rule's name. In md.smk's loop the second
+    evaluation would see the loop variable's last value, so then (``scope``, the caller's ``locals()``,
+    holds ``rule``) the command is the one recorded under the rule's name at definition.
+    """
+    name = scope.get("rule")
+    if isinstance(name, str) and name in _MD_COMMANDS:
+        return _MD_COMMANDS[name]
+    scene = sweep.SCENE_OF.get(kind, kind)
+    cmd = "NUMBA_NUM_THREADS={threads} {params.python} {params.simulate} " + scene + " {params.opts} --out {output} 2> {log}"
+    _MD_COMMANDS[f"run_{kind}"] = cmd
+    return cmd
 
 
 #: scheduler requests of the cheap steps (runtime in minutes, memory in MB); an MD run's follow from its cost

@@ -46,7 +46,7 @@ for _kind, _priority in MD_RUNS.items():
             runtime=md_runtime(_kind),
             mem_mb=md_mem,
         shell:
-            md_shell(sweep.SCENE_OF.get(_kind, _kind))
+            md_command(_kind, locals())
 
 
 for _scene, _extra in DATASET_RULES.items():
