@@ -1,4 +1,4 @@
-# Tiny configuration for the tests (tests/test_workflow*.py) and CI: every rule,
+# Tiny configuration for the tests (tests/workflow/) and CI: every rule,
 # figure, dataset and table is produced end to end in a few minutes on 2 cores.
 # Sizes are far too small for physics; this config checks the machinery only.
 # The Leidenfrost cases use a small R (so that a few hundred disks fill a box

@@ -213,7 +213,7 @@ def test_cli(tmp_path):
     import importlib.util
     import xarray as xr
     spec = importlib.util.spec_from_file_location(
-        "solve_leidenfrost_cli", os.path.join(os.path.dirname(__file__), "..", "scripts", "solve_leidenfrost.py"))
+        "solve_leidenfrost_cli", os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "solve_leidenfrost.py"))
     cli = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(cli)
     out = tmp_path / "prof.nc"

@@ -122,7 +122,7 @@ def test_sweep_makes_helfand_runs_only_when_configured():
     import os
 
     from granular.analysis import config_check, configs, sweep
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/unit/ -> repo
     c = configs.load(os.path.join(root, "config", "config.yaml"))  # with the schema's defaults
     h = c["helfand"]
     paths = sweep.run_paths(c, "helfand")

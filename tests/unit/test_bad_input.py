@@ -18,7 +18,7 @@ from granular.engine.initial import triangular
 from granular.scenes import ParameterError, make_scene
 from granular.scenes import runner
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/unit/ -> repo
 SIMULATE = os.path.join(ROOT, "scripts", "simulate.py")
 SHORT = dict(collisions=4, equilibrate=2, blocks=4, samples=4)  # eos needs >= 16 samples
 EOS_ARGS = ["eos", "--nu", "0.7", "--N", "100", "--collisions", "4", "--equilibrate", "2", "--blocks", "4",

@@ -11,7 +11,7 @@ from granular import closures
 from granular.scenes import ParameterError, make_scene
 from granular.scenes.runner import run_scene
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/unit/ -> repo
 SIMULATE = os.path.join(ROOT, "scripts", "simulate.py")
 
 

@@ -17,7 +17,7 @@ import pytest
 import xarray as xr
 import yaml
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/workflow/ -> repo
 SNAKEFILE = os.path.join(REPO, "Snakefile")
 CONFIGS = {name: os.path.join(REPO, "config", f"{name}.yaml") for name in ("config", "paper", "tiny")}
 
@@ -278,3 +278,14 @@ def test_plot_option_change_reruns_only_the_plot(tiny_run):
     jobs = job_counts(res.stdout)
     assert not any(r.startswith("run_") for r in jobs), jobs
     assert {"fit_kappa", "plot_fig3", "plot_fig4"} <= set(jobs), jobs
+
+
+@pytest.mark.slow
+def test_validation_report_reruns_only_for_the_config_it_reads(tiny_run):
+    # the report's params are the config parts it uses: a plot option leaves it alone
+    cfg = write_config(tiny_run / "plotopt_report.yaml", **{"plots.fig7": {"logT": False, "inset": True}})
+    res = snakemake(tiny_run, "validation", "-n", "--configfile", cfg)
+    assert res.returncode == 0 and "validation_report" not in job_counts(res.stdout), res.stdout
+    cfg = write_config(tiny_run / "fitwindows.yaml", **{"validation.fit_windows": [0.2, 0.25]})
+    res = snakemake(tiny_run, "validation", "-n", "--configfile", cfg)
+    assert job_counts(res.stdout) == {"validation_report": 1, "validation": 1}, res.stdout

@@ -1,0 +1,93 @@
+"""Unit tests of the plotting package on small synthetic datasets: each figure function writes its
+files, labels its axes, and draws the MD points where the data put them."""
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+from granular import closures
+from granular.analysis.runio import NU_C
+from granular.plotting import cooling, eos, style, validation
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures the plotting functions save (inspected before they are closed)."""
+    figures = []
+    save = style.save
+
+    def keep(fig, paths, dpi=150):
+        figures.append(fig)
+        save(fig, paths, dpi)
+
+    monkeypatch.setattr(style, "save", keep)
+    monkeypatch.setattr(validation, "save", keep)  # imported by name there
+    return figures
+
+
+def _dataset(nu, **columns):
+    """A collected dataset (dim ``run``) with the coordinates and costs every scene's has."""
+    n = len(nu)
+    data = {"nu": ("run", np.asarray(nu, float)), "g": ("run", np.zeros(n)),
+            "collisions": ("run", np.full(n, 1e6)), "cpu_seconds": ("run", np.ones(n))}
+    data.update({k: ("run", np.asarray(v, float)) for k, v in columns.items()})
+    return xr.Dataset(data)
+
+
+def _written(paths):
+    for p in paths:
+        assert p.exists() and p.stat().st_size > 0, p
+    png = [p for p in paths if p.suffix == ".png"]
+    assert all(p.read_bytes()[:8] == PNG_MAGIC for p in png)
+    assert not list(paths[0].parent.glob("*.tmp*")), "a temporary file was left behind"
+
+
+def _labelled(ax):
+    assert ax.get_xlabel().strip() and ax.get_ylabel().strip()
+
+
+def test_fig1_on_the_closure_puts_the_md_points_on_the_eq12_curve(tmp_path, drawn):
+    nu = np.array([0.80, 0.85, 0.89])
+    ds = _dataset(nu, nu_bulk=nu, nu_bulk_err=np.zeros(3), Z=closures.Z(nu), Z_err=0.01 * closures.Z(nu))
+    paths = [tmp_path / "fig1.png", tmp_path / "fig1.pdf"]
+    pts = eos.plot_fig1(ds, closures, {"width": 4.0, "height": 3.0}, [str(p) for p in paths], dpi=40)
+    _written(paths)
+    (fig,) = drawn
+    (ax,) = fig.axes
+    _labelled(ax)
+    gap = NU_C - nu
+    # the figure's coordinates: ln(nu_c - nu) against P (nu_c - nu) at T = 1; data on Eqs. 1-2 lie on its curve
+    assert pts["x"].to_numpy() == pytest.approx(np.log(gap))
+    assert pts["y"].to_numpy() == pytest.approx(closures.pressure(nu, 1.0) * gap)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "MD (virial)" in labels and "Eqs. (1)-(2)" in labels
+
+
+def test_fig2_combines_seeds_and_labels_its_axes(tmp_path, drawn):
+    nu = np.array([0.80, 0.80, 0.88])
+    i4 = closures.heat_loss_rescaled(nu)
+    ds = _dataset(nu, I_haff=i4 * [0.99, 1.01, 1.0], I_haff_err=0.01 * i4, I_direct=i4, I_direct_err=0.01 * i4,
+                  r=np.full(3, 0.99999))
+    paths = [tmp_path / "fig2.png"]
+    haff, direct = cooling.plot_fig2(ds, closures, {}, [str(p) for p in paths], dpi=40)
+    _written(paths)
+    _labelled(drawn[0].axes[0])
+    assert list(haff["nu"]) == [0.80, 0.88] and list(haff["n_replicas"]) == [2, 1]  # seeds of a point combined
+    assert haff["y"].iloc[0] == pytest.approx(float(closures.heat_loss_rescaled(0.80)) * (NU_C - 0.80))
+    assert "r = 0.99999" in drawn[0].axes[0].get_title()
+
+
+def test_finite_size_figure_has_two_labelled_log_panels_and_copes_with_no_runs(tmp_path, drawn):
+    eos_fs = pd.DataFrame({"nu": [0.88, 0.88], "N": [200, 800], "Z": [10.0, 10.1], "Z_err": [0.05, 0.04],
+                           "dev_ref": [-0.01, 0.0]})
+    out = validation.plot_finite_size(eos_fs, None, [str(tmp_path / "fs.png")], dpi=40)
+    _written([tmp_path / "fs.png"])
+    assert out == [str(tmp_path / "fs.png")]
+    left, right = drawn[0].axes
+    for ax in (left, right):
+        _labelled(ax)
+        assert ax.get_xscale() == "log"
+    assert [int(t) for t in left.get_xticks()] == [200, 800]
+    assert "no finite-size runs" in [t.get_text() for t in right.texts]
