@@ -157,7 +157,7 @@ class Report:
         return path
 
 
-def header(rep, args):
+def header(args):
     return ["# Validation report\n",
             f"Made by `snakemake --cores 2 validation` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M}"
             f" UTC (`python scripts/validation_report.py ... --out {args.out} --tables {args.tables}`: the full "
@@ -523,7 +523,7 @@ def main(argv=None):
         if not getattr(args, name):
             raise SystemExit(f"validation_report: {_option(name)} needs at least one run file")
     rep = Report(args.tables, args.window, args.skip)
-    md = header(rep, args)
+    md = header(args)
     lines, eos_fs = eos_section(rep, args.eos, args.eos_finite_size, args.eos_walls)
     md += lines
     lines, cool_main = cooling_section(rep, args.cooling, args.cooling_equilibrium)
