@@ -36,7 +36,7 @@ OUT = config["results"]
 PYTHON = sys.executable
 SIMULATE = os.path.join(workflow.basedir, "scripts", "simulate.py")
 SOLVE = os.path.join(workflow.basedir, "scripts", "solve_leidenfrost.py")
-MD_THREADS = int(config["md"].get("threads", 1))
+MD_THREADS = int(config["md"]["threads"])
 
 
 wildcard_constraints:
@@ -60,12 +60,52 @@ def runs_of(scene, **select):
     return [out(p) for p in sweep.run_paths(config, scene, **select)]
 
 
+def dataset(scene):
+    """The dataset collecting a scene's runs."""
+    return out(f"datasets/{scene}.nc")
+
+
 def logfile(rule, stem):
     return out(f"logs/{rule}/{stem}.log")
 
 
 def benchfile(rule, stem):
     return out(f"benchmarks/{rule}/{stem}.tsv")
+
+
+def stem(pattern):
+    """A file pattern's name without folder and extension: the log and benchmark name of its job."""
+    return os.path.splitext(os.path.basename(pattern))[0]
+
+
+_MD_COMMANDS = {}
+
+
+def md_command(kind, scope):
+    """The shell command of rule ``run_<kind>``: ``scripts/simulate.py SCENE`` (numba follows the job's threads).
+
+    Snakemake evaluates a ``shell:`` expression twice: when the rule is defined and again when its job
+    runs, inside a function whose argument ``rule`` is the rule's name. In md.smk's loop the second
+    evaluation would see the loop variable's last value, so then (``scope``, the caller's ``locals()``,
+    holds ``rule``) the command is the one recorded under the rule's name at definition.
+    """
+    name = scope.get("rule")
+    if isinstance(name, str) and name in _MD_COMMANDS:
+        return _MD_COMMANDS[name]
+    scene = sweep.SCENE_OF.get(kind, kind)
+    cmd = "NUMBA_NUM_THREADS={threads} {params.python} {params.simulate} " + scene + " {params.opts} --out {output} 2> {log}"
+    _MD_COMMANDS[f"run_{kind}"] = cmd
+    return cmd
+
+
+#: scheduler requests of the cheap steps (runtime in minutes, memory in MB); an MD run's follow from its cost
+SMALL_JOB = {"runtime": 5, "mem_mb": 1000}  # a table, a figure, a fit
+MEDIUM_JOB = {"runtime": 10, "mem_mb": 2000}  # a dataset, the validation report
+
+#: the rules that compute (MD runs, hydrodynamic solutions): cluster jobs under an executor plugin.
+#: Every other rule runs where Snakemake runs (the Snakefile's localrules; docs/slurm.md). The MD
+#: run rules add themselves (md.smk).
+COMPUTE_RULES = {"run_restitution", "solve_leidenfrost", "leidenfrost_sweep", "solver_convergence"}
 
 
 def plot_options(figure):
@@ -95,7 +135,7 @@ def md_options(scene):
 def leidenfrost_hydro_of(case=None):
     """Hydrodynamic solution files, one per Leidenfrost run (in run order)."""
     sel = {} if case is None else {"case": case}
-    return [out(p.replace("runs/leidenfrost/", "hydro/")) for p in sweep.run_paths(config, "leidenfrost", **sel)]
+    return [out(p) for p in sweep.hydro_paths(config, **sel)]
 
 
 def leidenfrost_cases():
@@ -114,16 +154,22 @@ def sweep_params(name, key):
         other = sweep.LEIDENFROST_SWEEPS[name]
         return {other: sw[other], "f": sw["f"]}
     if key == "hydro_points":
-        return int(sw.get("hydro_points", 24))
+        return int(sw["hydro_points"])
     return sw[key]
 
 
+def _oscillation_records():
+    """The main run of Fig. 5 and of Fig. 7 (first t_c, first seed)."""
+    return [sweep.run_records(config, "leidenfrost", case=c, tc=config["leidenfrost"]["cases"][c]["tc"][0])[0]
+            for c in ("fig5", "fig7")]
+
+
 def oscillation_runs():
-    return [runs_of("leidenfrost", case=c, tc=config["leidenfrost"]["cases"][c]["tc"][0])[0] for c in ("fig5", "fig7")]
+    return [out(run.path) for run in _oscillation_records()]
 
 
 def oscillation_hydro():
-    return [p.replace(out("runs/leidenfrost/"), out("hydro/")) for p in oscillation_runs()]
+    return [out(run.hydro) for run in _oscillation_records()]
 
 
 def representative_runs(scene):
@@ -138,12 +184,9 @@ def representative_runs(scene):
 
 #: the Leidenfrost sweeps that have values (each draws a figure)
 ACTIVE_SWEEPS = [name for name in sweep.LEIDENFROST_SWEEPS if sweep.leidenfrost_sweep(config, name)]
-FIGURES = [out(f"figures/{name}.{ext}") for name in
-           ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_oscillation",
-            *[f"leidenfrost_sweep_{s}" for s in ACTIVE_SWEEPS]) for ext in ("png", "pdf")]
-DATASETS = [out(f"datasets/{scene}.nc") for scene in ("eos", "cooling", "conduction", "leidenfrost")]
+DATASETS = [dataset(scene) for scene in ("eos", "cooling", "conduction", "leidenfrost")]
 #: the equilibrium (Einstein-Helfand) kappa is optional: Fig. 4 draws it when the config has a helfand section
-HELFAND = [out("datasets/helfand.nc")] if config.get("helfand") else []
+HELFAND = [dataset("helfand")] if config.get("helfand") else []
 DATASETS += HELFAND
 TABLES = [out(f"tables/{name}.{ext}") for name in
           ("eos", "cooling", "conduction", "leidenfrost", "kappa_fit", "error_vs_time", "leidenfrost_oscillation")
