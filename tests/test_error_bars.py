@@ -106,3 +106,15 @@ def test_rate_error_of_a_pure_walk_is_the_block_error():
         rates.append((c[-1] - c[0]) / t[-1])
         errs.append(rate_error(t, c)[0])
     assert np.mean(errs) == pytest.approx(np.std(rates, ddof=1), rel=0.2)
+
+
+def test_rate_per_block_is_each_blocks_slope_per_unit():
+    from granular.scenes.stats import rate_per_block, split_blocks
+
+    # a counter growing at 2 per unit time over [0, 5) and 7 per unit time after, sampled unevenly
+    t = np.array([0.0, 1.0, 2.5, 5.0, 6.0, 9.0])
+    c = np.where(t < 5.0, 2.0 * t, 10.0 + 7.0 * (t - 5.0))
+    blocks = split_blocks(len(t) - 1, 2)  # samples (0, 3] and (3, 5]
+    assert blocks == [(0, 3), (3, 5)]
+    assert rate_per_block(t, c, blocks) == pytest.approx([2.0, 7.0], rel=1e-14)
+    assert rate_per_block(t, c, blocks, per=4.0) == pytest.approx([0.5, 1.75], rel=1e-14)

@@ -51,6 +51,8 @@ already computes, and no kernel without the flag pays for them.
 Walls: index 0 = x low, 1 = x high, 2 = y low, 3 = y high. A disk touches the
 wall at x = 0 when its centre is at x = 1/2. Gravity, when on, is -g along y.
 """
+from collections import namedtuple
+
 import numba as nb
 import numpy as np
 
@@ -148,10 +150,32 @@ def rise_time(h, vy, g):
     return 2.0 * h / (vy + np.sqrt(disc))
 
 
+#: The simulation state the kernels read and write, one object instead of thirty arguments.
+#: ``HardDiskSystem`` owns the arrays and packs them (``HardDiskSystem.state``); numba compiles
+#: a named tuple to a plain struct, so a field costs what the array argument cost before.
+#: Particle arrays: position and velocity at the particle's own clock ``tl``; ``tlast`` last
+#: collision (TC model), ``tv`` start of the current flight (Helfand moment), ``cnt`` trajectory
+#: counter; list centre (``cx0``, ``cy0``), shell half-width ``sh``, neighbour lists (``nl``,
+#: ``nl_n``); predicted event: partner ``ev_p``, kind, direction (shell side / wall), partner's
+#: counter ``ev_pc``. Calendar: tournament tree (``tree_t``, ``tree_i``) over ``P`` leaves.
+#: Grid of list centres: ``cell_of``, ``slot`` (index in the cell), ``cell_n``, ``cell_list``,
+#: ``cell_smax`` (upper bound of the members' shells), ``ncx`` x ``ncy`` cells. ``prm``
+#: parameters (P_*), ``acc`` accumulators (A_*), ``ctr`` counters (C_*), ``rng`` wall random numbers.
+State = namedtuple("State", (
+    "x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt",
+    "cx0", "cy0", "sh", "nl", "nl_n",
+    "ev_p", "ev_kind", "ev_dir", "ev_pc",
+    "tree_t", "tree_i", "P",
+    "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "ncx", "ncy",
+    "prm", "acc", "ctr", "rng"))
+
+
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def tree_set(tree_t, tree_i, P, p, t):
+def tree_set(st, p, t):
     """Give particle p the event time t and restore the tree above its leaf."""
-    node = P + p
+    tree_t = st.tree_t
+    tree_i = st.tree_i
+    node = st.P + p
     tree_t[node] = t
     node >>= 1
     while node > 0:
@@ -171,25 +195,29 @@ def tree_set(tree_t, tree_i, P, p, t):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def advance(i, t, x, y, vx, vy, tl, g, grav):
-    dt = t - tl[i]
-    x[i] += vx[i] * dt
+def advance(i, t, st, grav):
+    """Move particle i along its trajectory to time t (its own clock becomes t)."""
+    dt = t - st.tl[i]
+    st.x[i] += st.vx[i] * dt
     if grav:
-        y[i] += (vy[i] - 0.5 * g * dt) * dt
-        vy[i] -= g * dt
+        g = st.prm[P_G]
+        st.y[i] += (st.vy[i] - 0.5 * g * dt) * dt
+        st.vy[i] -= g * dt
     else:
-        y[i] += vy[i] * dt
-    tl[i] = t
+        st.y[i] += st.vy[i] * dt
+    st.tl[i] = t
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def close_flight(k, t, vx, vy, tv, acc):
+def close_flight(k, t, st):
     """Add particle k's finished straight flight (tv[k] .. t) to the kinetic energy moment."""
+    vx = st.vx
+    vy = st.vy
     e = 0.5 * (vx[k] * vx[k] + vy[k] * vy[k])
-    dt = t - tv[k]
-    acc[A_HELFAND_KIN_X] += e * vx[k] * dt
-    acc[A_HELFAND_KIN_Y] += e * vy[k] * dt
-    tv[k] = t
+    dt = t - st.tv[k]
+    st.acc[A_HELFAND_KIN_X] += e * vx[k] * dt
+    st.acc[A_HELFAND_KIN_Y] += e * vy[k] * dt
+    st.tv[k] = t
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -203,32 +231,65 @@ def min_image(d, L, periodic):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-            tree_t, tree_i, P, prm, perx, pery, grav):
+def wrap_into_box(v, L):
+    """A coordinate that has crossed a periodic edge (by less than L) back into [0, L)."""
+    if v >= L:
+        return v - L
+    if v < 0.0:
+        return v + L
+    return v
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def axis_cell(k, n, periodic):
+    """Cell k along an axis of n cells, wrapped if the axis is periodic; -1 beyond a wall."""
+    if k < 0 or k >= n:
+        if not periodic:
+            return -1
+        return (k + n) % n
+    return k
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def cell_around(c, o, ncx, ncy, perx, pery):
+    """The o-th (0..8) cell of the 3 x 3 block centred on cell c; -1 where it lies beyond a wall."""
+    kx = axis_cell(c % ncx + o % 3 - 1, ncx, perx)
+    ky = axis_cell(c // ncx + o // 3 - 1, ncy, pery)
+    if kx < 0 or ky < 0:
+        return -1
+    return ky * ncx + kx
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def predict(i, tnow, st, perx, pery, grav):
     """Predict particle i's next event (i is at time tnow) and offer pair events to its neighbours."""
+    x, y, vx, vy, tl = st.x, st.y, st.vx, st.vy, st.tl
+    prm = st.prm
     Lx = prm[P_LX]
     Ly = prm[P_LY]
     g = prm[P_G]
-    s = sh[i]
+    s = st.sh[i]
+    cxi = st.cx0[i]
+    cyi = st.cy0[i]
     xi = x[i]
     yi = y[i]
     vxi = vx[i]
     vyi = vy[i]
 
     # leaving the shell box around the list centre (x: straight line; y: parabola under gravity)
-    best, side = linear_exit(xi, vxi, cx0[i] - s, cx0[i] + s)
+    best, side = linear_exit(xi, vxi, cxi - s, cxi + s)
     bkind = EV_SHELL
     bdir = side
     if grav:
-        t_up = rise_time(cy0[i] + s - yi, vyi, g)
+        t_up = rise_time(cyi + s - yi, vyi, g)
         if t_up < INF:
             ty = t_up
             sy = 3
         else:
-            ty = fall_time(yi - (cy0[i] - s), vyi, g)
+            ty = fall_time(yi - (cyi - s), vyi, g)
             sy = 2
     else:
-        ty, sy = linear_exit(yi, vyi, cy0[i] - s, cy0[i] + s)
+        ty, sy = linear_exit(yi, vyi, cyi - s, cyi + s)
         sy += 2
     if ty < best:
         best = ty
@@ -238,8 +299,8 @@ def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev
     # walls: a wall beyond the shell box cannot be reached before the shell exit, so only
     # particles whose shell box reaches within WALL_MARGIN of a wall pay for its (parabolic) root
     if not perx:
-        near_lo = cx0[i] - s <= 0.5 + WALL_MARGIN
-        near_hi = cx0[i] + s >= Lx - 0.5 - WALL_MARGIN
+        near_lo = cxi - s <= 0.5 + WALL_MARGIN
+        near_hi = cxi + s >= Lx - 0.5 - WALL_MARGIN
         if near_lo or near_hi:
             tw, side = linear_exit(xi, vxi, 0.5, Lx - 0.5)
             if side >= 0 and tw <= best:
@@ -247,8 +308,8 @@ def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev
                 bkind = EV_WALL
                 bdir = side
     if not pery:
-        near_lo = cy0[i] - s <= 0.5 + WALL_MARGIN
-        near_hi = cy0[i] + s >= Ly - 0.5 - WALL_MARGIN
+        near_lo = cyi - s <= 0.5 + WALL_MARGIN
+        near_hi = cyi + s >= Ly - 0.5 - WALL_MARGIN
         if grav:
             if near_lo:
                 tw = fall_time(yi - 0.5, vyi, g)
@@ -269,8 +330,11 @@ def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev
                 bkind = EV_WALL
                 bdir = 2 + side
 
-    for q in range(nl_n[i]):
-        j = nl[i, q]
+    P = st.P
+    tree_t = st.tree_t
+    cnt = st.cnt
+    for q in range(st.nl_n[i]):
+        j = st.nl[i, q]
         dtj = tnow - tl[j]
         if grav:
             vyj = vy[j] - g * dtj
@@ -289,19 +353,19 @@ def predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev
                 bp = j
             tc = tnow + dt
             if tc < tree_t[P + j]:
-                ev_kind[j] = EV_PAIR
-                ev_p[j] = i
-                ev_pc[j] = cnt[i]
-                tree_set(tree_t, tree_i, P, j, tc)
+                st.ev_kind[j] = EV_PAIR
+                st.ev_p[j] = i
+                st.ev_pc[j] = cnt[i]
+                tree_set(st, j, tc)
 
     if bkind == EV_PAIR:
-        ev_p[i] = bp
-        ev_pc[i] = cnt[bp]
+        st.ev_p[i] = bp
+        st.ev_pc[i] = cnt[bp]
     else:
-        ev_p[i] = -1
-    ev_kind[i] = bkind
-    ev_dir[i] = bdir
-    tree_set(tree_t, tree_i, P, i, tnow + best)
+        st.ev_p[i] = -1
+    st.ev_kind[i] = bkind
+    st.ev_dir[i] = bdir
+    tree_set(st, i, tnow + best)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -322,8 +386,7 @@ def _gap(o, f, w):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def link_neighbours(i, cx0, cy0, sh, nl, nl_n, cell_of, cell_n, cell_list, cell_smax, ncx, ncy, prm, perx, pery,
-                    only_higher):
+def link_neighbours(i, st, perx, pery, only_higher):
     """Add every j with |c_i - c_j| < 1 + sqrt(2) (s_i + s_j) to both lists.
 
     The cells are at least as wide as the base list radius; with larger shells the search
@@ -332,6 +395,10 @@ def link_neighbours(i, cx0, cy0, sh, nl, nl_n, cell_of, cell_n, cell_list, cell_
     ``only_higher``: add only j > i (used once for all particles at start-up).
     Returns False if a list overflows.
     """
+    cx0, cy0, sh, nl, nl_n = st.cx0, st.cy0, st.sh, st.nl, st.nl_n
+    cell_n, cell_list, cell_smax = st.cell_n, st.cell_list, st.cell_smax
+    ncx, ncy = st.ncx, st.ncy
+    prm = st.prm
     Lx = prm[P_LX]
     Ly = prm[P_LY]
     wx = prm[P_WX]
@@ -341,24 +408,20 @@ def link_neighbours(i, cx0, cy0, sh, nl, nl_n, cell_of, cell_n, cell_list, cell_
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
     cap = nl.shape[1]
-    c = cell_of[i]
+    c = st.cell_of[i]
     kx0 = c % ncx
     ky0 = c // ncx
     fx = min(max(cx0[i] - kx0 * wx, 0.0), wx)
     fy = min(max(cy0[i] - ky0 * wy, 0.0), wy)
     for oy in range(-my, my + 1):
-        ky = ky0 + oy
-        if ky < 0 or ky >= ncy:
-            if not pery:
-                continue
-            ky = (ky + ncy) % ncy
+        ky = axis_cell(ky0 + oy, ncy, pery)
+        if ky < 0:
+            continue
         gy = _gap(oy, fy, wy)
         for ox in range(-mx, mx + 1):
-            kx = kx0 + ox
-            if kx < 0 or kx >= ncx:
-                if not perx:
-                    continue
-                kx = (kx + ncx) % ncx
+            kx = axis_cell(kx0 + ox, ncx, perx)
+            if kx < 0:
+                continue
             cc = ky * ncx + kx
             gx = _gap(ox, fx, wx)
             rc = 1.0 + SQRT2 * (si + cell_smax[cc])
@@ -382,7 +445,7 @@ def link_neighbours(i, cx0, cy0, sh, nl, nl_n, cell_of, cell_n, cell_list, cell_
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def choose_shell(c, cell_n, ncx, ncy, prm, perx, pery):
+def choose_shell(c, st, perx, pery):
     """Shell half-width for a list centre in cell c, from the number density of list centres
     in the 3 x 3 cells around it.
 
@@ -392,27 +455,17 @@ def choose_shell(c, cell_n, ncx, ncy, prm, perx, pery):
     best; in a dilute gas a particle crosses many shells per free path, so its shell grows
     until the list would hold ``P_LIST_TARGET`` particles, up to ``P_SHELL_MAX``.
     """
+    prm = st.prm
     s0 = prm[P_SHELL]
     smax = prm[P_SHELL_MAX]
     if smax <= s0:
         return s0
-    kx0 = c % ncx
-    ky0 = c // ncx
     count = 0
     ncell = 0
-    for oy in range(-1, 2):
-        ky = ky0 + oy
-        if ky < 0 or ky >= ncy:
-            if not pery:
-                continue
-            ky = (ky + ncy) % ncy
-        for ox in range(-1, 2):
-            kx = kx0 + ox
-            if kx < 0 or kx >= ncx:
-                if not perx:
-                    continue
-                kx = (kx + ncx) % ncx
-            count += cell_n[ky * ncx + kx]
+    for o in range(9):
+        cc = cell_around(c, o, st.ncx, st.ncy, perx, pery)
+        if cc >= 0:
+            count += st.cell_n[cc]
             ncell += 1
     n = count / (ncell * prm[P_WX] * prm[P_WY])
     if n <= 0.0:
@@ -422,9 +475,44 @@ def choose_shell(c, cell_n, ncx, ncy, prm, perx, pery):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def rebuild(i, x, y, cx0, cy0, sh, nl, nl_n, cell_of, slot, cell_n, cell_list, cell_smax, ncx, ncy, prm,
-            perx, pery):
-    """New list centre at i's position, a new shell, new neighbour lists; returns an error code or 0."""
+def move_to_cell(i, nc, st):
+    """File particle i's list centre under cell nc (from its old cell); returns an error code or 0."""
+    cell_n, cell_list, slot = st.cell_n, st.cell_list, st.slot
+    c = st.cell_of[i]
+    if nc == c:
+        return 0
+    sl = slot[i]
+    last = cell_list[c, cell_n[c] - 1]
+    cell_list[c, sl] = last
+    slot[last] = sl
+    cell_n[c] -= 1
+    if cell_n[nc] >= cell_list.shape[1]:
+        return ERR_CELL_FULL
+    cell_list[nc, cell_n[nc]] = i
+    slot[i] = cell_n[nc]
+    cell_n[nc] += 1
+    st.cell_of[i] = nc
+    return 0
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def centre_list(i, st, perx, pery):
+    """Put particle i's list centre at its position, first brought back into the box across a
+    periodic edge it may have crossed since its last rebuild (or the grid would file it in the
+    wrong cell)."""
+    if perx:
+        st.x[i] = wrap_into_box(st.x[i], st.prm[P_LX])
+    if pery:
+        st.y[i] = wrap_into_box(st.y[i], st.prm[P_LY])
+    st.cx0[i] = st.x[i]
+    st.cy0[i] = st.y[i]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def rebuild(i, st, perx, pery):
+    """Shell-exit event: new list centre at i's position, a new shell, new neighbour lists;
+    returns an error code or 0."""
+    nl, nl_n, prm = st.nl, st.nl_n, st.prm
     # take i out of its old neighbours' lists
     for q in range(nl_n[i]):
         j = nl[i, q]
@@ -435,76 +523,159 @@ def rebuild(i, x, y, cx0, cy0, sh, nl, nl_n, cell_of, slot, cell_n, cell_list, c
                 nl_n[j] = n - 1
                 break
     nl_n[i] = 0
-    if perx:
-        if x[i] >= prm[P_LX]:
-            x[i] -= prm[P_LX]
-        elif x[i] < 0.0:
-            x[i] += prm[P_LX]
-    if pery:
-        if y[i] >= prm[P_LY]:
-            y[i] -= prm[P_LY]
-        elif y[i] < 0.0:
-            y[i] += prm[P_LY]
-    cx0[i] = x[i]
-    cy0[i] = y[i]
-    c = cell_of[i]
-    nc = cell_index(cx0[i], cy0[i], ncx, ncy, prm[P_WX], prm[P_WY])
-    if nc != c:
-        sl = slot[i]
-        last = cell_list[c, cell_n[c] - 1]
-        cell_list[c, sl] = last
-        slot[last] = sl
-        cell_n[c] -= 1
-        if cell_n[nc] >= cell_list.shape[1]:
-            return ERR_CELL_FULL
-        cell_list[nc, cell_n[nc]] = i
-        slot[i] = cell_n[nc]
-        cell_n[nc] += 1
-        cell_of[i] = nc
-    sh[i] = choose_shell(nc, cell_n, ncx, ncy, prm, perx, pery)
+    centre_list(i, st, perx, pery)
+    nc = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, prm[P_WX], prm[P_WY])
+    err = move_to_cell(i, nc, st)
+    if err != 0:
+        return err
+    st.sh[i] = choose_shell(nc, st, perx, pery)
     # the bound only grows between full rebuilds (a stale bound costs a look, never a pair)
-    if sh[i] > cell_smax[nc]:
-        cell_smax[nc] = sh[i]
-    if not link_neighbours(i, cx0, cy0, sh, nl, nl_n, cell_of, cell_n, cell_list, cell_smax, ncx, ncy, prm,
-                           perx, pery, False):
+    if st.sh[i] > st.cell_smax[nc]:
+        st.cell_smax[nc] = st.sh[i]
+    if not link_neighbours(i, st, perx, pery, False):
         return ERR_LIST_FULL
     return 0
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def tc_restitution(i, j, t, st):
+    """The TC model's restitution for the pair (i, j) colliding at t: elastic when either
+    collided less than t_c ago (that is what stops inelastic collapse); r otherwise.
+    Records t as the last collision of both."""
+    tlast = st.tlast
+    rr = st.prm[P_R]
+    if t - tlast[i] < st.prm[P_TC] or t - tlast[j] < st.prm[P_TC]:
+        rr = 1.0
+        st.ctr[C_TC_ELASTIC] += 1
+    tlast[i] = t
+    tlast[j] = t
+    return rr
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
+    """Collide i (already at t) with j at time t; both trajectories count as changed.
+
+    A pair overlapping by round-off and receding is left alone (no momentum exchange).
+    """
+    x, y, vx, vy, acc = st.x, st.y, st.vx, st.vy, st.acc
+    advance(j, t, st, grav)
+    dx = min_image(x[j] - x[i], st.prm[P_LX], perx)
+    dy = min_image(y[j] - y[i], st.prm[P_LY], pery)
+    inv = 1.0 / np.sqrt(dx * dx + dy * dy)
+    nx = dx * inv
+    ny = dy * inv
+    # the sign test is pair_time's own (d . dv), so a pair predicted to touch now, overlapping
+    # by round-off and approaching by round-off, collides instead of being re-predicted
+    # at the same instant for ever (a hang seen in inelastic collapse)
+    vn = ((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) * inv
+    if vn < 0.0:
+        rr = tc_restitution(i, j, t, st) if tcon else st.prm[P_R]
+        a = 0.5 * (1.0 + rr) * vn
+        if mom:
+            close_flight(i, t, st)
+            close_flight(j, t, st)
+            e_i = 0.5 * (vx[i] * vx[i] + vy[i] * vy[i])
+        vx[i] += a * nx
+        vy[i] += a * ny
+        vx[j] -= a * nx
+        vy[j] -= a * ny
+        acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
+        if mom:
+            # r_i - r_j = -(dx, dy); dp_i = a (nx, ny)
+            acc[A_VIRIAL_XX] -= dx * a * nx
+            acc[A_VIRIAL_YY] -= dy * a * ny
+            de_i = 0.5 * (vx[i] * vx[i] + vy[i] * vy[i]) - e_i
+            acc[A_HELFAND_COL_X] -= dx * de_i
+            acc[A_HELFAND_COL_Y] -= dy * de_i
+        st.ctr[C_PAIR] += 1
+    st.cnt[i] += 1
+    st.cnt[j] += 1
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
+    """Particle i (at t) meets wall ev_dir[i]: mirrored (elastic) or re-emitted with a
+    normal speed from the flux-weighted Maxwellian of the wall's temperature (thermal;
+    ``rtang``: the tangential velocity redrawn too). ``wk0..wk3``: the four walls' kinds."""
+    vx, vy, acc = st.vx, st.vy, st.acc
+    w = st.ev_dir[i]
+    if w == 0:
+        wk = wk0
+    elif w == 1:
+        wk = wk1
+    elif w == 2:
+        wk = wk2
+    else:
+        wk = wk3
+    # normal points into the gas; v_n < 0 means moving into the wall
+    sign = 1.0 if (w == 0 or w == 2) else -1.0
+    if w < 2:
+        vn = sign * vx[i]
+        vt = vy[i]
+    else:
+        vn = sign * vy[i]
+        vt = vx[i]
+    e_before = 0.5 * (vn * vn + vt * vt)
+    if mom:
+        close_flight(i, t, st)
+    if wk == WALL_THERMAL:
+        tw = st.prm[P_TW + w]
+        vn_new = np.sqrt(-2.0 * tw * np.log(uniform_open0(st.rng)))
+        if rtang:
+            vt = np.sqrt(tw) * normal(st.rng)
+    else:
+        vn_new = -vn
+    if vn_new < 0.0:
+        vn_new = -vn_new
+    acc[A_IMPULSE + w] += vn_new - vn
+    acc[A_WALL_ENERGY + w] += 0.5 * (vn_new * vn_new + vt * vt) - e_before
+    if w < 2:
+        vx[i] = sign * vn_new
+        vy[i] = vt
+    else:
+        vy[i] = sign * vn_new
+        vx[i] = vt
+    st.cnt[i] += 1
+
+
 @nb.njit(cache=True, error_model="numpy")
-def build_cells(x, y, cell_of, slot, cell_n, cell_list, ncx, ncy, wx, wy):
-    """Assign every point (x, y) to its cell; returns False if a cell overflows."""
+def build_cells(st):
+    """File every list centre under its cell; returns False if a cell overflows."""
+    cell_n, cell_list = st.cell_n, st.cell_list
     cell_n[:] = 0
     cap = cell_list.shape[1]
-    for i in range(x.shape[0]):
-        c = cell_index(x[i], y[i], ncx, ncy, wx, wy)
+    for i in range(st.cx0.shape[0]):
+        c = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
         if cell_n[c] >= cap:
             return False
         cell_list[c, cell_n[c]] = i
-        slot[i] = cell_n[c]
+        st.slot[i] = cell_n[c]
         cell_n[c] += 1
-        cell_of[i] = c
+        st.cell_of[i] = c
     return True
 
 
 @nb.njit(cache=True, error_model="numpy")
-def sync_all(t, x, y, vx, vy, tl, g, grav):
+def sync_all(t, st, grav):
     """Advance every particle's own clock to t (trajectories unchanged)."""
-    for i in range(x.shape[0]):
-        advance(i, t, x, y, vx, vy, tl, g, grav)
+    for i in range(st.x.shape[0]):
+        advance(i, t, st, grav)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _shift(a, t):
+    for k in range(a.shape[0]):
+        a[k] -= t
 
 
 @nb.njit(cache=True, error_model="numpy")
-def rebase(t, tl, tree_t, tlast, tv):
+def rebase(t, st):
     """Shift the time origin to t, keeping relative times (bounded round-off in long runs)."""
-    for i in range(tl.shape[0]):
-        tl[i] -= t
-    for i in range(tv.shape[0]):
-        tv[i] -= t
-    for k in range(tree_t.shape[0]):
-        tree_t[k] -= t
-    for i in range(tlast.shape[0]):
-        tlast[i] -= t
+    _shift(st.tl, t)
+    _shift(st.tv, t)
+    _shift(st.tree_t, t)
+    _shift(st.tlast, t)
 
 
 def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, moments_on=False):
@@ -512,7 +683,8 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
 
     ``wall_kinds`` is a 4-tuple of WALL_* codes for x low, x high, y low, y high
     (WALL_NONE in a periodic direction). ``moments_on``: accumulate the collisional
-    virial and the energy's Helfand moment (no gravity). Returns (init_events, run).
+    virial and the energy's Helfand moment (no gravity). Returns (init_events, run),
+    both taking the ``State``.
     """
     perx = bool(perx)
     pery = bool(pery)
@@ -525,67 +697,45 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         raise ValueError("transport moments assume straight flights: not available with gravity")
 
     @nb.njit(cache=True, error_model="numpy")
-    def init_events(tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                    tree_t, tree_i, P, cell_of, slot, cell_n, cell_list, cell_smax, ncx, ncy, prm):
+    def init_events(tnow, st):
         """List centres at the current positions, shells, all neighbour lists, all events. Returns an error code or 0."""
-        n = x.shape[0]
-        Lx = prm[P_LX]
-        Ly = prm[P_LY]
+        n = st.x.shape[0]
         for i in range(n):
-            # a particle may have crossed a periodic edge since its last rebuild: its list centre
-            # must lie in the box, or the grid would file it in the wrong cell
-            if perx:
-                if x[i] >= Lx:
-                    x[i] -= Lx
-                elif x[i] < 0.0:
-                    x[i] += Lx
-            if pery:
-                if y[i] >= Ly:
-                    y[i] -= Ly
-                elif y[i] < 0.0:
-                    y[i] += Ly
-            cx0[i] = x[i]
-            cy0[i] = y[i]
-            nl_n[i] = 0
-        if not build_cells(cx0, cy0, cell_of, slot, cell_n, cell_list, ncx, ncy, prm[P_WX], prm[P_WY]):
+            centre_list(i, st, perx, pery)
+            st.nl_n[i] = 0
+        if not build_cells(st):
             return ERR_CELL_FULL
-        cell_smax[:] = 0.0
+        st.cell_smax[:] = 0.0
         for i in range(n):
-            sh[i] = choose_shell(cell_of[i], cell_n, ncx, ncy, prm, perx, pery)
-            if sh[i] > cell_smax[cell_of[i]]:
-                cell_smax[cell_of[i]] = sh[i]
+            c = st.cell_of[i]
+            st.sh[i] = choose_shell(c, st, perx, pery)
+            if st.sh[i] > st.cell_smax[c]:
+                st.cell_smax[c] = st.sh[i]
         for i in range(n):
-            if not link_neighbours(i, cx0, cy0, sh, nl, nl_n, cell_of, cell_n, cell_list, cell_smax, ncx, ncy, prm,
-                                   perx, pery, True):
+            if not link_neighbours(i, st, perx, pery, True):
                 return ERR_LIST_FULL
+        P = st.P
         for k in range(P):
-            tree_t[P + k] = INF
-            tree_i[P + k] = k
+            st.tree_t[P + k] = INF
+            st.tree_i[P + k] = k
         for node in range(P - 1, 0, -1):
-            tree_t[node] = INF
-            tree_i[node] = tree_i[2 * node]
+            st.tree_t[node] = INF
+            st.tree_i[node] = st.tree_i[2 * node]
         for i in range(n):
-            predict(i, tnow, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc, cnt,
-                    tree_t, tree_i, P, prm, perx, pery, grav)
+            predict(i, tnow, st, perx, pery, grav)
         return 0
 
     @nb.njit(cache=True, error_model="numpy")
-    def run(t_stop, max_pair, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc,
-            cnt, tlast, tv, tree_t, tree_i, P, cell_of, slot, cell_n, cell_list, cell_smax, ncx, ncy, prm, acc, ctr,
-            rng):
+    def run(t_stop, max_pair, st):
         """Process events up to time t_stop or until ctr[C_PAIR] reaches max_pair.
 
         Particles are left at their own clocks. Returns a status code.
         """
-        Lx = prm[P_LX]
-        Ly = prm[P_LY]
-        g = prm[P_G]
-        rest = prm[P_R]
-        tc = prm[P_TC]
+        ctr = st.ctr
         tprev = -INF
         while True:
-            i = tree_i[1]
-            t = tree_t[1]
+            i = st.tree_i[1]
+            t = st.tree_t[1]
             if t > t_stop or t == INF:
                 return ST_TIME
             if ctr[C_PAIR] >= max_pair:
@@ -598,108 +748,32 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                 return ERR_BACKWARDS
             tprev = t
             ctr[C_EVENTS] += 1
-            kind = ev_kind[i]
-            advance(i, t, x, y, vx, vy, tl, g, grav)
+            kind = st.ev_kind[i]
+            advance(i, t, st, grav)
             # every event ends with new predictions for i and, after a real collision, its partner j;
             # one call site keeps the inlined predict (and the compile time) single
             j = -1
             if kind == EV_PAIR:
-                j = ev_p[i]
-                if cnt[j] != ev_pc[i]:
-                    ctr[C_STALE] += 1
+                j = st.ev_p[i]
+                if st.cnt[j] != st.ev_pc[i]:
+                    ctr[C_STALE] += 1  # j has moved on since the prediction: re-predict i alone
                     j = -1
-                if j >= 0:
-                    advance(j, t, x, y, vx, vy, tl, g, grav)
-                    dx = min_image(x[j] - x[i], Lx, perx)
-                    dy = min_image(y[j] - y[i], Ly, pery)
-                    inv = 1.0 / np.sqrt(dx * dx + dy * dy)
-                    nx = dx * inv
-                    ny = dy * inv
-                    # the sign test is pair_time's own (d . dv), so a pair predicted to touch now, overlapping
-                    # by round-off and approaching by round-off, collides instead of being re-predicted
-                    # at the same instant for ever (a hang seen in inelastic collapse)
-                    vn = ((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) * inv
-                    if vn < 0.0:
-                        rr = rest
-                        if tcon:
-                            if t - tlast[i] < tc or t - tlast[j] < tc:
-                                rr = 1.0
-                                ctr[C_TC_ELASTIC] += 1
-                            tlast[i] = t
-                            tlast[j] = t
-                        a = 0.5 * (1.0 + rr) * vn
-                        if mom:
-                            close_flight(i, t, vx, vy, tv, acc)
-                            close_flight(j, t, vx, vy, tv, acc)
-                            e_i = 0.5 * (vx[i] * vx[i] + vy[i] * vy[i])
-                        vx[i] += a * nx
-                        vy[i] += a * ny
-                        vx[j] -= a * nx
-                        vy[j] -= a * ny
-                        acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
-                        if mom:
-                            # r_i - r_j = -(dx, dy); dp_i = a (nx, ny)
-                            acc[A_VIRIAL_XX] -= dx * a * nx
-                            acc[A_VIRIAL_YY] -= dy * a * ny
-                            de_i = 0.5 * (vx[i] * vx[i] + vy[i] * vy[i]) - e_i
-                            acc[A_HELFAND_COL_X] -= dx * de_i
-                            acc[A_HELFAND_COL_Y] -= dy * de_i
-                        ctr[C_PAIR] += 1
-                    cnt[i] += 1
-                    cnt[j] += 1
+                else:
+                    pair_event(i, j, t, st, perx, pery, grav, tcon, mom)
             elif kind == EV_SHELL:
                 ctr[C_REBUILD] += 1
-                err = rebuild(i, x, y, cx0, cy0, sh, nl, nl_n, cell_of, slot, cell_n, cell_list, cell_smax, ncx, ncy,
-                              prm, perx, pery)
+                err = rebuild(i, st, perx, pery)
                 if err != 0:
                     ctr[C_ERROR] = err
                     return err
             else:
                 ctr[C_WALL] += 1
-                w = ev_dir[i]
-                if w == 0:
-                    wk = wk0
-                elif w == 1:
-                    wk = wk1
-                elif w == 2:
-                    wk = wk2
-                else:
-                    wk = wk3
-                # normal points into the gas; v_n < 0 means moving into the wall
-                sign = 1.0 if (w == 0 or w == 2) else -1.0
-                if w < 2:
-                    vn = sign * vx[i]
-                    vt = vy[i]
-                else:
-                    vn = sign * vy[i]
-                    vt = vx[i]
-                e_before = 0.5 * (vn * vn + vt * vt)
-                if mom:
-                    close_flight(i, t, vx, vy, tv, acc)
-                if wk == WALL_THERMAL:
-                    tw = prm[P_TW + w]
-                    vn_new = np.sqrt(-2.0 * tw * np.log(uniform_open0(rng)))
-                    if rtang:
-                        vt = np.sqrt(tw) * normal(rng)
-                else:
-                    vn_new = -vn
-                if vn_new < 0.0:
-                    vn_new = -vn_new
-                acc[A_IMPULSE + w] += vn_new - vn
-                acc[A_WALL_ENERGY + w] += 0.5 * (vn_new * vn_new + vt * vt) - e_before
-                if w < 2:
-                    vx[i] = sign * vn_new
-                    vy[i] = vt
-                else:
-                    vy[i] = sign * vn_new
-                    vx[i] = vt
-                cnt[i] += 1
+                wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom)
             for q in range(2):
                 k = i if q == 0 else j
                 if k < 0:
                     break
-                predict(k, t, x, y, vx, vy, tl, cx0, cy0, sh, nl, nl_n, ev_p, ev_kind, ev_dir, ev_pc,
-                        cnt, tree_t, tree_i, P, prm, perx, pery, grav)
+                predict(k, t, st, perx, pery, grav)
 
     return init_events, run
 
@@ -729,29 +803,17 @@ def min_distance_bruteforce_cells(x, y, Lx, Ly, perx, pery):
         xi = x[i] % Lx if perx else x[i]
         yi = y[i] % Ly if pery else y[i]
         c = cell_index(xi, yi, ncx, ncy, wx, wy)
-        kx0 = c % ncx
-        ky0 = c // ncx
-        for oy in range(-1, 2):
-            ky = ky0 + oy
-            if ky < 0 or ky >= ncy:
-                if not pery:
-                    continue
-                ky = (ky + ncy) % ncy
-            for ox in range(-1, 2):
-                kx = kx0 + ox
-                if kx < 0 or kx >= ncx:
-                    if not perx:
-                        continue
-                    kx = (kx + ncx) % ncx
-                j = head[ky * ncx + kx]
-                while j >= 0:
-                    if j > i:
-                        dx = min_image(x[j] - x[i], Lx, perx)
-                        dy = min_image(y[j] - y[i], Ly, pery)
-                        if perx and ncx == 1:
-                            dx -= Lx * np.round(dx / Lx)
-                        d = np.sqrt(dx * dx + dy * dy)
-                        if d < best:
-                            best = d
-                    j = nxt[j]
+        for o in range(9):
+            cc = cell_around(c, o, ncx, ncy, perx, pery)
+            j = head[cc] if cc >= 0 else -1
+            while j >= 0:
+                if j > i:
+                    dx = min_image(x[j] - x[i], Lx, perx)
+                    dy = min_image(y[j] - y[i], Ly, pery)
+                    if perx and ncx == 1:
+                        dx -= Lx * np.round(dx / Lx)
+                    d = np.sqrt(dx * dx + dy * dy)
+                    if d < best:
+                        best = d
+                j = nxt[j]
     return best

@@ -300,11 +300,13 @@ class HardDiskSystem:
         self.boundaries = replace(self.boundaries, **{"T_" + side: T})
 
     # -- running -------------------------------------------------------------
+    def state(self):
+        """The arrays the kernels work on, packed as one ``kernels.State`` (built afresh at each
+        call: renumbering and checkpoint loading replace arrays)."""
+        return K.State(*(getattr(self, f) for f in K.State._fields))
+
     def _call_run(self, t_stop, max_pair):
-        status = self._run(t_stop, max_pair, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0, self.sh,
-                           self.nl, self.nl_n, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc,
-                           self.cnt, self.tlast, self.tv, self.tree_t, self.tree_i, self.P, self.cell_of, self.slot, self.cell_n,
-                           self.cell_list, self.cell_smax, self.ncx, self.ncy, self.prm, self.acc, self.ctr, self.rng)
+        status = self._run(t_stop, max_pair, self.state())
         if status < 0:
             what = {K.ERR_NAN: "a NaN event time", K.ERR_BACKWARDS: "an event earlier than the previous one",
                     K.ERR_CELL_FULL: "an overfull cell (overlapping disks)",
@@ -314,15 +316,13 @@ class HardDiskSystem:
 
     def _init_all_events(self):
         """Neighbour lists and events from scratch; every particle must be at local time 0."""
-        return self._init_events(0.0, self.x, self.y, self.vx, self.vy, self.tl, self.cx0, self.cy0, self.sh,
-                                 self.nl, self.nl_n, self.ev_p, self.ev_kind, self.ev_dir, self.ev_pc, self.cnt,
-                                 self.tree_t, self.tree_i, self.P, self.cell_of, self.slot, self.cell_n,
-                                 self.cell_list, self.cell_smax, self.ncx, self.ncy, self.prm)
+        return self._init_events(0.0, self.state())
 
     def _settle(self, t_local):
         """Bring every particle to local time t_local and move the time origin there."""
-        K.sync_all(t_local, self.x, self.y, self.vx, self.vy, self.tl, self.g, self.gravity_on)
-        K.rebase(t_local, self.tl, self.tree_t, self.tlast, self.tv)
+        st = self.state()
+        K.sync_all(t_local, st, self.gravity_on)
+        K.rebase(t_local, st)
         self.time_offset += t_local
         if self.ctr[K.C_PAIR] - self.ctr[K.C_LAST_REORDER] >= REORDER_EVERY * self.N:
             self._reorder()

@@ -6,8 +6,8 @@ any scene through equilibration, sampling, checkpoints and output.
 """
 import numpy as np
 
-from ..engine import footprint
-from ..engine.initial import NU_C, lattice_shape, validate_area_fraction
+from ..engine import Boundaries, footprint
+from ..engine.initial import NU_C, lattice_shape, triangular, validate_area_fraction
 
 COMMON_DEFAULTS = dict(N=2000, seed=1, collisions=200.0, equilibrate=50.0, blocks=20, samples=10,
                        tc=0.0, bins=None)
@@ -186,11 +186,12 @@ class Scene:
         if p.get("bins") is not None:
             check_positive(p, "bins", integer=True)
             p["bins"] = int(p["bins"])
-        # before validate(): building the lattice there already allocates arrays of N
+        self.validate()
+        # before lay_out(): building the lattice there already allocates arrays of N
         check_lattice_size(self)
         if check_memory_here:
             check_memory(self)
-        self.validate()
+        self.lay_out()
 
     @classmethod
     def allowed(cls):
@@ -198,7 +199,21 @@ class Scene:
 
     # hooks -------------------------------------------------------------------
     def validate(self):
-        """Scene-specific checks; raise ParameterError naming the parameter."""
+        """Scene-specific checks of the parameters alone; raise ParameterError naming the parameter."""
+
+    def lay_out(self):
+        """The box, its boundaries, gravity and the starting lattice (or positions), with the checks
+        that need them (a box too small, fit windows that overlap); ParameterError naming the parameter."""
+
+    def lay_out_periodic(self):
+        """The strain-free triangular lattice of (N, nu, aspect) filling a periodic box, no gravity."""
+        p = self.p
+        self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]))
+        self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
+        if min(self.Lx, self.Ly) < 3.0:
+            raise ParameterError(f"N={p['N']}: the periodic box is smaller than 3 diameters")
+        self.boundaries = Boundaries()
+        self.g = 0.0
 
     def build(self):
         """Return the initial HardDiskSystem."""
@@ -221,6 +236,19 @@ class Scene:
     def start_measurement(self, system, n_samples):
         """Return a dict of preallocated arrays (row 0 = state at the start of measurement)."""
         raise NotImplementedError
+
+    def first_sample(self, system, m, **origins):
+        """Start measurement ``m`` now: the clock and each cumulative counter in ``origins``
+        (name -> its value now) count from here; records sample 0 and returns m."""
+        m["t_start"] = np.array(system.time)
+        m.update({k: np.array(v) for k, v in origins.items()})
+        self.sample(system, m, 0)
+        return m
+
+    @staticmethod
+    def elapsed(system, m):
+        """Simulated time since the start of measurement ``m``."""
+        return system.time - float(m["t_start"])
 
     def sample(self, system, m, k):
         """Record sample k (1..n_samples) into m."""

@@ -23,6 +23,8 @@ class _RaisingParser(argparse.ArgumentParser):
 def build_parser(description=None, raising=False):
     cls = _RaisingParser if raising else argparse.ArgumentParser
     ap = cls(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+    # One add_argument per option, alike by design: this list is the command line's reference
+    # (--help prints it), and a table would hide the few options that differ (dest, choices, action).
     ap.add_argument("scene", help="eos, cooling, conduction, leidenfrost or helfand")
     ap.add_argument("--out", required=True, help="output netCDF path (written atomically)")
     ap.add_argument("--N", type=int, help="number of disks")

@@ -20,7 +20,7 @@ from ..engine.initial import triangular
 from ..analysis import wallfit
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import add_scalar, block_mean, linear_fit
+from .stats import add_scalar, block_mean, linear_fit, rate_per_block
 
 
 def gravity_rule(nu, T_hot, T_cold, H):
@@ -51,6 +51,11 @@ class HeatConduction(Scene):
             raise ParameterError(f"T_hot={p['T_hot']}: the bottom wall must be hotter than the top (T_cold={p['T_cold']})")
         if not 0 < p["fit_window"] <= 0.5:
             raise ParameterError(f"fit_window={p['fit_window']}: a fraction of the height in (0, 0.5]")
+        if p["g"] is not None:
+            check_positive(p, "g", allow_zero=True)
+
+    def lay_out(self):
+        p = self.p
         self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]), walls_along="y")
         self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
         if self.Lx < 3.0:
@@ -59,7 +64,6 @@ class HeatConduction(Scene):
             self.g = gravity_rule(float(p["nu"]), p["T_hot"], p["T_cold"], self.Ly)
             self.g_from_rule = True
         else:
-            check_positive(p, "g", allow_zero=True)
             self.g = float(p["g"])
             self.g_from_rule = False
         self.boundaries = Boundaries(y_low="thermal", y_high="thermal", T_y_low=float(p["T_hot"]),
@@ -90,13 +94,10 @@ class HeatConduction(Scene):
         m = profiles.allocate(n, len(self.edges) - 1)
         m.update(time=np.zeros(n + 1), energy_bottom=np.zeros(n + 1), energy_top=np.zeros(n + 1),
                  fine_count=np.zeros((n + 1, len(self.fine_edges) - 1), dtype=np.float32))
-        m["t_start"] = np.array(system.time)
-        m["e_start"] = np.array([system.wall_energy(2), system.wall_energy(3)])
-        self.sample(system, m, 0)
-        return m
+        return self.first_sample(system, m, e_start=[system.wall_energy(2), system.wall_energy(3)])
 
     def sample(self, system, m, k):
-        m["time"][k] = system.time - float(m["t_start"])
+        m["time"][k] = self.elapsed(system, m)
         m["energy_bottom"][k] = system.wall_energy(2) - m["e_start"][0]
         m["energy_top"][k] = system.wall_energy(3) - m["e_start"][1]
         profiles.record(m, k, system.y, system.vx, system.vy, self.edges)
@@ -124,8 +125,8 @@ class HeatConduction(Scene):
         p = self.p
         t = m["time"]
         H, L = self.Ly, self.Lx
-        qb = np.array([(m["energy_bottom"][b] - m["energy_bottom"][a]) / ((t[b] - t[a]) * L) for a, b in blocks])
-        qt = np.array([(m["energy_top"][b] - m["energy_top"][a]) / ((t[b] - t[a]) * L) for a, b in blocks])
+        qb = rate_per_block(t, m["energy_bottom"], blocks, per=L)
+        qt = rate_per_block(t, m["energy_top"], blocks, per=L)
         bin_area = (self.edges[1] - self.edges[0]) * L
         n_blk, T_blk = profiles.block_profiles(m, blocks, bin_area)
         T15_blk = T_blk ** 1.5

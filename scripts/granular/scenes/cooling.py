@@ -9,8 +9,8 @@ measurement starts from an equilibrium state at T0.
 """
 import numpy as np
 
-from ..engine import Boundaries, HardDiskSystem
-from ..engine.initial import thermal_velocities, triangular
+from ..engine import HardDiskSystem
+from ..engine.initial import thermal_velocities
 from .base import ParameterError, Scene, check_area_fraction, check_positive
 from .stats import add_scalar, block_mean
 
@@ -32,12 +32,10 @@ class FreeCooling(Scene):
             check_positive(p, k)
         if p["r"] >= 1.0:
             raise ParameterError(f"r={p['r']}: free cooling needs r < 1")
-        self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]))
-        self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
-        if min(self.Lx, self.Ly) < 3.0:
-            raise ParameterError(f"N={p['N']}: the periodic box is smaller than 3 diameters")
-        self.boundaries = Boundaries()
-        self.g = 0.0
+
+    def lay_out(self):
+        p = self.p
+        self.lay_out_periodic()
         self.ncoarse = (max(1, int(self.Lx // p["coarse"])), max(1, int(self.Ly // p["coarse"])))
 
     def build(self):
@@ -49,10 +47,7 @@ class FreeCooling(Scene):
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), temperature=np.zeros(n + 1), dissipated=np.zeros(n + 1),
                  density_fluctuation=np.zeros(n + 1))
-        m["t_start"] = np.array(system.time)
-        m["d_start"] = np.array(system.dissipated_energy)
-        self.sample(system, m, 0)
-        return m
+        return self.first_sample(system, m, d_start=system.dissipated_energy)
 
     def _density_fluctuation(self, system):
         nx, ny = self.ncoarse
@@ -60,7 +55,7 @@ class FreeCooling(Scene):
         return float(h.std() / h.mean())
 
     def sample(self, system, m, k):
-        m["time"][k] = system.time - float(m["t_start"])
+        m["time"][k] = self.elapsed(system, m)
         m["temperature"][k] = system.kinetic_energy() / system.N
         m["dissipated"][k] = (system.dissipated_energy - float(m["d_start"])) / system.N
         m["density_fluctuation"][k] = self._density_fluctuation(system)

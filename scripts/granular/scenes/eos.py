@@ -84,14 +84,13 @@ class EquationOfState(Scene):
             raise ParameterError(f"samples={p['samples']}: blocks x samples = {p['blocks'] * p['samples']} < 16 "
                                  "(the error analysis needs the counters' increments at several lags)")
         self.periodic = p["boundary"] == "periodic"
-        self.g = 0.0
+
+    def lay_out(self):
+        p = self.p
         if self.periodic:
-            self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]))
-            self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
-            if min(self.Lx, self.Ly) < 3.0:
-                raise ParameterError(f"N={p['N']}: the periodic box is smaller than 3 diameters")
-            self.boundaries = Boundaries()
+            self.lay_out_periodic()
             return
+        self.g = 0.0
         self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]), walls_along="x")
         self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
         if self.Ly < 3.0:
@@ -151,14 +150,11 @@ class EquationOfState(Scene):
         m = dict(time=np.zeros(n + 1), impulse_left=np.zeros(n + 1), impulse_right=np.zeros(n + 1),
                  nu_bulk=np.zeros(n + 1), temperature=np.zeros(n + 1), T_xx=np.zeros(n + 1),
                  virial_xx=np.zeros(n + 1), virial_yy=np.zeros(n + 1))
-        m["t_start"] = np.array(system.time)
-        m["impulse0"] = np.array([system.wall_impulse(0), system.wall_impulse(1)])
-        m["virial0"] = np.array(system.virial())
-        self.sample(system, m, 0)
-        return m
+        return self.first_sample(system, m, impulse0=[system.wall_impulse(0), system.wall_impulse(1)],
+                                 virial0=system.virial())
 
     def sample(self, system, m, k):
-        m["time"][k] = system.time - float(m["t_start"])
+        m["time"][k] = self.elapsed(system, m)
         m["impulse_left"][k] = system.wall_impulse(0) - m["impulse0"][0]
         m["impulse_right"][k] = system.wall_impulse(1) - m["impulse0"][1]
         wxx, wyy = system.virial()
@@ -234,8 +230,8 @@ class EquationOfState(Scene):
     def _finish_walls(self, v, attrs, m, blocks, N, T_blk, Txx_blk, dt, dWxx):
         t = m["time"]
         L = self.Ly
-        pl = np.array([(m["impulse_left"][b] - m["impulse_left"][a]) / ((t[b] - t[a]) * L) for a, b in blocks])
-        pr = np.array([(m["impulse_right"][b] - m["impulse_right"][a]) / ((t[b] - t[a]) * L) for a, b in blocks])
+        pl = rate_per_block(t, m["impulse_left"], blocks, per=L)
+        pr = rate_per_block(t, m["impulse_right"], blocks, per=L)
         nu_blk = np.array([m["nu_bulk"][a + 1:b + 1].mean() for a, b in blocks])
         Z_blk = 0.5 * (pl + pr) / ((4 * nu_blk / np.pi) * T_blk)
         # virial theorem along x with walls: the centres span Lx - 1

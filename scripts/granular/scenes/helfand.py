@@ -13,8 +13,8 @@ is the wall layers and gravity; the box size enters only through the periodic im
 import numpy as np
 
 from ..analysis import helfand as H
-from ..engine import Boundaries, HardDiskSystem
-from ..engine.initial import thermal_velocities, triangular
+from ..engine import HardDiskSystem
+from ..engine.initial import thermal_velocities
 from .base import ParameterError, Scene, check_area_fraction, check_positive
 
 T_UNIT = "m d^2 / tau^2"
@@ -46,12 +46,9 @@ class EquilibriumConduction(Scene):
         if (float(p["lag_max"]) - float(p["lag_min"])) / per_sample < 3.0:
             raise ParameterError(f"samples={p['samples']}: samples every {per_sample:g} collisions per particle leave "
                                  f"fewer than 3 lags in the window [{p['lag_min']}, {p['lag_max']}]")
-        self.lattice = triangular(p["N"], float(p["nu"]), float(p["aspect"]))
-        self.Lx, self.Ly = self.lattice.Lx, self.lattice.Ly
-        if min(self.Lx, self.Ly) < 3.0:
-            raise ParameterError(f"N={p['N']}: the periodic box is smaller than 3 diameters")
-        self.boundaries = Boundaries()
-        self.g = 0.0
+
+    def lay_out(self):
+        self.lay_out_periodic()
 
     def build(self):
         rng = np.random.default_rng(self.p["seed"])
@@ -62,14 +59,11 @@ class EquilibriumConduction(Scene):
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), temperature=np.zeros(n + 1), kinetic=np.zeros((n + 1, 2)),
                  collisional=np.zeros((n + 1, 2)))
-        m["t_start"] = np.array(system.time)
-        m["c_start"] = np.array(float(system.pair_collisions))
-        self.sample(system, m, 0)
-        return m
+        return self.first_sample(system, m, c_start=float(system.pair_collisions))
 
     def sample(self, system, m, k):
         kx, ky, cx, cy = system.helfand_parts()
-        m["time"][k] = system.time - float(m["t_start"])
+        m["time"][k] = self.elapsed(system, m)
         m["temperature"][k] = system.temperature()
         m["kinetic"][k] = kx, ky
         m["collisional"][k] = cx, cy

@@ -71,6 +71,11 @@ class Leidenfrost(Scene):
             raise ParameterError(f"probe_samples={p['probe_samples']}: need at least {2 * PROBE_BLOCKS}")
         if float(p["r"]) >= 1.0:
             raise ParameterError(f"r={p['r']}: the Leidenfrost state needs inelastic collisions (r < 1)")
+
+    def lay_out(self):
+        """The box (from nu, or from R and f), gravity, the wall temperature or its feedback, the
+        profile bins and the initial positions."""
+        p = self.p
         if p["R"] is not None or p["f"] is not None:
             self._box_from_hydro()
         else:
@@ -225,7 +230,7 @@ class Leidenfrost(Scene):
         return m
 
     def _record_com(self, system, m, k):
-        m["time"][k] = system.time - float(m["t_start"])
+        m["time"][k] = self.elapsed(system, m)
         m["com_height"][k] = system.y.mean()
         m["com_velocity"][k] = system.vy.mean()
 

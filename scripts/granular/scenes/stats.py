@@ -43,16 +43,14 @@ def linear_fit(x, y):
     return ym - b * xm, b
 
 
-def rate_per_block(times, cumulative, blocks):
-    """Slope of a cumulative counter over each block: (c[stop-1] - c[start-1]) / (t[stop-1] - t[start-1]).
+def rate_per_block(times, cumulative, blocks, per=1.0):
+    """Slope of a cumulative counter over each block, per unit ``per`` (e.g. a wall's length):
+    (c[stop] - c[start]) / ((t[stop] - t[start]) per) for block (start, stop).
 
     ``times`` and ``cumulative`` include the value at the start of measurement as element 0,
     so block k spans samples (start, stop] of the measurement.
     """
-    out = []
-    for a, b in blocks:
-        out.append((cumulative[b] - cumulative[a]) / (times[b] - times[a]))
-    return np.array(out)
+    return np.array([(cumulative[b] - cumulative[a]) / ((times[b] - times[a]) * per) for a, b in blocks])
 
 
 def blocking_analysis(series, min_blocks=4, levels=14):
