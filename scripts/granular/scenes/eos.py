@@ -31,7 +31,7 @@ import numpy as np
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import thermal_velocities, triangular
 from .base import Scene, check_area_fraction, check_positive, ParameterError
-from .stats import add_scalar, block_mean, blocking_analysis, plateau_test, rate_error
+from .stats import add_scalar, block_mean, blocking_analysis, plateau_test, rate_error, rate_per_block
 
 T_UNIT = "m d^2 / tau^2"
 BOUNDARIES = ("periodic", "walls")
