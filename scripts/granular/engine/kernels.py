@@ -153,6 +153,9 @@ def rise_time(h, vy, g):
 #: The simulation state the kernels read and write, one object instead of thirty arguments.
 #: ``HardDiskSystem`` owns the arrays and packs them (``HardDiskSystem.state``); numba compiles
 #: a named tuple to a plain struct, so a field costs what the array argument cost before.
+#: The kernels read arrays as ``st.name[...]`` and never bind them to local names: numba keeps
+#: a locally bound array alive by reference counting, which inside the inlined event loop cost
+#: about 20 % of the speed (measured); a field access costs nothing.
 #: Particle arrays: position and velocity at the particle's own clock ``tl``; ``tlast`` last
 #: collision (TC model), ``tv`` start of the current flight (Helfand moment), ``cnt`` trajectory
 #: counter; list centre (``cx0``, ``cy0``), shell half-width ``sh``, neighbour lists (``nl``,
@@ -173,24 +176,22 @@ State = namedtuple("State", (
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def tree_set(st, p, t):
     """Give particle p the event time t and restore the tree above its leaf."""
-    tree_t = st.tree_t
-    tree_i = st.tree_i
     node = st.P + p
-    tree_t[node] = t
+    st.tree_t[node] = t
     node >>= 1
     while node > 0:
         a = 2 * node
-        if tree_t[a] <= tree_t[a + 1]:
-            wt = tree_t[a]
-            wi = tree_i[a]
+        if st.tree_t[a] <= st.tree_t[a + 1]:
+            wt = st.tree_t[a]
+            wi = st.tree_i[a]
         else:
-            wt = tree_t[a + 1]
-            wi = tree_i[a + 1]
+            wt = st.tree_t[a + 1]
+            wi = st.tree_i[a + 1]
         # nothing above changes once a node keeps the same earliest event
-        if wi == tree_i[node] and wt == tree_t[node]:
+        if wi == st.tree_i[node] and wt == st.tree_t[node]:
             break
-        tree_t[node] = wt
-        tree_i[node] = wi
+        st.tree_t[node] = wt
+        st.tree_i[node] = wi
         node >>= 1
 
 
@@ -211,12 +212,10 @@ def advance(i, t, st, grav):
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def close_flight(k, t, st):
     """Add particle k's finished straight flight (tv[k] .. t) to the kinetic energy moment."""
-    vx = st.vx
-    vy = st.vy
-    e = 0.5 * (vx[k] * vx[k] + vy[k] * vy[k])
+    e = 0.5 * (st.vx[k] * st.vx[k] + st.vy[k] * st.vy[k])
     dt = t - st.tv[k]
-    st.acc[A_HELFAND_KIN_X] += e * vx[k] * dt
-    st.acc[A_HELFAND_KIN_Y] += e * vy[k] * dt
+    st.acc[A_HELFAND_KIN_X] += e * st.vx[k] * dt
+    st.acc[A_HELFAND_KIN_Y] += e * st.vy[k] * dt
     st.tv[k] = t
 
 
@@ -263,18 +262,16 @@ def cell_around(c, o, ncx, ncy, perx, pery):
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def predict(i, tnow, st, perx, pery, grav):
     """Predict particle i's next event (i is at time tnow) and offer pair events to its neighbours."""
-    x, y, vx, vy, tl = st.x, st.y, st.vx, st.vy, st.tl
-    prm = st.prm
-    Lx = prm[P_LX]
-    Ly = prm[P_LY]
-    g = prm[P_G]
+    Lx = st.prm[P_LX]
+    Ly = st.prm[P_LY]
+    g = st.prm[P_G]
     s = st.sh[i]
     cxi = st.cx0[i]
     cyi = st.cy0[i]
-    xi = x[i]
-    yi = y[i]
-    vxi = vx[i]
-    vyi = vy[i]
+    xi = st.x[i]
+    yi = st.y[i]
+    vxi = st.vx[i]
+    vyi = st.vy[i]
 
     # leaving the shell box around the list centre (x: straight line; y: parabola under gravity)
     best, side = linear_exit(xi, vxi, cxi - s, cxi + s)
@@ -331,36 +328,34 @@ def predict(i, tnow, st, perx, pery, grav):
                 bdir = 2 + side
 
     P = st.P
-    tree_t = st.tree_t
-    cnt = st.cnt
     for q in range(st.nl_n[i]):
         j = st.nl[i, q]
-        dtj = tnow - tl[j]
+        dtj = tnow - st.tl[j]
         if grav:
-            vyj = vy[j] - g * dtj
-            yj = y[j] + (vy[j] - 0.5 * g * dtj) * dtj
+            vyj = st.vy[j] - g * dtj
+            yj = st.y[j] + (st.vy[j] - 0.5 * g * dtj) * dtj
         else:
-            vyj = vy[j]
-            yj = y[j] + vyj * dtj
-        xj = x[j] + vx[j] * dtj
+            vyj = st.vy[j]
+            yj = st.y[j] + vyj * dtj
+        xj = st.x[j] + st.vx[j] * dtj
         dx = min_image(xj - xi, Lx, perx)
         dy = min_image(yj - yi, Ly, pery)
-        dt = pair_time(dx, dy, vx[j] - vxi, vyj - vyi)
+        dt = pair_time(dx, dy, st.vx[j] - vxi, vyj - vyi)
         if dt < INF:
             if dt < best:
                 best = dt
                 bkind = EV_PAIR
                 bp = j
             tc = tnow + dt
-            if tc < tree_t[P + j]:
+            if tc < st.tree_t[P + j]:
                 st.ev_kind[j] = EV_PAIR
                 st.ev_p[j] = i
-                st.ev_pc[j] = cnt[i]
+                st.ev_pc[j] = st.cnt[i]
                 tree_set(st, j, tc)
 
     if bkind == EV_PAIR:
         st.ev_p[i] = bp
-        st.ev_pc[i] = cnt[bp]
+        st.ev_pc[i] = st.cnt[bp]
     else:
         st.ev_p[i] = -1
     st.ev_kind[i] = bkind
@@ -395,24 +390,21 @@ def link_neighbours(i, st, perx, pery, only_higher):
     ``only_higher``: add only j > i (used once for all particles at start-up).
     Returns False if a list overflows.
     """
-    cx0, cy0, sh, nl, nl_n = st.cx0, st.cy0, st.sh, st.nl, st.nl_n
-    cell_n, cell_list, cell_smax = st.cell_n, st.cell_list, st.cell_smax
     ncx, ncy = st.ncx, st.ncy
-    prm = st.prm
-    Lx = prm[P_LX]
-    Ly = prm[P_LY]
-    wx = prm[P_WX]
-    wy = prm[P_WY]
-    si = sh[i]
-    reach = 1.0 + SQRT2 * (si + prm[P_SHELL_MAX])
+    Lx = st.prm[P_LX]
+    Ly = st.prm[P_LY]
+    wx = st.prm[P_WX]
+    wy = st.prm[P_WY]
+    si = st.sh[i]
+    reach = 1.0 + SQRT2 * (si + st.prm[P_SHELL_MAX])
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
-    cap = nl.shape[1]
+    cap = st.nl.shape[1]
     c = st.cell_of[i]
     kx0 = c % ncx
     ky0 = c // ncx
-    fx = min(max(cx0[i] - kx0 * wx, 0.0), wx)
-    fy = min(max(cy0[i] - ky0 * wy, 0.0), wy)
+    fx = min(max(st.cx0[i] - kx0 * wx, 0.0), wx)
+    fy = min(max(st.cy0[i] - ky0 * wy, 0.0), wy)
     for oy in range(-my, my + 1):
         ky = axis_cell(ky0 + oy, ncy, pery)
         if ky < 0:
@@ -424,23 +416,23 @@ def link_neighbours(i, st, perx, pery, only_higher):
                 continue
             cc = ky * ncx + kx
             gx = _gap(ox, fx, wx)
-            rc = 1.0 + SQRT2 * (si + cell_smax[cc])
+            rc = 1.0 + SQRT2 * (si + st.cell_smax[cc])
             if gx * gx + gy * gy >= rc * rc:
                 continue
-            for q in range(cell_n[cc]):
-                j = cell_list[cc, q]
+            for q in range(st.cell_n[cc]):
+                j = st.cell_list[cc, q]
                 if j == i or (only_higher and j < i):
                     continue
-                dx = min_image(cx0[j] - cx0[i], Lx, perx)
-                dy = min_image(cy0[j] - cy0[i], Ly, pery)
-                r = 1.0 + SQRT2 * (si + sh[j])
+                dx = min_image(st.cx0[j] - st.cx0[i], Lx, perx)
+                dy = min_image(st.cy0[j] - st.cy0[i], Ly, pery)
+                r = 1.0 + SQRT2 * (si + st.sh[j])
                 if dx * dx + dy * dy < r * r:
-                    if nl_n[i] >= cap or nl_n[j] >= cap:
+                    if st.nl_n[i] >= cap or st.nl_n[j] >= cap:
                         return False
-                    nl[i, nl_n[i]] = j
-                    nl_n[i] += 1
-                    nl[j, nl_n[j]] = i
-                    nl_n[j] += 1
+                    st.nl[i, st.nl_n[i]] = j
+                    st.nl_n[i] += 1
+                    st.nl[j, st.nl_n[j]] = i
+                    st.nl_n[j] += 1
     return True
 
 
@@ -455,9 +447,8 @@ def choose_shell(c, st, perx, pery):
     best; in a dilute gas a particle crosses many shells per free path, so its shell grows
     until the list would hold ``P_LIST_TARGET`` particles, up to ``P_SHELL_MAX``.
     """
-    prm = st.prm
-    s0 = prm[P_SHELL]
-    smax = prm[P_SHELL_MAX]
+    s0 = st.prm[P_SHELL]
+    smax = st.prm[P_SHELL_MAX]
     if smax <= s0:
         return s0
     count = 0
@@ -467,30 +458,29 @@ def choose_shell(c, st, perx, pery):
         if cc >= 0:
             count += st.cell_n[cc]
             ncell += 1
-    n = count / (ncell * prm[P_WX] * prm[P_WY])
+    n = count / (ncell * st.prm[P_WX] * st.prm[P_WY])
     if n <= 0.0:
         return smax
-    s = (np.sqrt(prm[P_LIST_TARGET] / (np.pi * n)) - 1.0) / (2.0 * SQRT2)
+    s = (np.sqrt(st.prm[P_LIST_TARGET] / (np.pi * n)) - 1.0) / (2.0 * SQRT2)
     return min(max(s, s0), smax)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def move_to_cell(i, nc, st):
     """File particle i's list centre under cell nc (from its old cell); returns an error code or 0."""
-    cell_n, cell_list, slot = st.cell_n, st.cell_list, st.slot
     c = st.cell_of[i]
     if nc == c:
         return 0
-    sl = slot[i]
-    last = cell_list[c, cell_n[c] - 1]
-    cell_list[c, sl] = last
-    slot[last] = sl
-    cell_n[c] -= 1
-    if cell_n[nc] >= cell_list.shape[1]:
+    sl = st.slot[i]
+    last = st.cell_list[c, st.cell_n[c] - 1]
+    st.cell_list[c, sl] = last
+    st.slot[last] = sl
+    st.cell_n[c] -= 1
+    if st.cell_n[nc] >= st.cell_list.shape[1]:
         return ERR_CELL_FULL
-    cell_list[nc, cell_n[nc]] = i
-    slot[i] = cell_n[nc]
-    cell_n[nc] += 1
+    st.cell_list[nc, st.cell_n[nc]] = i
+    st.slot[i] = st.cell_n[nc]
+    st.cell_n[nc] += 1
     st.cell_of[i] = nc
     return 0
 
@@ -512,19 +502,18 @@ def centre_list(i, st, perx, pery):
 def rebuild(i, st, perx, pery):
     """Shell-exit event: new list centre at i's position, a new shell, new neighbour lists;
     returns an error code or 0."""
-    nl, nl_n, prm = st.nl, st.nl_n, st.prm
     # take i out of its old neighbours' lists
-    for q in range(nl_n[i]):
-        j = nl[i, q]
-        n = nl_n[j]
+    for q in range(st.nl_n[i]):
+        j = st.nl[i, q]
+        n = st.nl_n[j]
         for k in range(n):
-            if nl[j, k] == i:
-                nl[j, k] = nl[j, n - 1]
-                nl_n[j] = n - 1
+            if st.nl[j, k] == i:
+                st.nl[j, k] = st.nl[j, n - 1]
+                st.nl_n[j] = n - 1
                 break
-    nl_n[i] = 0
+    st.nl_n[i] = 0
     centre_list(i, st, perx, pery)
-    nc = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, prm[P_WX], prm[P_WY])
+    nc = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
     err = move_to_cell(i, nc, st)
     if err != 0:
         return err
@@ -542,13 +531,12 @@ def tc_restitution(i, j, t, st):
     """The TC model's restitution for the pair (i, j) colliding at t: elastic when either
     collided less than t_c ago (that is what stops inelastic collapse); r otherwise.
     Records t as the last collision of both."""
-    tlast = st.tlast
     rr = st.prm[P_R]
-    if t - tlast[i] < st.prm[P_TC] or t - tlast[j] < st.prm[P_TC]:
+    if t - st.tlast[i] < st.prm[P_TC] or t - st.tlast[j] < st.prm[P_TC]:
         rr = 1.0
         st.ctr[C_TC_ELASTIC] += 1
-    tlast[i] = t
-    tlast[j] = t
+    st.tlast[i] = t
+    st.tlast[j] = t
     return rr
 
 
@@ -558,36 +546,35 @@ def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
 
     A pair overlapping by round-off and receding is left alone (no momentum exchange).
     """
-    x, y, vx, vy, acc = st.x, st.y, st.vx, st.vy, st.acc
     advance(j, t, st, grav)
-    dx = min_image(x[j] - x[i], st.prm[P_LX], perx)
-    dy = min_image(y[j] - y[i], st.prm[P_LY], pery)
+    dx = min_image(st.x[j] - st.x[i], st.prm[P_LX], perx)
+    dy = min_image(st.y[j] - st.y[i], st.prm[P_LY], pery)
     inv = 1.0 / np.sqrt(dx * dx + dy * dy)
     nx = dx * inv
     ny = dy * inv
     # the sign test is pair_time's own (d . dv), so a pair predicted to touch now, overlapping
     # by round-off and approaching by round-off, collides instead of being re-predicted
     # at the same instant for ever (a hang seen in inelastic collapse)
-    vn = ((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) * inv
+    vn = ((st.vx[j] - st.vx[i]) * dx + (st.vy[j] - st.vy[i]) * dy) * inv
     if vn < 0.0:
         rr = tc_restitution(i, j, t, st) if tcon else st.prm[P_R]
         a = 0.5 * (1.0 + rr) * vn
         if mom:
             close_flight(i, t, st)
             close_flight(j, t, st)
-            e_i = 0.5 * (vx[i] * vx[i] + vy[i] * vy[i])
-        vx[i] += a * nx
-        vy[i] += a * ny
-        vx[j] -= a * nx
-        vy[j] -= a * ny
-        acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
+            e_i = 0.5 * (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i])
+        st.vx[i] += a * nx
+        st.vy[i] += a * ny
+        st.vx[j] -= a * nx
+        st.vy[j] -= a * ny
+        st.acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
         if mom:
             # r_i - r_j = -(dx, dy); dp_i = a (nx, ny)
-            acc[A_VIRIAL_XX] -= dx * a * nx
-            acc[A_VIRIAL_YY] -= dy * a * ny
-            de_i = 0.5 * (vx[i] * vx[i] + vy[i] * vy[i]) - e_i
-            acc[A_HELFAND_COL_X] -= dx * de_i
-            acc[A_HELFAND_COL_Y] -= dy * de_i
+            st.acc[A_VIRIAL_XX] -= dx * a * nx
+            st.acc[A_VIRIAL_YY] -= dy * a * ny
+            de_i = 0.5 * (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i]) - e_i
+            st.acc[A_HELFAND_COL_X] -= dx * de_i
+            st.acc[A_HELFAND_COL_Y] -= dy * de_i
         st.ctr[C_PAIR] += 1
     st.cnt[i] += 1
     st.cnt[j] += 1
@@ -598,7 +585,6 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
     """Particle i (at t) meets wall ev_dir[i]: mirrored (elastic) or re-emitted with a
     normal speed from the flux-weighted Maxwellian of the wall's temperature (thermal;
     ``rtang``: the tangential velocity redrawn too). ``wk0..wk3``: the four walls' kinds."""
-    vx, vy, acc = st.vx, st.vy, st.acc
     w = st.ev_dir[i]
     if w == 0:
         wk = wk0
@@ -611,11 +597,11 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
     # normal points into the gas; v_n < 0 means moving into the wall
     sign = 1.0 if (w == 0 or w == 2) else -1.0
     if w < 2:
-        vn = sign * vx[i]
-        vt = vy[i]
+        vn = sign * st.vx[i]
+        vt = st.vy[i]
     else:
-        vn = sign * vy[i]
-        vt = vx[i]
+        vn = sign * st.vy[i]
+        vt = st.vx[i]
     e_before = 0.5 * (vn * vn + vt * vt)
     if mom:
         close_flight(i, t, st)
@@ -628,30 +614,29 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
         vn_new = -vn
     if vn_new < 0.0:
         vn_new = -vn_new
-    acc[A_IMPULSE + w] += vn_new - vn
-    acc[A_WALL_ENERGY + w] += 0.5 * (vn_new * vn_new + vt * vt) - e_before
+    st.acc[A_IMPULSE + w] += vn_new - vn
+    st.acc[A_WALL_ENERGY + w] += 0.5 * (vn_new * vn_new + vt * vt) - e_before
     if w < 2:
-        vx[i] = sign * vn_new
-        vy[i] = vt
+        st.vx[i] = sign * vn_new
+        st.vy[i] = vt
     else:
-        vy[i] = sign * vn_new
-        vx[i] = vt
+        st.vy[i] = sign * vn_new
+        st.vx[i] = vt
     st.cnt[i] += 1
 
 
 @nb.njit(cache=True, error_model="numpy")
 def build_cells(st):
     """File every list centre under its cell; returns False if a cell overflows."""
-    cell_n, cell_list = st.cell_n, st.cell_list
-    cell_n[:] = 0
-    cap = cell_list.shape[1]
+    st.cell_n[:] = 0
+    cap = st.cell_list.shape[1]
     for i in range(st.cx0.shape[0]):
         c = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
-        if cell_n[c] >= cap:
+        if st.cell_n[c] >= cap:
             return False
-        cell_list[c, cell_n[c]] = i
-        st.slot[i] = cell_n[c]
-        cell_n[c] += 1
+        st.cell_list[c, st.cell_n[c]] = i
+        st.slot[i] = st.cell_n[c]
+        st.cell_n[c] += 1
         st.cell_of[i] = c
     return True
 
@@ -731,23 +716,22 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
 
         Particles are left at their own clocks. Returns a status code.
         """
-        ctr = st.ctr
         tprev = -INF
         while True:
             i = st.tree_i[1]
             t = st.tree_t[1]
             if t > t_stop or t == INF:
                 return ST_TIME
-            if ctr[C_PAIR] >= max_pair:
+            if st.ctr[C_PAIR] >= max_pair:
                 return ST_COLLISIONS
             if not (t == t):
-                ctr[C_ERROR] = ERR_NAN
+                st.ctr[C_ERROR] = ERR_NAN
                 return ERR_NAN
             if t < tprev:
-                ctr[C_ERROR] = ERR_BACKWARDS
+                st.ctr[C_ERROR] = ERR_BACKWARDS
                 return ERR_BACKWARDS
             tprev = t
-            ctr[C_EVENTS] += 1
+            st.ctr[C_EVENTS] += 1
             kind = st.ev_kind[i]
             advance(i, t, st, grav)
             # every event ends with new predictions for i and, after a real collision, its partner j;
@@ -756,18 +740,18 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
             if kind == EV_PAIR:
                 j = st.ev_p[i]
                 if st.cnt[j] != st.ev_pc[i]:
-                    ctr[C_STALE] += 1  # j has moved on since the prediction: re-predict i alone
+                    st.ctr[C_STALE] += 1  # j has moved on since the prediction: re-predict i alone
                     j = -1
                 else:
                     pair_event(i, j, t, st, perx, pery, grav, tcon, mom)
             elif kind == EV_SHELL:
-                ctr[C_REBUILD] += 1
+                st.ctr[C_REBUILD] += 1
                 err = rebuild(i, st, perx, pery)
                 if err != 0:
-                    ctr[C_ERROR] = err
+                    st.ctr[C_ERROR] = err
                     return err
             else:
-                ctr[C_WALL] += 1
+                st.ctr[C_WALL] += 1
                 wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom)
             for q in range(2):
                 k = i if q == 0 else j
