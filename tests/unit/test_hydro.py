@@ -250,3 +250,14 @@ def test_md_run_with_nan_parameter_is_rejected(tmp_path):
     _fake_md_run(p, T_b=float("nan"), F=float("nan"))
     with pytest.raises(ValueError, match="parameter F"):
         L.params_from_md_run(str(p))
+
+
+def test_point_next_to_the_levitation_threshold_converges():
+    """(R, F, f) = (100, 0.24, 0.433) lies just below the levitation threshold (F = 0.255), where
+    the continuation at its default mesh tolerance stalls: the driver retries coarser and the
+    answer still satisfies the equations and conserves mass."""
+    sol = L.solve_leidenfrost(100.0, 0.24, 0.433, tol=1e-6, estimate_error=False)
+    assert sol.converged
+    assert _trapz(sol.n, sol.y) == pytest.approx(0.433, rel=1e-4)
+    assert sol.verification["mass"] < 1e-9
+    assert 0.77 < sol.nu_max < 0.81   # between its neighbours' 0.784 (F = 0.23) and 0.769 (0.25)

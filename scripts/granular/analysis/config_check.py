@@ -27,7 +27,7 @@ class ConfigError(ValueError):
 
 
 def _num(value, where):
-    # The same few lines as the hydrodynamic solver's parameter check (leidenfrost_hydro), on
+    # The same few lines as the hydrodynamic solver's parameter check (granular.hydro), on
     # purpose: each raises its own error type naming its own input (a config entry here, a solver
     # parameter there), and neither module should import the other for five lines.
     try:

@@ -23,6 +23,16 @@ from .verify import compare_in_s, derived_profiles, lobatto_sample, verify_solut
 _VERIFY_FACTOR = 1e2
 
 
+def _continuation_tolerances(ctol):
+    """The continuation tolerances to try in turn: ``ctol``, then 10 times and 100 times coarser,
+    up to 1e-2 (coarser meshes no longer resolve the cluster's edges)."""
+    out = [ctol]
+    for factor in (10.0, 100.0):
+        if ctol * factor <= 1e-2:
+            out.append(ctol * factor)
+    return out
+
+
 def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
                       estimate_error=True, time_limit=300.0, raise_on_failure=True):
     """Solve the static granular Leidenfrost equations (paper Eq. 8) for (R, F, f).
@@ -43,7 +53,8 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
 
     Failure modes -- all reported in ``converged``/``message``, never as a silent profile:
     bad input (LeidenfrostError naming the parameter, raised before any work); the
-    continuation stalls (step below minimum, e.g. at a fold it cannot pass) or exceeds
+    continuation stalls at ``continuation_tol`` and at 10 and 100 times it (up to 1e-2; step
+    below minimum, e.g. at a fold it cannot pass) or exceeds
     ``time_limit`` s; the mesh would need more than ``n_max`` intervals; Newton fails on
     the refined mesh; the verification residuals exceed min(1e-3, max(100 tol, 1e-8)); the
     temperature leaves the double-precision range (T below ~1e-300).
@@ -68,7 +79,14 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
             raise LeidenfrostConvergenceError(msg, sol)
         return sol
 
-    x, Z, p, cinfo = continuation_in_R(R, F, f, tol=ctol, n_max=n_max, time_limit=time_limit)
+    # The continuation's mesh tolerance changes the path it takes, not the answer (the final
+    # solve at tol decides that). Where the path stalls at one tolerance (measured: (R, F, f) =
+    # (100, 0.238-0.240, 0.433), next to the levitation threshold, stalls at 1e-4 and passes at
+    # 1e-3), a coarser one is tried before giving up.
+    for attempt_tol in _continuation_tolerances(ctol):
+        x, Z, p, cinfo = continuation_in_R(R, F, f, tol=attempt_tol, n_max=n_max, time_limit=time_limit)
+        if cinfo.converged:
+            break
     cinfo.seconds = time.perf_counter() - t0
     if not cinfo.converged:
         return fail("continuation failed: " + cinfo.message, cinfo)
