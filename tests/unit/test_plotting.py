@@ -6,7 +6,7 @@ import pytest
 import xarray as xr
 
 from granular import closures
-from granular.analysis.runio import NU_C
+from granular.closures import NU_C
 from granular.plotting import cooling, eos, style, validation
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
