@@ -110,10 +110,10 @@ def test_rate_error_of_a_pure_walk_is_the_block_error():
 def test_rate_per_block_is_each_blocks_slope_per_unit():
     from granular.scenes.stats import rate_per_block, split_blocks
 
-    # a counter growing at 2 per unit time over [0, 5) and 7 per unit time after, sampled unevenly
+    # a counter growing at 2 per unit time up to t = 2.5 and 7 per unit time after, sampled unevenly
     t = np.array([0.0, 1.0, 2.5, 5.0, 6.0, 9.0])
-    c = np.where(t < 5.0, 2.0 * t, 10.0 + 7.0 * (t - 5.0))
-    blocks = split_blocks(len(t) - 1, 2)  # samples (0, 3] and (3, 5]
-    assert blocks == [(0, 3), (3, 5)]
+    c = np.where(t <= 2.5, 2.0 * t, 5.0 + 7.0 * (t - 2.5))
+    blocks = split_blocks(len(t) - 1, 2)  # samples (0, 2] and (2, 5]: 5/2 rounds to even
+    assert blocks == [(0, 2), (2, 5)]
     assert rate_per_block(t, c, blocks) == pytest.approx([2.0, 7.0], rel=1e-14)
     assert rate_per_block(t, c, blocks, per=4.0) == pytest.approx([0.5, 1.75], rel=1e-14)
