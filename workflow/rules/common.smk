@@ -82,7 +82,7 @@ _MD_COMMANDS = {}
 
 
 def md_command(kind, scope):
-    """The shell command of rule ``run_<kind>``: ``scripts/simulate.py SCENE`` (numba follows the job's threads).
+    """The shell command of the ``run_<kind>`` rules, ``scripts/simulate.py SCENE`` (numba follows the job's threads).
 
     Snakemake evaluates a ``shell:`` expression twice: when the rule is defined and again when its job
     runs, inside a function whose argument ``rule`` is the rule's name. In md.smk's loop the second
@@ -93,7 +93,7 @@ def md_command(kind, scope):
     if isinstance(name, str) and name in _MD_COMMANDS:
         return _MD_COMMANDS[name]
     scene = sweep.SCENE_OF.get(kind, kind)
-    cmd = "NUMBA_NUM_THREADS={threads} {params.python} {params.simulate} " + scene + " {params.opts} --out {output} 2> {log}"
+    cmd = f"NUMBA_NUM_THREADS={{threads}} {{params.python}} {{params.simulate}} {scene} {{params.opts}} --out {{output}} 2> {{log}}"
     _MD_COMMANDS[f"run_{kind}"] = cmd
     return cmd
 
