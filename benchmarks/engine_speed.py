@@ -2,6 +2,7 @@
 """Engine speed: collisions per CPU-second of the periodic benchmark and of every scene.
 
     python benchmarks/engine_speed.py [--quick] [--repeats 3] [--before PATH/scripts]
+                                      [--baseline PATH/scripts] [--nus 0.70,0.80,0.90] [--Ns 1000,...]
                                       [--out results/benchmarks/engine_speed.md]
 
 * Periodic elastic disks at nu in {0.70, 0.80, 0.90} and N in {1e3, 1e4, 4e4, 1.6e5}
@@ -13,6 +14,11 @@
   The scene's event profile (events, stale events, list rebuilds, wall events per collision)
   and the share of CPU spent outside the event loop by a run's sampling are printed too.
 * Two processes of each default-size scene side by side (the workflow runs two).
+* ``--baseline PATH/scripts``: every periodic case is also timed on another checkout (its
+  ``scripts`` folder, e.g. the commit before a change), alternating fresh processes of the two,
+  and the table gains the baseline's rate and the ratio; ``--sort-every K`` passes the engine's
+  cell-sorting interval to this checkout's periodic systems (collisions per particle; 0 = off;
+  a checkout without the option ignores it).
 * ``--before``: the periodic rate at N = 1e4, nu = 0.80 of another checkout (its
   ``scripts`` folder), measured alternately with this one in fresh processes.
 
@@ -37,13 +43,19 @@ SCENE_POINTS = (("eos", None), ("cooling", None), ("conduction", None), ("leiden
 
 
 # -- workers: run in a subprocess, use only the engine's public interface (works on older checkouts) --
-def periodic(N, nu, seed=1):
+def periodic(N, nu, seed=1, options=None):
+    """Periodic elastic disks; ``options``: engine options (HardDiskSystem keywords) this
+    checkout may not know (an older checkout is timed without them)."""
+    import inspect
+
     from granular.engine import HardDiskSystem
     from granular.engine.initial import thermal_velocities, triangular
 
     lat = triangular(N, nu)
     v = thermal_velocities(lat.N, 1.0, np.random.default_rng(seed))
-    return HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=seed)
+    known = inspect.signature(HardDiskSystem).parameters
+    kw = {k: v for k, v in (options or {}).items() if k in known}
+    return HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=seed, **kw)
 
 
 def scene_system(scene, params):
@@ -98,7 +110,7 @@ def worker(spec):
     kind = spec["kind"]
     reps, n_coll = spec["repeats"], spec["collisions"]
     if kind == "periodic":
-        s = periodic(spec["N"], spec["nu"])
+        s = periodic(spec["N"], spec["nu"], options=spec.get("options"))
         s.advance_collisions(5 * s.N)  # melt the lattice / settle the event calendar
         rates, prof = [], None
         for _ in range(reps):
@@ -195,6 +207,12 @@ def main():
     ap.add_argument("--equilibrate", type=float, default=500.0, help="scene collisions per particle before timing")
     ap.add_argument("--before", help="scripts folder of another checkout: its periodic rate at N=1e4, nu=0.80")
     ap.add_argument("--skip-periodic", action="store_true", help="no periodic size scan")
+    ap.add_argument("--baseline", help="scripts folder of another checkout: every periodic case timed on it too")
+    ap.add_argument("--nus", default="0.70,0.80,0.90", help="periodic area fractions (comma-separated)")
+    ap.add_argument("--Ns", help="periodic sizes (comma-separated; default 1e3,1e4,4e4,1.6e5, --quick 1e3,1e4)")
+    ap.add_argument("--sort-every", dest="sort_every", type=float,
+                    help="engine option for this checkout's periodic systems: cell sort every K collisions per particle")
+    ap.add_argument("--no-scenes", action="store_true", help="no scene measurements")
     ap.add_argument("--sizes", default="default,paper", help="scene sizes: default, paper or both (comma-separated)")
     ap.add_argument("--scenes", default="eos,cooling,conduction,leidenfrost", help="scenes to measure (comma-separated)")
     ap.add_argument("--no-pairs", action="store_true", help="no two-process runs")
@@ -206,26 +224,54 @@ def main():
     lines, data = [], dict(load_start=uptime())
     print(f"load average at start: {' '.join(uptime())}", flush=True)
 
-    # periodic: size and density scan
+    # periodic: size and density scan (with --baseline: each case on both checkouts, alternating)
     if not args.skip_periodic:
-        Ns = [1000, 10000] if args.quick else [1000, 10000, 40000, 160000]
+        Ns = [int(float(n)) for n in args.Ns.split(",")] if args.Ns else (
+            [1000, 10000] if args.quick else [1000, 10000, 40000, 160000])
+        nus = [float(v) for v in args.nus.split(",")]
+        options = {} if args.sort_every is None else dict(sort_every=args.sort_every)
         per = []
-        for nu in (0.70, 0.80, 0.90):
+        for nu in nus:
             for N in Ns:
-                r = run_one(dict(kind="periodic", N=N, nu=nu, repeats=args.repeats, collisions=int(args.collisions)))
+                # with a baseline: one timed chunk per process, the processes of the two checkouts
+                # alternating (which goes first alternates too), the median over --repeats processes each
+                reps = 1 if args.baseline else args.repeats
+                spec = dict(kind="periodic", N=N, nu=nu, repeats=reps, collisions=int(args.collisions),
+                            options=options)
+                now, base = [], []
+                runs = [(now, None), (base, args.baseline)] if args.baseline else [(now, None)]
+                for k in range(args.repeats if args.baseline else 1):
+                    for out, path in (runs if k % 2 == 0 else runs[::-1]):
+                        out.append(run_one(spec, path))
+                r = dict(now[0], median=float(np.median([q["median"] for q in now])))
+                if base:
+                    r["baseline_median"] = float(np.median([q["median"] for q in base]))
                 per.append(r)
+                extra = (f"  baseline {r['baseline_median'] / 1e6:.3f} M/s, ratio {r['median'] / r['baseline_median']:.2f}"
+                         if base else "")
                 print(f"periodic nu={nu:.2f} N={r['N']:>7d}  median {r['median'] / 1e6:.3f} M/s  "
-                      f"{' '.join(f'{k}/coll {v:.3f}' for k, v in r['profile'].items())}", flush=True)
+                      f"{' '.join(f'{k}/coll {v:.3f}' for k, v in r['profile'].items())}{extra}", flush=True)
         data["periodic"] = per
-        lines += ["| periodic elastic | N | median M coll/CPU-s | events/coll | stale/coll | rebuilds/coll | vs N=1e3 | vs nu=0.80 |",
-                  "|---|---|---|---|---|---|---|---|"]
+        head = ("| periodic elastic | N | median M coll/CPU-s | events/coll | stale/coll | rebuilds/coll | vs N=1e3 | "
+                "vs nu=0.80 |")
+        rule = "|---|---|---|---|---|---|---|---|"
+        if args.baseline:
+            head += " baseline M coll/CPU-s | baseline vs N=1e3 | baseline vs nu=0.80 | ratio to baseline |"
+            rule += "---|---|---|---|"
+        lines += [head, rule]
         for r in per:
-            small = next(q for q in per if q["nu"] == r["nu"])["median"]
-            same_n = next(q for q in per if q["nu"] == 0.80 and q["N"] == r["N"])["median"]
+            first = next(q for q in per if q["nu"] == r["nu"])
+            same_n = next((q for q in per if q["nu"] == 0.80 and q["N"] == r["N"]), None)
             p = r["profile"]
-            lines.append(f"| nu={r['nu']:.2f} | {r['N']} | {r['median'] / 1e6:.3f} | {p['events']:.2f} | "
-                         f"{p['stale_events']:.2f} | {p['list_rebuilds']:.3f} | {small / r['median']:.2f}x slower | "
-                         f"{r['median'] / same_n:.2f} |")
+            row = (f"| nu={r['nu']:.2f} | {r['N']} | {r['median'] / 1e6:.3f} | {p['events']:.2f} | "
+                   f"{p['stale_events']:.2f} | {p['list_rebuilds']:.3f} | {first['median'] / r['median']:.2f}x slower | "
+                   + (f"{r['median'] / same_n['median']:.2f} |" if same_n else "- |"))
+            if args.baseline:
+                b = r["baseline_median"]
+                row += (f" {b / 1e6:.3f} | {first['baseline_median'] / b:.2f}x slower | "
+                        + (f"{b / same_n['baseline_median']:.2f}" if same_n else "-")
+                        + f" | {r['median'] / b:.2f} |")
+            lines.append(row)
         lines.append("")
 
     # before / after at N = 1e4, nu = 0.80, alternating fresh processes
@@ -245,7 +291,7 @@ def main():
     # scenes at the default and the paper size, each against periodic at the same N and nu
     wanted = args.sizes.split(",")
     sizes = [(k, os.path.join(ROOT, "config", f)) for k, f in (("default", "config.yaml"), ("paper", "paper.yaml"))
-             if k in wanted and not (args.quick and k == "paper")]
+             if k in wanted and not (args.quick and k == "paper") and not args.no_scenes]
     scenes = []
     lines += ["| scene | size | N | nu mean | M coll/CPU-s | periodic same N, nu | ratio | periodic same N, nu=0.80 | "
               "ratio | events/coll | stale/coll | rebuilds/coll | wall/coll | sampling share |",
@@ -269,7 +315,7 @@ def main():
     # two processes side by side (default size): rate of each against the rate alone
     pairs = []
     lines += ["| scene (default size) | alone M/s | two side by side M/s (each) | ratio |", "|---|---|---|---|"]
-    for spec in ([] if args.no_pairs else scene_specs(os.path.join(ROOT, "config", "config.yaml"), args)):
+    for spec in ([] if args.no_pairs or args.no_scenes else scene_specs(os.path.join(ROOT, "config", "config.yaml"), args)):
         done = [r for r in scenes if r["label"] == spec["label"] and r["size"] == "default"]
         if not done:
             continue

@@ -329,3 +329,10 @@ def test_lists_stay_exact_across_renumbering_in_a_periodic_gas():
         assert beyond <= 1e-9
     assert s.sh.max() > 3.0 * s.shell
     assert min_pair_distance(s) > 1.0 - 1e-9
+
+
+def test_sort_every_must_be_a_nonnegative_number():
+    lat = triangular(100, 0.5)
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
+    with pytest.raises(ValueError, match="sort_every"):
+        HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, sort_every=-1.0)

@@ -21,8 +21,9 @@ SHELL_HALF_WIDTH = 0.2
 #: this many list neighbours (kernels.choose_shell), up to the widest shell whose list
 #: radius fits in two grid cells; 0 turns this off (every shell is SHELL_HALF_WIDTH)
 SHELL_LIST_TARGET = 5.0
-#: particles are renumbered in spatial (Morton) order at the start and after every
+#: particles are renumbered in spatial (Morton) order at the start and, by default, after every
 #: this many pair collisions per particle, so that neighbours stay close in memory
+#: (``HardDiskSystem(sort_every=...)``)
 REORDER_EVERY = 200
 #: room in each neighbour list and in each cell of list centres; an overflow stops the run
 LIST_CAPACITY = 24
@@ -155,7 +156,11 @@ class HardDiskSystem:
     gravity g >= 0 (acceleration -g along y), restitution 0 < r <= 1, TC-model
     time tc >= 0 (0 = off), seed for the wall random numbers. ``moments``: accumulate the
     collisional virial and the energy's Einstein-Helfand moment (``virial``,
-    ``helfand_moment``; straight flights only, so not with gravity).
+    ``helfand_moment``; straight flights only, so not with gravity). ``sort_every``: renumber
+    the particles in spatial order at the first common time after this many pair collisions
+    per particle (0: only the initial order). A renumbering rebuilds every list and event, so
+    the event order after it (and which particle draws which wall random number) depends on
+    this option; the statistics do not.
     """
     positions: np.ndarray
     velocities: np.ndarray
@@ -169,6 +174,7 @@ class HardDiskSystem:
     shell: float = SHELL_HALF_WIDTH
     moments: bool = False
     adaptive_shell: bool = True
+    sort_every: float = REORDER_EVERY
     _restored: dict = None
 
     def __post_init__(self):
@@ -187,6 +193,8 @@ class HardDiskSystem:
             raise ValueError(f"g={self.g}: gravity must be finite and >= 0 (it points along -y)")
         if not (np.isfinite(self.tc) and self.tc >= 0.0):
             raise ValueError(f"tc={self.tc}: the TC-model time must be >= 0")
+        if not (np.isfinite(self.sort_every) and self.sort_every >= 0.0):
+            raise ValueError(f"sort_every={self.sort_every}: collisions per particle between renumberings, >= 0")
         b = self.boundaries
         if self.moments and self.g > 0:
             raise ValueError("moments=True needs g = 0 (the Helfand moment assumes straight flights)")
@@ -324,7 +332,7 @@ class HardDiskSystem:
         K.sync_all(t_local, st, self.gravity_on)
         K.rebase(t_local, st)
         self.time_offset += t_local
-        if self.ctr[K.C_PAIR] - self.ctr[K.C_LAST_REORDER] >= REORDER_EVERY * self.N:
+        if self.sort_every > 0 and self.ctr[K.C_PAIR] - self.ctr[K.C_LAST_REORDER] >= self.sort_every * self.N:
             self._reorder()
 
     def _reorder(self):
