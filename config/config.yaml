@@ -11,10 +11,21 @@ results: results            # output root (runs, datasets, fits, figures, tables
 
 budget:
   # Engine speed used to size the `runtime` resource of MD jobs and by
-  # scripts/estimate_budget.py. Recalibrate after measuring the engine
-  # (results/benchmarks/ and the runs' cpu_seconds attribute give the real rate).
-  collisions_per_cpu_second: 1.0e+6
+  # scripts/estimate_budget.py. Recalibrate on your machine after a first run:
+  #   python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
+  collisions_per_cpu_second: 1.0e+6   # a run kind not listed below
   runtime_safety_factor: 3.0
+  # measured in a default run (2026-12-16, fresh clone, two jobs side by side on a quiet 2-core
+  # machine): each kind's collisions over its runs' engine CPU time
+  scene_collisions_per_cpu_second:
+    eos: 4.85e+5            # the melting-region points (fluid, list rebuilds) are the slow ones
+    cooling: 5.7e+5
+    conduction: 6.7e+5
+    leidenfrost: 4.3e+5
+    helfand: 5.6e+5
+    leidenfrost_sweep: 2.4e+5   # N = 800 in a tall box: mostly gas
+  job_startup_seconds: 4.8          # median job wall time minus engine CPU time, same run
+  postprocessing_cpu_seconds: 235   # collect, fit, table and plot jobs, same run
 
 md:                         # options common to every MD run (scripts/simulate.py)
   blocks: 20                # block averages per run -> standard errors
@@ -35,7 +46,7 @@ eos:                        # Fig. 1: elastic disks; Z from the collisional viri
   start: triangular         # square: a square lattice in the same box (melts at once), the other side
   # the melting region relaxes slowly: both starts forget their start within ~2000 collisions per
   # particle, but Z then wanders by ~1% over 1e4 (the coexisting phases' share), so one run's error
-  # is ~3x too small: 4 seeds each, the error from their scatter (docs/validation.md); ~5 CPU min
+  # is ~3x too small: 4 seeds each, the error from their scatter (docs/validation.md); ~10 CPU min
   by_nu:
     "0.700": {equilibrate: 2500, collisions: 10000, seeds: [1, 2, 3, 4]}
     "0.710": {equilibrate: 2500, collisions: 10000, seeds: [1, 2, 3, 4]}
@@ -154,7 +165,7 @@ error_vs_time:              # standard error against CPU time (one figure, one t
     eos: 3
     cooling: 3
     conduction: 3
-    leidenfrost: 2
+    leidenfrost: 1          # its replica check (4 replicas, ~8 CPU min each) is in the validation target
   points:                   # the representative point of each scene
     eos: "0.885"
     cooling: "0.875"

@@ -14,13 +14,17 @@ results: results/paper
 
 budget:
   runtime_safety_factor: 2.0
-  # measured at the paper's sizes by benchmarks/engine_speed.py (one core of a 2-core machine
-  # shared by other jobs, load 15-19: a quiet node is faster); leidenfrost: the slower case (Fig. 7, N = 7500)
+  # measured at the paper's sizes by benchmarks/engine_speed.py (one process on a 2-core machine
+  # shared with niced jobs, load 9-14; README, "Speed"); leidenfrost and its sweeps (N = 7500,
+  # the Fig. 7 box): the Fig. 7 rate, the slower case (Fig. 5 at N = 10000 runs at 5.3e5);
+  # helfand (N = 4012) from the validation's runs
   scene_collisions_per_cpu_second:
-    eos: 5.2e+5
-    cooling: 6.1e+5
-    conduction: 3.1e+5
-    leidenfrost: 1.4e+5
+    eos: 7.0e+5
+    cooling: 7.8e+5
+    conduction: 7.7e+5
+    leidenfrost: 2.1e+5
+    helfand: 5.7e+5
+    leidenfrost_sweep: 2.1e+5
 
 md:
   checkpoint_every: 600

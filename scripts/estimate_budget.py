@@ -5,13 +5,16 @@
     python scripts/estimate_budget.py config/paper.yaml --from-benchmark results/benchmarks/engine_speed.json
 
 The rate (collisions per CPU second) of each scene is the config's
-``budget.scene_collisions_per_cpu_second`` (measured by benchmarks/engine_speed.py)
-where given, else ``budget.collisions_per_cpu_second``; ``--from-runs`` measures it
+``budget.scene_collisions_per_cpu_second`` (measured by benchmarks/engine_speed.py or by a
+finished run) where given, else ``budget.collisions_per_cpu_second``; ``--from-runs`` measures it
 instead from finished run files (their collisions and cpu_seconds attributes), per
-scene, so the sizes can be recalibrated after a first run; ``--from-benchmark`` takes
-the per-scene rates of an engine_speed.py run (``--size``: its default or paper sizes). Wall time assumes the runs
-spread evenly over ``--cores`` (no run is split); add start-up (numba cache)
-and the plots, typically a minute or two.
+run kind, so the sizes can be recalibrated after a first run; ``--from-benchmark`` takes
+the per-scene rates of an engine_speed.py run (``--size``: its default or paper sizes).
+The workflow's own cost comes on top: ``budget.job_startup_seconds`` per MD job (interpreter,
+imports, numba cache, writing) and ``budget.postprocessing_cpu_seconds`` for the collect, fit,
+table and plot jobs (both measured from a default run's benchmark files; ``--from-runs`` measures
+the start-up too when the results folder holds the jobs' benchmarks/). Wall time assumes the jobs
+spread evenly over ``--cores`` (no run is split, so one long run can set it instead).
 """
 import argparse
 import glob
@@ -34,18 +37,38 @@ def parser():
 
 
 def measured_rates(folder):
+    """Per run kind: collisions per CPU second of the finished runs under ``folder`` (results/runs)."""
     import xarray as xr
+    from granular.analysis import sweep
 
     rates = {}
-    for scene in ("eos", "cooling", "conduction", "leidenfrost"):
+    for kind in sweep.SWEEP_SCENES:
         coll = cpu = 0.0
-        for path in glob.glob(os.path.join(folder, scene, "*.nc")):
+        for path in glob.glob(os.path.join(folder, kind, "**", "*.nc"), recursive=True):
             with xr.open_dataset(path) as ds:
                 coll += float(ds.attrs["collisions"])
                 cpu += float(ds.attrs["cpu_seconds"])
         if cpu > 0:
-            rates[scene] = coll / cpu
+            rates[kind] = coll / cpu
     return rates
+
+
+def measured_startup(folder):
+    """Median (job wall time - engine CPU time) over the MD jobs whose Snakemake benchmark file
+    (``<results>/benchmarks/run_<kind>/<run>.tsv``) sits beside the run file; None if there are none."""
+    import numpy as np
+    import pandas as pd
+    import xarray as xr
+
+    bench_root = os.path.join(os.path.dirname(os.path.abspath(folder)), "benchmarks")
+    extra = []
+    for path in glob.glob(os.path.join(folder, "*", "*.nc")):
+        kind, stem = os.path.basename(os.path.dirname(path)), os.path.basename(path)[:-3]
+        tsv = os.path.join(bench_root, f"run_{kind}", stem + ".tsv")
+        if os.path.exists(tsv):
+            with xr.open_dataset(path) as ds:
+                extra.append(float(pd.read_csv(tsv, sep="\t")["s"].iloc[0]) - float(ds.attrs["cpu_seconds"]))
+    return float(np.median(extra)) if extra else None
 
 
 def benchmark_rates(path, size):
@@ -70,16 +93,22 @@ def main(argv=None):
     rates = measured_rates(args.from_runs) if args.from_runs else {}
     if args.from_benchmark:
         rates.update(benchmark_rates(args.from_benchmark, args.size))
+    startup = measured_startup(args.from_runs) if args.from_runs else None
     total = 0.0
+    n_runs = 0
     print(f"{'scene':17s} {'runs':>5s} {'collisions':>12s} {'rate':>10s} {'CPU s':>9s}")
     for scene, b in sweep.budget(config).items():
         # --rate overrides everything; then measured rates; then the config's (per scene if given)
         r = args.rate or rates.get(scene, b["rate"])
         cpu = b["collisions"] / r
         total += cpu
+        n_runs += b["runs"]
         print(f"{scene:17s} {b['runs']:5d} {b['collisions']:12.3e} {r:10.3g} {cpu:9.0f}")
-    print(f"total CPU {total:.0f} s = {total / 3600:.2f} h; on {args.cores} cores about "
-          f"{total / args.cores / 60:.1f} min of MD")
+    overhead = sweep.overhead_cpu_seconds(config, n_runs, startup)
+    startup = (overhead - sweep.overhead_cpu_seconds(config, 0)) / max(n_runs, 1)
+    print(f"total MD CPU {total:.0f} s = {total / 3600:.2f} h; with start-up ({startup:.1f} s per MD job) and "
+          f"the collect/fit/table/plot jobs {total + overhead:.0f} s; on {args.cores} cores about "
+          f"{(total + overhead) / args.cores / 60:.1f} min")
     extra = sweep.validation_collisions(config)
     if extra:
         print(f"validation target (not in `all`): {extra:.3e} more collisions, about {extra / rate:.0f} CPU s "

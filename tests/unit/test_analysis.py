@@ -2,6 +2,8 @@
 estimator against a case with a known answer. Fast; no MD, no Snakemake."""
 import json
 
+import netCDF4
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -437,19 +439,30 @@ def test_eos_start_and_by_nu():
 
 
 def test_default_budget_fits_the_machine():
-    """The default config's MD collisions at the configured speed: <= 2 cores x 30 min with margin."""
+    """The default config at its measured rates, with the workflow's start-up and plotting jobs:
+    <= 2 cores x 30 min, with 5% for what the estimate leaves out (it came out 4% under a cold-cache
+    default run's wall time): a sweep added to the default must pay for itself."""
     c = _config()
-    total = sum(v["cpu_seconds"] for v in sweep.budget(c).values())
-    assert total < 0.8 * 2 * 30 * 60
+    b = sweep.budget(c)
+    md = sum(v["cpu_seconds"] for v in b.values())
+    total = md + sweep.overhead_cpu_seconds(c, sum(v["runs"] for v in b.values()))
+    assert total > md + 60  # the overhead is counted
+    assert 1.05 * total < 2 * 30 * 60
 
 
 def test_measured_scene_rates_replace_the_common_rate(tmp_path):
     c = _config()
     base = sweep.budget(c)
-    c["budget"]["scene_collisions_per_cpu_second"] = {"leidenfrost": 0.25 * float(c["budget"]["collisions_per_cpu_second"])}
+    rates = c["budget"]["scene_collisions_per_cpu_second"]
+    rates["leidenfrost"] = 0.25 * base["leidenfrost"]["rate"]
     got = sweep.budget(c)
     assert got["leidenfrost"]["cpu_seconds"] == pytest.approx(4 * base["leidenfrost"]["cpu_seconds"])
     assert got["eos"]["cpu_seconds"] == base["eos"]["cpu_seconds"]
+    # a kind without its own rate takes its scene's, then the common one
+    del rates["leidenfrost_sweep"]
+    assert sweep.scene_rate(c, "leidenfrost_sweep") == rates["leidenfrost"]
+    del rates["helfand"]
+    assert sweep.scene_rate(c, "helfand") == float(c["budget"]["collisions_per_cpu_second"])
     wc = sweep.runs(c, "leidenfrost")[0]
     assert sweep.runtime_minutes(c, "leidenfrost", wc) > sweep.runtime_minutes(_config(), "leidenfrost", wc)
     # the estimate can also take the rates of a benchmark run
@@ -459,6 +472,25 @@ def test_measured_scene_rates_replace_the_common_rate(tmp_path):
     assert estimate_budget.benchmark_rates(str(bench), "paper") == {"conduction": 5e5}
     with pytest.raises(SystemExit, match="--size default"):
         estimate_budget.benchmark_rates(str(bench), "default")
+
+
+def test_rates_and_startup_measured_from_finished_runs(tmp_path):
+    """--from-runs reads every run kind (helfand and the Leidenfrost sweep too, which once fell back
+    to the assumed rate) and the start-up as job wall time minus engine CPU time."""
+    import estimate_budget
+    runs = tmp_path / "results" / "runs"
+    for kind, stem, cpu, wall in (("eos", "a", 2.0, 9.0), ("helfand", "b", 4.0, 10.0),
+                                  ("leidenfrost_sweep", "c", 8.0, 13.0)):
+        (runs / kind).mkdir(parents=True)
+        _fake_eos_run(runs / kind / f"{stem}.nc", 0.8, 1)
+        with netCDF4.Dataset(runs / kind / f"{stem}.nc", "a") as nc:
+            nc.cpu_seconds = cpu
+        bench = tmp_path / "results" / "benchmarks" / f"run_{kind}"
+        bench.mkdir(parents=True)
+        (bench / f"{stem}.tsv").write_text(f"s\th:m:s\n{wall}\t0:00:{int(wall):02d}\n")
+    rates = estimate_budget.measured_rates(str(runs))
+    assert rates == pytest.approx({"eos": 500.0, "helfand": 250.0, "leidenfrost_sweep": 125.0})
+    assert estimate_budget.measured_startup(str(runs)) == pytest.approx(6.0)  # median of 7, 6, 5
 
 
 # ---------------------------------------------------------------- collection

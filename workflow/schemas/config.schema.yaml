@@ -122,6 +122,18 @@ properties:
           cooling: {type: number, exclusiveMinimum: 0}
           conduction: {type: number, exclusiveMinimum: 0}
           leidenfrost: {type: number, exclusiveMinimum: 0}
+          helfand: {type: number, exclusiveMinimum: 0}
+          leidenfrost_sweep: {type: number, exclusiveMinimum: 0}
+      job_startup_seconds:
+        description: measured start-up and output cost of one MD job (interpreter, numba cache, netCDF), added by estimate_budget.py
+        type: number
+        minimum: 0
+        default: 5.0
+      postprocessing_cpu_seconds:
+        description: measured CPU time of the collect, fit, table and plot jobs of `all`, added by estimate_budget.py
+        type: number
+        minimum: 0
+        default: 240.0
   md:
     type: object
     additionalProperties: false

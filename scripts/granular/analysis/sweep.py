@@ -421,10 +421,15 @@ def collisions(config, scene, wc):
 
 
 def scene_rate(config, scene):
-    """Collisions per CPU second of a scene: its measured rate (``budget.scene_collisions_per_cpu_second``,
-    from benchmarks/engine_speed.py) if the config gives one, else the common ``collisions_per_cpu_second``."""
+    """Collisions per CPU second of a run kind: its measured rate (``budget.scene_collisions_per_cpu_second``,
+    from benchmarks/engine_speed.py or a finished run) if the config gives one, else its scene's (a
+    Leidenfrost sweep point is a Leidenfrost run), else the common ``collisions_per_cpu_second``."""
     b = config["budget"]
-    return float((b.get("scene_collisions_per_cpu_second") or {}).get(scene, b["collisions_per_cpu_second"]))
+    measured = b.get("scene_collisions_per_cpu_second") or {}
+    for kind in (scene, SCENE_OF.get(scene)):
+        if kind in measured:
+            return float(measured[kind])
+    return float(b["collisions_per_cpu_second"])
 
 
 def runtime_minutes(config, scene, wc):
@@ -438,6 +443,14 @@ def runtime_minutes(config, scene, wc):
 def mem_mb(wc):
     """Memory request of an MD run: the engine's arrays are O(N) and small; the rest is the interpreter."""
     return 1000 + int(wc["N"]) // 10
+
+
+def overhead_cpu_seconds(config, n_runs, startup=None):
+    """The workflow's CPU time outside the engine: ``startup`` (default ``budget.job_startup_seconds``)
+    per MD job plus ``budget.postprocessing_cpu_seconds`` for the collect, fit, table and plot jobs."""
+    b = config["budget"]
+    startup = float(b.get("job_startup_seconds", 5.0)) if startup is None else float(startup)
+    return n_runs * startup + float(b.get("postprocessing_cpu_seconds", 240.0))
 
 
 def budget(config):
