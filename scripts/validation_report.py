@@ -197,6 +197,11 @@ def eos_section(rep, main_paths, size_paths, walls_paths):
                   f"Z within {EOS_AHY_TOL:.1%} of AHY (or within its error bar) for {lo:g} <= nu <= {hi:g}: "
                   f"{int(within.sum())} of {len(band)} points; deviations {band['dev_ahy'].min():+.3%} to "
                   f"{band['dev_ahy'].max():+.3%}, pulls {band['pull_ahy'].min():+.1f} to {band['pull_ahy'].max():+.1f}."),
+          "- against H. Liu's refit of the solid branch to modern data (arXiv:2010.10624, 2020; Z = 2/a + 1.9 + a "
+          "- 5.2 a^2 + 114.48 a^4, the same as AHY within 0.07% for nu >= 0.78, 0.52% above it at 0.75): "
+          + ", ".join(f"{r.nu:g} {r.dev_liu:+.3%}" for r in band.itertuples()
+                      if r.nu < 0.78) + (f"; {band['dev_liu'].min():+.3%} to {band['dev_liu'].max():+.3%} "
+                                         "over the band. Near melting the two references differ by more than 0.2%."),
           f"- Eqs. 1-2 (the paper's closure) over the same points: {band['dev_eq12'].min():+.2%} to "
           f"{band['dev_eq12'].max():+.2%}.",
           ]
@@ -209,7 +214,7 @@ def eos_section(rep, main_paths, size_paths, walls_paths):
                   f"{int((e0['Z_blocking_plateau'] == 1).sum())} of {int((e0['Z_blocking_plateau'] >= 0).sum())} runs "
                   "(else the error of the longer blocks is reported).")
     md += ["", markdown_table(e0, ["nu", "seed", "nu_bulk", "phase", "psi6", "Z", "Z_err", "reference", "Z_ref",
-                                   "dev_ref", "pull_ref", "Z_ahy", "dev_ahy", "Z_eq12", "dev_eq12",
+                                   "dev_ref", "pull_ref", "Z_ahy", "dev_ahy", "dev_liu", "Z_eq12", "dev_eq12",
                                    "collisions", "cpu_seconds"]), ""]
     cross = V.eos_walls_against_virial(V.eos_check(eos_walls), eos) if eos_walls else pd.DataFrame()
     if len(cross):

@@ -252,6 +252,22 @@ def Z_alder_hoover_young(nu):
         return _out(2.0 / a + 1.90 + 0.67 * a)
 
 
+def Z_liu_solid(nu):
+    """H. Liu's (arXiv:2010.10624, 2020) refit of the hard-disk solid branch to modern simulation data:
+    Z = 2/a + 1.9 + a - 5.2 a^2 + 114.48 a^4, a = nu_c / nu - 1 (nu > 0.72).
+
+    A second, later reference beside Alder-Hoover-Young: the same free-volume limit 2/a + 1.9 as
+    a -> 0 (equal to AHY within 0.07% for nu >= 0.78), but its a^2 and a^4 terms follow the pressures
+    measured near melting; at nu = 0.75 it lies 0.52% above AHY, at 0.72 0.36% below Engel et al.'s
+    N = 1024^2 pressure where AHY is 2.9% below. So near melting the two references differ by more than
+    a 0.2% comparison can resolve (docs/validation.md). A fit, not data: its own error is not stated.
+    """
+    nu = _as_nu(nu)
+    with np.errstate(divide="ignore"):
+        a = NU_C / nu - 1.0
+        return _out(2.0 / a + 1.9 + a - 5.2 * a**2 + 114.48 * a**4)
+
+
 #: Bernard/Engel, Anderson, Glotzer, Isobe, Krauth, Phys. Rev. E 87, 042134 (2013): the liquid and the
 #: hexatic coexist for 0.700 <= nu <= 0.716 at the pressure P d^2 / (k_B T) = 9.185 (d the diameter;
 #: they write beta P (2 sigma)^2 with sigma the radius); the hexatic spans 0.716-0.720, the solid is above.

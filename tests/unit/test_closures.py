@@ -106,6 +106,18 @@ def test_eos_agrees_with_alder_hoover_young_on_the_solid_branch():
     assert C.Z(NU_C - 1e-4) - C.Z_alder_hoover_young(NU_C - 1e-4) == pytest.approx(0.1, abs=2e-3)
 
 
+def test_liu_solid_branch_meets_ahy_at_high_density_and_engel_near_melting():
+    """Two independent solid-branch fits agree where both rest on data (nu >= 0.78), share the
+    free-volume limit Z a -> 2, and Liu's refit meets Engel et al.'s large-N pressure at the
+    hexatic-solid boundary (0.72) where AHY's 1968 fit is 3% low."""
+    nu = np.linspace(0.78, 0.905, 40)
+    assert np.all(np.abs(C.Z_liu_solid(nu) / C.Z_alder_hoover_young(nu) - 1.0) < 1e-3)
+    gap = NU_C / (NU_C - 1e-6) - 1.0
+    assert C.Z_liu_solid(NU_C - 1e-6) * gap == pytest.approx(2.0, rel=1e-5)
+    assert C.Z_liu_solid(0.72) / C.Z_engel(0.72) - 1.0 == pytest.approx(0.0, abs=0.005)
+    assert C.Z_alder_hoover_young(0.72) / C.Z_engel(0.72) - 1.0 < -0.02
+
+
 def test_gzb_conductivity_off_by_the_factors_the_paper_quotes():
     d = 1e-6
     nu = NU_C - d

@@ -51,7 +51,7 @@ def eos_check(runs):
 
     ``runs``: opened eos runs (any N, periodic or walls). Rows: nu (nominal), N, boundary,
     nu_bulk (the box's for periodic runs, the measured bulk value between walls), Z +- err,
-    the Alder-Hoover-Young solid-branch fit, Engel et al.'s coexistence Z, the reference that
+    the Alder-Hoover-Young solid-branch fit and Liu's (2020) refit of it, Engel et al.'s Z, the reference that
     applies (``Z_ref``) with deviation and pull, Eqs. 1-2, the equilibrium phase (Engel et al.)
     and the run's |psi_6|; for wall runs the two walls' pressures with their pull and the virial
     pressure along x against the walls' mean.
@@ -61,6 +61,7 @@ def eos_check(runs):
         nu_b = float(ds["nu_bulk"])
         Z, eZ = float(ds["Z"]), float(ds["Z_err"])
         z12, zahy = float(closures.Z(nu_b)), float(closures.Z_alder_hoover_young(nu_b))
+        zliu = float(closures.Z_liu_solid(nu_b))
         zref, src = hard_disk_reference(nu_b)
         boundary = str(ds.attrs.get("boundary", "walls"))
         row = {"nu": _nominal_nu(ds), "N": int(ds.attrs["N"]), "seed": int(ds.attrs["seed"]), "boundary": boundary,
@@ -68,6 +69,7 @@ def eos_check(runs):
                "Z_ref": zref, "reference": src, "dev_ref": Z / zref - 1, "pull_ref": (Z - zref) / eZ,
                "Z_eq12": z12, "dev_eq12": Z / z12 - 1, "pull_eq12": (Z - z12) / eZ,
                "Z_ahy": zahy, "dev_ahy": Z / zahy - 1, "pull_ahy": (Z - zahy) / eZ,
+               "Z_liu": zliu, "dev_liu": Z / zliu - 1, "pull_liu": (Z - zliu) / eZ,
                "Z_engel": float(closures.Z_engel(nu_b)),
                "dev_engel": Z / float(closures.Z_engel(nu_b)) - 1,
                "phase": closures.hard_disk_phase(nu_b),

@@ -48,6 +48,9 @@ def plot_fig1(ds, closures, options, paths, dpi=150):
     solid = nu[nu >= closures.ENGEL_HEXATIC_SOLID]
     ax.plot(np.log(NU_C - solid), 4.0 * solid / np.pi * closures.Z_alder_hoover_young(solid) * (NU_C - solid),
             label="Alder-Hoover-Young (solid)", **style.CURVE["fit"])
+    # Liu's later refit of the solid branch: the same as AHY above 0.78, 0.5% higher at 0.75
+    ax.plot(np.log(NU_C - solid), 4.0 * solid / np.pi * closures.Z_liu_solid(solid) * (NU_C - solid),
+            label="Liu 2020 refit (solid)", color="tab:purple", lw=1.0, ls=":")
     coex = np.asarray(closures.ENGEL_PRESSURE_TABLE[0])
     ax.plot(np.log(NU_C - coex), np.asarray(closures.ENGEL_PRESSURE_TABLE[1]) * (NU_C - coex),
             label="Engel et al. 2013 (melting region)", color="tab:orange", lw=2.0)
