@@ -50,6 +50,9 @@ def plot_error_vs_time(md, solver, options, paths, dpi=150):
         if len(rep):
             ax.loglog(rep["cpu_seconds"], rep["rel_err"], "o", mfc="tab:blue", mec="tab:blue", ms=6,
                       label=f"{rep['quantity'].iloc[0]}: {int(rep['n_replicas'].iloc[0])} replicas")
+        else:  # one run only: say where its error bar is checked
+            ax.text(0.04, 0.13, "no replicas here: the validation\nreport checks this error", ha="left",
+                    transform=ax.transAxes, fontsize=7, color="0.35")
         ax.set_title(f"{_TITLES.get(scene, scene)} (" + str(sub["point"].iloc[0]) + ")", fontsize=8.5)
         ax.set_xlabel("CPU time [s]", fontsize=8)
         ax.set_ylabel("relative standard error", fontsize=8)
