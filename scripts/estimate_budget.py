@@ -111,9 +111,11 @@ def main(argv=None):
           f"{(total + overhead) / args.cores / 60:.1f} min")
     extra = sweep.validation_collisions(config)
     if extra:
-        print(f"validation target (not in `all`): {extra:.3e} more collisions, about {extra / rate:.0f} CPU s "
-              f"at {rate:.3g}/s; the largest runs set its wall time")
-
+        cpu = sweep.validation_cpu_seconds(config, {} if args.rate else rates)
+        if args.rate:
+            cpu = extra / args.rate
+        print(f"validation target (not in `all`): {extra:.3e} more collisions, about {cpu:.0f} CPU s "
+              f"({cpu / 3600:.2f} h) at the same rates; the largest runs set its wall time")
 
 if __name__ == "__main__":
     entry.run(main, globals(), lambda smk: [])

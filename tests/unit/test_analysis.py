@@ -465,6 +465,10 @@ def test_measured_scene_rates_replace_the_common_rate(tmp_path):
     assert sweep.scene_rate(c, "helfand") == float(c["budget"]["collisions_per_cpu_second"])
     wc = sweep.runs(c, "leidenfrost")[0]
     assert sweep.runtime_minutes(c, "leidenfrost", wc) > sweep.runtime_minutes(_config(), "leidenfrost", wc)
+    # the validation target's runs at their kinds' rates: a uniform rate gives collisions / rate
+    uniform = {k: 2e5 for k in sweep.SWEEP_SCENES}
+    assert sweep.validation_cpu_seconds(c, uniform) == pytest.approx(sweep.validation_collisions(c) / 2e5)
+    assert sweep.validation_cpu_seconds(c, {**uniform, "leidenfrost": 1e5}) > sweep.validation_cpu_seconds(c, uniform)
     # the estimate can also take the rates of a benchmark run
     import estimate_budget
     bench = tmp_path / "engine_speed.json"

@@ -263,6 +263,18 @@ def validation_collisions(config):
                for runs in validation_records(config).values() for run in runs)
 
 
+def validation_cpu_seconds(config, rates=None):
+    """Estimated CPU seconds of the validation report's extra runs, each at its kind's rate
+    (``rates``: measured {kind: collisions per CPU second} that override the config's)."""
+    rates = rates or {}
+    total = 0.0
+    for runs in validation_records(config).values():
+        for run in runs:
+            rate = rates.get(run.kind) or rates.get(SCENE_OF.get(run.kind)) or scene_rate(config, run.kind)
+            total += collisions(config, run.kind, {"N": run.wildcards["N"]}) / rate
+    return total
+
+
 def validation_records(config):
     """{study: [Run]} of the validation report's extra runs (a restitution run's ``r`` replaces
     the scene's restitution coefficient, as in ``cli_options``)."""
