@@ -141,6 +141,24 @@ def pressure(nu, T=1.0):
     return _out(4.0 * nu / np.pi * T * (1.0 + 2.0 * _nu_g_l(nu)))
 
 
+def sound_speed(nu, T=1.0):
+    """Adiabatic sound speed of elastic hard disks with the equation of state of Eqs. 1-2.
+
+    c^2 = (dP/drho)_s = T [d(nu Z)/d nu + Z^2] (m = 1, 2D, c_v = 1 per particle: the first
+    term is (dP/dn)_T / T, the second T (dP/dT)_n^2 / (n^2 c_v) / T); dilute c^2 -> 2 T
+    (gamma = 2), dense c -> Z sqrt(T). d(nu Z)/d nu by a central difference with a step
+    1e-5 of the distance to 0 or nu_c (relative error ~1e-10). It is the fluid's sound speed:
+    in the crystal the longitudinal phonons also feel the shear modulus, which this omits.
+    """
+    nu = np.asarray(_as_nu(nu), dtype=float)
+    T = np.asarray(_as_positive(T, "T"), dtype=float)
+    h = 1e-5 * np.minimum(nu, NU_C - nu)
+    safe = np.where(h > 0, h, 1.0)
+    up, dn = nu + safe, nu - safe
+    d_nuZ = np.where(h > 0, (up * Z(up) - dn * Z(dn)) / (2.0 * safe), 1.0)  # nu = 0: d(nu Z)/d nu = 1
+    return _out(np.sqrt(T * (d_nuZ + Z(nu) ** 2)))
+
+
 def heat_loss_rescaled(nu):
     """I / ((1 - r) T^1.5) = (32 / pi^1.5) nu^2 g_l (Eq. 4 with n = 4 nu/pi); diverges as (nu_c-nu)^-1."""
     nu = _as_nu(nu)

@@ -246,3 +246,32 @@ def test_logit_kernel_extreme_arguments():
     m_c = 1.0 / (1.0 + math.exp((0.70 - NU_C) / 0.0111))
     assert s.zeta[1] == pytest.approx(800.0 + math.log(2.0 * m_c), rel=1e-14)
     assert np.all(np.isfinite(s.I_over_kappa)) and np.all(np.isfinite(s.dlog_kappa))
+
+
+# ---------------------------------------------------------------- sound speed
+@pytest.mark.parametrize("nu", [0.3, 0.8, 0.89])
+def test_sound_speed_is_dP_drho_along_an_adiabat(nu):
+    """Independent route: hard disks' entropy per particle is ln(T/n) - f_ex(nu) with
+    f_ex' = (Z - 1) / nu, so an adiabat is T(nu) = T0 (nu/nu0) exp(int_nu0^nu (Z - 1)/x dx);
+    c^2 = dP/dn along it (m = 1), P = n T Z, n = 4 nu / pi."""
+    from scipy.integrate import quad
+
+    T0 = 2.0
+
+    def P_adiabat(x):
+        lnT = math.log(T0 * x / nu) + quad(lambda y: (float(C.Z(y)) - 1.0) / y, nu, x, epsabs=0, epsrel=1e-13)[0]
+        return 4.0 * x / math.pi * math.exp(lnT) * float(C.Z(x))
+
+    h = 1e-4 * (NU_C - nu)
+    c2 = (P_adiabat(nu + h) - P_adiabat(nu - h)) / (2 * h) * math.pi / 4.0
+    assert float(C.sound_speed(nu, T0)) == pytest.approx(math.sqrt(c2), rel=1e-6)
+
+
+def test_sound_speed_limits():
+    # dilute: c^2 = gamma T with gamma = 2 (2D monatomic); dense: c -> Z sqrt(T)
+    assert C.sound_speed(0.0, 3.0) == pytest.approx(math.sqrt(6.0), rel=1e-14)
+    assert C.sound_speed(1e-8, 3.0) == pytest.approx(math.sqrt(6.0), rel=1e-6)
+    nu = NU_C - 1e-6
+    assert C.sound_speed(nu) / C.Z(nu) == pytest.approx(1.0, rel=1e-5)
+    with pytest.raises(ValueError, match="T"):
+        C.sound_speed(0.5, 0.0)
