@@ -146,16 +146,17 @@ def sound_speed(nu, T=1.0):
 
     c^2 = (dP/drho)_s = T [d(nu Z)/d nu + Z^2] (m = 1, 2D, c_v = 1 per particle: the first
     term is (dP/dn)_T / T, the second T (dP/dT)_n^2 / (n^2 c_v) / T); dilute c^2 -> 2 T
-    (gamma = 2), dense c -> Z sqrt(T). d(nu Z)/d nu by a central difference with a step
+    (gamma = 2); dense, Z -> 2 nu_c / (nu_c - nu) makes d(nu Z)/d nu -> Z^2 / 2, so
+    c -> sqrt(3/2) Z sqrt(T). d(nu Z)/d nu by a central difference with a step
     1e-5 of the distance to 0 or nu_c (relative error ~1e-10). It is the fluid's sound speed:
     in the crystal the longitudinal phonons also feel the shear modulus, which this omits.
     """
     nu = np.asarray(_as_nu(nu), dtype=float)
     T = np.asarray(_as_positive(T, "T"), dtype=float)
     h = 1e-5 * np.minimum(nu, NU_C - nu)
-    safe = np.where(h > 0, h, 1.0)
-    up, dn = nu + safe, nu - safe
-    d_nuZ = np.where(h > 0, (up * Z(up) - dn * Z(dn)) / (2.0 * safe), 1.0)  # nu = 0: d(nu Z)/d nu = 1
+    safe = np.where(h > 0, h, 1e-300)  # nu = 0: a step inside [0, nu_c) that the limit below overrides
+    up, dn = nu + safe, np.maximum(nu - safe, 0.0)
+    d_nuZ = np.where(h > 0, (up * Z(up) - dn * Z(dn)) / (up - dn), 1.0)  # nu = 0: d(nu Z)/d nu = 1
     return _out(np.sqrt(T * (d_nuZ + Z(nu) ** 2)))
 
 

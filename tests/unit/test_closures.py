@@ -268,10 +268,11 @@ def test_sound_speed_is_dP_drho_along_an_adiabat(nu):
 
 
 def test_sound_speed_limits():
-    # dilute: c^2 = gamma T with gamma = 2 (2D monatomic); dense: c -> Z sqrt(T)
+    # dilute: c^2 = gamma T with gamma = 2 (2D monatomic); dense: Z -> 2 nu_c / gap, so
+    # d(nu Z)/d nu -> 2 nu_c^2 / gap^2 = Z^2 / 2 and c -> sqrt(3/2) Z sqrt(T)
     assert C.sound_speed(0.0, 3.0) == pytest.approx(math.sqrt(6.0), rel=1e-14)
     assert C.sound_speed(1e-8, 3.0) == pytest.approx(math.sqrt(6.0), rel=1e-6)
     nu = NU_C - 1e-6
-    assert C.sound_speed(nu) / C.Z(nu) == pytest.approx(1.0, rel=1e-5)
+    assert C.sound_speed(nu) / C.Z(nu) == pytest.approx(math.sqrt(1.5), rel=1e-5)
     with pytest.raises(ValueError, match="T"):
         C.sound_speed(0.5, 0.0)
