@@ -18,7 +18,8 @@ Re-analyses every run's stored moment series (no MD). Runs are grouped by (set, 
 
 * the running Green-Kubo integral (local slope of the MSD, ``helfand_replicas.slope_at``) / Eq. 5
   at lags of 1 to 2000 collisions per particle, total and its kinetic / collisional / cross parts:
-  mean over the seeds and its standard error from their scatter; the lag also in time units and in
+  mean over the seeds weighted by run length (a run's variance ~ 1 / length; a set may mix lengths)
+  and its standard error from their scatter; the lag also in time units and in
   sound-crossing times L / c (``closures.sound_speed``; L the box side);
 * its rise since 10 collisions per particle, per run then averaged (the lags of one run are
   correlated, so the rise's error comes from the runs' rises);
@@ -83,12 +84,19 @@ def one_run(path, set_name, piece):
     return row, pieces
 
 
-def mean_se(v):
+def mean_se(v, w=None):
+    """Mean of runs weighted by ``w`` (their lengths: a run's variance ~ 1 / length; None: equal)
+    and its standard error from the runs' scatter, sqrt(sum w^2 (v - mean)^2 n / (n - 1)) / sum w."""
     v = np.asarray(v, float)
-    v = v[np.isfinite(v)]
+    w = np.ones_like(v) if w is None else np.asarray(w, float)
+    ok = np.isfinite(v)
+    v, w = v[ok], w[ok]
     if len(v) == 0:
         return np.nan, np.nan, 0
-    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) >= 2 else np.nan, len(v)
+    m = float(np.sum(w * v) / np.sum(w))
+    if len(v) < 2:
+        return m, np.nan, 1
+    return m, float(np.sqrt(np.sum(w**2 * (v - m) ** 2) * len(v) / (len(v) - 1)) / np.sum(w)), len(v)
 
 
 def integral_table(df, part="total", ref=10):
@@ -96,10 +104,11 @@ def integral_table(df, part="total", ref=10):
     rows = []
     for (s, N), g in df.groupby(["set", "N"]):
         for lag in LAGS:
-            m, e, k = mean_se(g[f"{part}_{lag}"])
+            w = g.collisions_per_particle
+            m, e, k = mean_se(g[f"{part}_{lag}"], w)
             if k < 1:
                 continue
-            rm, re, _ = mean_se(g[f"total_{lag}"] - g[f"total_{ref}"]) if part == "total" else (np.nan, np.nan, 0)
+            rm, re, _ = mean_se(g[f"total_{lag}"] - g[f"total_{ref}"], w) if part == "total" else (np.nan, np.nan, 0)
             rows.append({"set": s, "N": N, "lag_collisions": lag, "lag_tau": lag * g.t_coll.mean(),
                          "lag_over_crossing": lag / g.crossing_collisions.mean(), f"{part}_over_eq5": m, "err": e,
                          f"rise_since_{ref}": rm, "rise_err": re, "n": k})
@@ -112,7 +121,7 @@ def window_table(df):
         row = {"set": s, "N": N, "n": len(g)}
         for lo, hi in WINDOWS:
             if f"w_{lo}_{hi}" in g:
-                row[f"{lo}-{hi}"], row[f"{lo}-{hi}_err"], _ = mean_se(g[f"w_{lo}_{hi}"])
+                row[f"{lo}-{hi}"], row[f"{lo}-{hi}_err"], _ = mean_se(g[f"w_{lo}_{hi}"], g.collisions_per_particle)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -124,9 +133,10 @@ def growth_table(df, ranges=((10, 100), (10, 300), (100, 1000))):
         row = {"set": s, "N": N}
         for lo, hi in ranges:
             lags = [lag for lag in LAGS if lo <= lag <= hi]
-            b = [np.polyfit(np.log(lags), [r[f"total_{lag}"] for lag in lags], 1)[0]
+            b = [(r.collisions_per_particle, np.polyfit(np.log(lags), [r[f"total_{lag}"] for lag in lags], 1)[0])
                  for _, r in g.iterrows() if np.all(np.isfinite([r[f"total_{lag}"] for lag in lags]))]
-            row[f"b_{lo}_{hi}"], row[f"b_{lo}_{hi}_err"], _ = mean_se(b)
+            w, b = np.array(b).T if b else (None, [])
+            row[f"b_{lo}_{hi}"], row[f"b_{lo}_{hi}_err"], _ = mean_se(b, w)
         rows.append(row)
     return pd.DataFrame(rows)
 
