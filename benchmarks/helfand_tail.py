@@ -161,12 +161,52 @@ def cost_table(df):
                                         crossing_collisions=("crossing_collisions", "mean")).reset_index()
 
 
+def _pm(m, e, fmt="{:.3f}"):
+    efmt = fmt.replace("+", "")
+    return (fmt.format(m) + (" +- " + efmt.format(e) if np.isfinite(e) else "")) if np.isfinite(m) else "-"
+
+
+def markdown(df, pieces):
+    """The tables of docs/validation.md ("The lag-window tail, measured") as markdown rows."""
+    out = ["| set | N | runs | collisions per particle | collisions | CPU s | L (d) | t_coll | L/c (collisions per particle) |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for _, r in cost_table(df).iterrows():
+        out.append(f"| {r.set} | {r.N} | {r.seeds} | {r.collisions_per_particle:.0f} (mean) | {r.collisions:.3g} | "
+                   f"{r.cpu_seconds:.0f} | {r.L:.2f} | {r.t_coll:.4f} | {r.crossing_collisions:.1f} |")
+    shown = (10, 20, 50, 100, 200, 300, 500, 1000)
+    out += ["", "| set, N | " + " | ".join(map(str, shown)) + " collisions per particle | rise 10 -> 200 |",
+            "|---" * (len(shown) + 2) + "|"]
+    t = integral_table(df, "total")
+    for (s, N), g in t.groupby(["set", "N"]):
+        g = g.set_index("lag_collisions")
+        cells = [_pm(g.loc[lag, "total_over_eq5"], g.loc[lag, "err"], "{:.2f}") if lag in g.index else "-" for lag in shown]
+        out.append(f"| {s}, {N} | " + " | ".join(cells) + f" | {_pm(g.loc[200, 'rise_since_10'], g.loc[200, 'rise_err'], '{:+.2f}')} |")
+    out += ["", "| set, N | " + " | ".join(f"{lo}-{hi}" for lo, hi in WINDOWS) + " |", "|---" * (len(WINDOWS) + 1) + "|"]
+    for _, r in window_table(df).iterrows():
+        out.append(f"| {r.set}, {r.N} | " + " | ".join(_pm(r[f"{lo}-{hi}"], r[f"{lo}-{hi}_err"]) for lo, hi in WINDOWS) + " |")
+    out += ["", "| set, N | kinetic 10 / 200 / 1000 | collisional 10 / 200 / 1000 | cross 10 / 200 / 1000 |", "|---|---|---|---|"]
+    tabs = {p: integral_table(df, p) for p in ("kinetic", "collisional", "cross")}
+    for (s, N), _ in df.groupby(["set", "N"]):
+        cells = []
+        for p, fmt in (("kinetic", "{:.4f}"), ("collisional", "{:.2f}"), ("cross", "{:.3f}")):
+            g = tabs[p][(tabs[p].set == s) & (tabs[p].N == N)].set_index("lag_collisions")
+            cells.append(" / ".join(_pm(g.loc[lag, f"{p}_over_eq5"], g.loc[lag, "err"], fmt) for lag in (10, 200, 1000)))
+        out.append(f"| {s}, {N} | " + " | ".join(cells) + " |")
+    out += ["", "| set, N | pieces | kappa (10-50) / Eq. 5 | scatter | claimed (4 blocks, rms) | ratio (95% interval) |",
+            "|---|---|---|---|---|---|"]
+    for _, r in piece_table(pieces).iterrows():
+        out.append(f"| {r.set}, {r.N} | {r.pieces} | {_pm(r.kappa_10_50, r.err)} | {r.scatter:.3f} | {r.claimed_4blocks:.3f} | "
+                   f"{r.ratio:.2f} ({r.ratio_lo95:.2f}-{r.ratio_hi95:.2f}) |")
+    return "\n".join(out)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--set", nargs=2, action="append", metavar=("NAME", "GLOB"), required=True,
                     help="a named set of run files (glob, quoted); repeat for each engine")
     ap.add_argument("--piece", type=float, default=5000.0, help="replica piece length, collisions per particle")
     ap.add_argument("--csv", help="write the per-run table here")
+    ap.add_argument("--markdown", action="store_true", help="also print the tables as markdown (docs/validation.md)")
     args = ap.parse_args(argv)
     rows, pieces = [], {}
     for name, pattern in args.set:
@@ -192,6 +232,8 @@ def main(argv=None):
     print(growth_table(df).to_string(index=False, float_format=ff))
     print(f"\n4-block errors at the 10-50 window against pieces of {args.piece:g} collisions per particle:")
     print(piece_table(pieces).to_string(index=False, float_format=ff))
+    if args.markdown:
+        print("\n" + markdown(df, pieces))
     if args.csv:
         write_csv_atomic(df, args.csv)
 
