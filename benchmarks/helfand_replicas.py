@@ -17,7 +17,8 @@ Re-analyses every run's stored moment series (no MD): kappa / Eq. 5 for several 
 the runs' own block errors for 4 and 8 blocks, with the 95% interval of that ratio if the errors
 were right (sqrt(chi2_{n-1}/(n - 1))). Also the running Green-Kubo integral (local slope of the
 MSD) at a few lags, mean over the replicas with its standard error: a slope still growing at the
-window's end would bias the window fit low.
+window's end would bias the window fit low. For runs long enough to follow that integral to its
+plateau (and per box size, with the kinetic / collisional / cross split) see helfand_tail.py.
 """
 import argparse
 

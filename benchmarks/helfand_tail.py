@@ -12,7 +12,10 @@ e.g. nu = 0.80 at N = 1000, 4000, 16000 (two at a time; run files stay out of gi
 (``--samples`` = collisions / (4 x 0.25)); the old engine's runs the same way from its own worktree
 with its own PYTHONPATH. Then
 
-    PYTHONPATH=$PWD/scripts python benchmarks/helfand_tail.py --set new 'runs/new/*.nc' --set old 'runs/old/*.nc'
+    PYTHONPATH=$PWD/scripts python benchmarks/helfand_tail.py --set new 'runs/new/*.nc' --set old 'runs/old/*.nc' [--markdown]
+
+(a set may be given several times: its globs are pooled; ``--markdown`` prints the tables of
+docs/validation.md, "The lag-window tail, measured").
 
 Re-analyses every run's stored moment series (no MD). Runs are grouped by (set, N); per group:
 
