@@ -93,7 +93,7 @@ def main(argv=None):
     rates = measured_rates(args.from_runs) if args.from_runs else {}
     if args.from_benchmark:
         rates.update(benchmark_rates(args.from_benchmark, args.size))
-    startup = measured_startup(args.from_runs) if args.from_runs else None
+    startup = (measured_startup(args.from_runs) if args.from_runs else None) or sweep.job_startup_seconds(config)
     total = 0.0
     n_runs = 0
     print(f"{'scene':17s} {'runs':>5s} {'collisions':>12s} {'rate':>10s} {'CPU s':>9s}")
@@ -105,17 +105,15 @@ def main(argv=None):
         n_runs += b["runs"]
         print(f"{scene:17s} {b['runs']:5d} {b['collisions']:12.3e} {r:10.3g} {cpu:9.0f}")
     overhead = sweep.overhead_cpu_seconds(config, n_runs, startup)
-    startup = (overhead - sweep.overhead_cpu_seconds(config, 0)) / max(n_runs, 1)
     print(f"total MD CPU {total:.0f} s = {total / 3600:.2f} h; with start-up ({startup:.1f} s per MD job) and "
           f"the collect/fit/table/plot jobs {total + overhead:.0f} s; on {args.cores} cores about "
           f"{(total + overhead) / args.cores / 60:.1f} min")
     extra = sweep.validation_collisions(config)
     if extra:
-        cpu = sweep.validation_cpu_seconds(config, {} if args.rate else rates)
-        if args.rate:
-            cpu = extra / args.rate
+        cpu = extra / args.rate if args.rate else sweep.validation_cpu_seconds(config, rates)
         print(f"validation target (not in `all`): {extra:.3e} more collisions, about {cpu:.0f} CPU s "
               f"({cpu / 3600:.2f} h) at the same rates; the largest runs set its wall time")
+
 
 if __name__ == "__main__":
     entry.run(main, globals(), lambda smk: [])

@@ -263,16 +263,11 @@ def validation_collisions(config):
                for runs in validation_records(config).values() for run in runs)
 
 
-def validation_cpu_seconds(config, rates=None):
+def validation_cpu_seconds(config, measured=None):
     """Estimated CPU seconds of the validation report's extra runs, each at its kind's rate
-    (``rates``: measured {kind: collisions per CPU second} that override the config's)."""
-    rates = rates or {}
-    total = 0.0
-    for runs in validation_records(config).values():
-        for run in runs:
-            rate = rates.get(run.kind) or rates.get(SCENE_OF.get(run.kind)) or scene_rate(config, run.kind)
-            total += collisions(config, run.kind, {"N": run.wildcards["N"]}) / rate
-    return total
+    (``scene_rate``; ``measured`` rates override the config's)."""
+    return sum(collisions(config, run.kind, {"N": run.wildcards["N"]}) / scene_rate(config, run.kind, measured)
+               for runs in validation_records(config).values() for run in runs)
 
 
 def validation_records(config):
@@ -432,16 +427,22 @@ def collisions(config, scene, wc):
     return int(wc["N"]) * (float(eq) + float(coll))
 
 
-def scene_rate(config, scene):
-    """Collisions per CPU second of a run kind: its measured rate (``budget.scene_collisions_per_cpu_second``,
-    from benchmarks/engine_speed.py or a finished run) if the config gives one, else its scene's (a
-    Leidenfrost sweep point is a Leidenfrost run), else the common ``collisions_per_cpu_second``."""
+def scene_rate(config, scene, measured=None):
+    """Collisions per CPU second of a run kind: its rate in ``measured`` (e.g. from finished runs) or
+    in the config's ``budget.scene_collisions_per_cpu_second`` (from benchmarks/engine_speed.py or a
+    finished run), else its scene's there (a Leidenfrost sweep point is a Leidenfrost run), else the
+    common ``collisions_per_cpu_second``."""
     b = config["budget"]
-    measured = b.get("scene_collisions_per_cpu_second") or {}
-    for kind in (scene, SCENE_OF.get(scene)):
-        if kind in measured:
-            return float(measured[kind])
+    for rates in (measured or {}, b.get("scene_collisions_per_cpu_second") or {}):
+        for kind in (scene, SCENE_OF.get(scene)):
+            if kind in rates:
+                return float(rates[kind])
     return float(b["collisions_per_cpu_second"])
+
+
+def job_startup_seconds(config):
+    """Measured start-up and output cost of one MD job outside the engine (``budget.job_startup_seconds``)."""
+    return float(config["budget"].get("job_startup_seconds", 5.0))
 
 
 def runtime_minutes(config, scene, wc):
@@ -460,9 +461,8 @@ def mem_mb(wc):
 def overhead_cpu_seconds(config, n_runs, startup=None):
     """The workflow's CPU time outside the engine: ``startup`` (default ``budget.job_startup_seconds``)
     per MD job plus ``budget.postprocessing_cpu_seconds`` for the collect, fit, table and plot jobs."""
-    b = config["budget"]
-    startup = float(b.get("job_startup_seconds", 5.0)) if startup is None else float(startup)
-    return n_runs * startup + float(b.get("postprocessing_cpu_seconds", 240.0))
+    startup = job_startup_seconds(config) if startup is None else float(startup)
+    return n_runs * startup + float(config["budget"].get("postprocessing_cpu_seconds", 240.0))
 
 
 def budget(config):
