@@ -9,32 +9,19 @@ over the cores used is what the workflow's wall time can be at best; compare it 
 measured wall time to see the idle cores at the end (one long job running alone).
 """
 import argparse
-import glob
-import os
 
 import pandas as pd
-import xarray as xr
+
+from granular.analysis.jobcost import job_costs
 
 
 def rule_costs(results):
     """DataFrame indexed by rule: jobs, wall_s, engine_cpu_s, collisions, rate (collisions per engine CPU s)."""
-    rows = []
-    for tsv in glob.glob(os.path.join(results, "benchmarks", "*", "*.tsv")):
-        rule, stem = os.path.basename(os.path.dirname(tsv)), os.path.basename(tsv)[:-4]
-        row = {"rule": rule, "wall_s": float(pd.read_csv(tsv, sep="\t")["s"].iloc[0]),
-               "engine_cpu_s": 0.0, "collisions": 0.0}
-        if rule.startswith("run_"):
-            run = os.path.join(results, "runs", rule[len("run_"):], stem + ".nc")
-            if os.path.exists(run):
-                with xr.open_dataset(run) as ds:
-                    row["engine_cpu_s"] = float(ds.attrs["cpu_seconds"])
-                    row["collisions"] = float(ds.attrs["collisions"])
-        rows.append(row)
-    if not rows:
+    jobs = job_costs(results)
+    if not len(jobs):
         raise SystemExit(f"workflow_cost.py: error: no benchmark files under {results}/benchmarks")
-    df = pd.DataFrame(rows).groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"),
-                                                 engine_cpu_s=("engine_cpu_s", "sum"),
-                                                 collisions=("collisions", "sum"))
+    df = jobs.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"),
+                                  engine_cpu_s=("engine_cpu_s", "sum"), collisions=("collisions", "sum"))
     df["rate"] = df["collisions"] / df["engine_cpu_s"].where(df["engine_cpu_s"] > 0)
     return df.sort_values("wall_s", ascending=False)
 

@@ -56,19 +56,11 @@ def measured_rates(folder):
 def measured_startup(folder):
     """Median (job wall time - engine CPU time) over the MD jobs whose Snakemake benchmark file
     (``<results>/benchmarks/run_<kind>/<run>.tsv``) sits beside the run file; None if there are none."""
-    import numpy as np
-    import pandas as pd
-    import xarray as xr
+    from granular.analysis.jobcost import job_costs
 
-    bench_root = os.path.join(os.path.dirname(os.path.abspath(folder)), "benchmarks")
-    extra = []
-    for path in glob.glob(os.path.join(folder, "*", "*.nc")):
-        kind, stem = os.path.basename(os.path.dirname(path)), os.path.basename(path)[:-3]
-        tsv = os.path.join(bench_root, f"run_{kind}", stem + ".tsv")
-        if os.path.exists(tsv):
-            with xr.open_dataset(path) as ds:
-                extra.append(float(pd.read_csv(tsv, sep="\t")["s"].iloc[0]) - float(ds.attrs["cpu_seconds"]))
-    return float(np.median(extra)) if extra else None
+    jobs = job_costs(os.path.dirname(os.path.abspath(folder)))
+    md = jobs[jobs["engine_cpu_s"] > 0]
+    return float((md["wall_s"] - md["engine_cpu_s"]).median()) if len(md) else None
 
 
 def benchmark_rates(path, size):
