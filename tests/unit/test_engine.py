@@ -198,9 +198,53 @@ def test_state_dict_without_the_options_restores_the_defaults():
 
     s1 = periodic_system(0.7, 200)
     s1.advance_collisions(5 * s1.N)
-    d = {k: v for k, v in s1.state_dict().items() if k not in ("sort_every", "adaptive_shell")}
+    d = {k: v for k, v in s1.state_dict().items() if k not in ("sort_every", "adaptive_shell", "history_shell",
+                                                                 "cnt_rb")}
     s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
     assert s2.sort_every == REORDER_EVERY and s2.adaptive_shell is True
+    # the engine that wrote such a checkpoint had no history shells: it goes on without them
+    assert s2.history_shell is False
+    s2.advance_collisions(5 * s2.N)
+
+
+def test_history_shells_widen_in_a_fluid_and_keep_lists_exact():
+    # nu = 0.70 fluid: particles leave a base shell every few collisions, so the rebuild history
+    # widens their shells (up to SHELL_HISTORY_MAX), which halves the rebuilds; the lists stay exact
+    from granular.engine.system import SHELL_HISTORY_MAX
+
+    rebuilds, widths = {}, {}
+    for on in (False, True):
+        lat = triangular(900, 0.70)
+        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(3))
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=3, history_shell=on)
+        s.advance_collisions(40 * s.N)
+        k0 = s.counters()["list_rebuilds"]
+        c0 = s.pair_collisions
+        for _ in range(3):
+            s.advance_collisions(70 * s.N)  # crosses a renumbering (every 200 collisions per particle)
+            missing, extra, asym, beyond = _list_errors(s)
+            assert missing == 0 and extra == 0 and asym == 0
+            assert beyond <= 1e-9
+        rebuilds[on] = (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0)
+        widths[on] = s.sh.copy()
+        assert min_pair_distance(s) > 1.0 - 1e-9
+    assert np.all(widths[False] == s.shell)
+    assert np.mean(widths[True] > s.shell) > 0.8 and widths[True].max() <= SHELL_HISTORY_MAX + 1e-12
+    assert rebuilds[True] < 0.6 * rebuilds[False]
+
+
+def test_history_shells_leave_a_solid_at_the_base_shell():
+    # nu = 0.90 solid: a particle rattles in its cage and never leaves its shell, so the history
+    # gives it no reason to widen, and the trajectory is the one without history shells, bit for bit
+    def run(on):
+        lat = triangular(600, 0.90)
+        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=4, history_shell=on)
+        s.advance_collisions(250 * s.N)
+        return s
+    a, b = run(False), run(True)
+    assert np.all(b.sh == b.shell)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.vy, b.vy)
 
 
 def test_tc_model_off_and_on_agree_without_collapse():

@@ -71,7 +71,10 @@ P_TW = 7  # wall temperatures at 7..10
 P_SHELL, P_RNL2 = 11, 12  # base shell half-width s and squared list radius (1 + 2 sqrt(2) s)^2
 P_SHELL_MAX = 13  # largest per-particle shell half-width (= P_SHELL: every shell is the base one)
 P_LIST_TARGET = 14  # neighbours a dilute particle's shell is sized for (see ``choose_shell``)
-N_PRM = 15
+P_HIST_SHELL_MAX = 15  # widest shell the rebuild history may give (= P_SHELL: history rule off)
+P_HIST_FEW, P_HIST_MANY = 16, 17  # trajectory changes per rebuild below which a shell widens, above which it narrows
+P_SHELL_INUSE = 18  # an upper bound of every shell in use (it sets how far a list search looks)
+N_PRM = 19
 
 SQRT2 = np.sqrt(2.0)
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
@@ -158,7 +161,8 @@ def rise_time(h, vy, g):
 #: about 20 % of the speed (measured); a field access costs nothing.
 #: Particle arrays: position and velocity at the particle's own clock ``tl``; ``tlast`` last
 #: collision (TC model), ``tv`` start of the current flight (Helfand moment), ``cnt`` trajectory
-#: counter; list centre (``cx0``, ``cy0``), shell half-width ``sh``, neighbour lists (``nl``,
+#: counter; list centre (``cx0``, ``cy0``), shell half-width ``sh``, trajectory counter at the last
+#: rebuild ``cnt_rb`` (how many collisions the shell lasted, ``history_shell``), neighbour lists (``nl``,
 #: ``nl_n``); predicted event: partner ``ev_p``, kind, direction (shell side / wall), partner's
 #: counter ``ev_pc``. Calendar: tournament tree (``tree_t``, ``tree_i``) over ``P`` leaves.
 #: Grid of list centres: ``cell_of``, ``slot`` (index in the cell), ``cell_n``, ``cell_list``,
@@ -166,7 +170,7 @@ def rise_time(h, vy, g):
 #: parameters (P_*), ``acc`` accumulators (A_*), ``ctr`` counters (C_*), ``rng`` wall random numbers.
 State = namedtuple("State", (
     "x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt",
-    "cx0", "cy0", "sh", "nl", "nl_n",
+    "cx0", "cy0", "sh", "cnt_rb", "nl", "nl_n",
     "ev_p", "ev_kind", "ev_dir", "ev_pc",
     "tree_t", "tree_i", "P",
     "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "ncx", "ncy",
@@ -396,7 +400,7 @@ def link_neighbours(i, st, perx, pery, only_higher):
     wx = st.prm[P_WX]
     wy = st.prm[P_WY]
     si = st.sh[i]
-    reach = 1.0 + SQRT2 * (si + st.prm[P_SHELL_MAX])
+    reach = 1.0 + SQRT2 * (si + st.prm[P_SHELL_INUSE])
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
     cap = st.nl.shape[1]
@@ -405,12 +409,18 @@ def link_neighbours(i, st, perx, pery, only_higher):
     ky0 = c // ncx
     fx = min(max(st.cx0[i] - kx0 * wx, 0.0), wx)
     fy = min(max(st.cy0[i] - ky0 * wy, 0.0), wy)
-    for oy in range(-my, my + 1):
+    # only the cells that the square of half-width ``reach`` around c_i overlaps; the cells
+    # left out hold no partner, so the lists (and their order) are those of the full block
+    ox_lo = max(int(np.floor((fx - reach) / wx)), -mx)
+    ox_hi = min(int(np.floor((fx + reach) / wx)), mx)
+    oy_lo = max(int(np.floor((fy - reach) / wy)), -my)
+    oy_hi = min(int(np.floor((fy + reach) / wy)), my)
+    for oy in range(oy_lo, oy_hi + 1):
         ky = axis_cell(ky0 + oy, ncy, pery)
         if ky < 0:
             continue
         gy = _gap(oy, fy, wy)
-        for ox in range(-mx, mx + 1):
+        for ox in range(ox_lo, ox_hi + 1):
             kx = axis_cell(kx0 + ox, ncx, perx)
             if kx < 0:
                 continue
@@ -466,6 +476,30 @@ def choose_shell(c, st, perx, pery):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
+def history_shell(i, st):
+    """Shell half-width for particle i's next list, from how long its last one lasted.
+
+    A particle whose shell lasted only a few trajectory changes (a mobile fluid particle,
+    which drifts out of a narrow shell every few collisions) gets a wider one, and one whose
+    shell lasted many (a particle rattling in its cage in a solid) a narrower one, one step of
+    1.25x at a time between the base width and ``P_HIST_SHELL_MAX``. Unlike the density of
+    list centres, this needs no estimate of the surroundings: a particle in a solid keeps the
+    base shell however its neighbourhood fluctuates, because it does not leave its shell.
+    """
+    s0 = st.prm[P_SHELL]
+    smax = st.prm[P_HIST_SHELL_MAX]
+    s = st.sh[i]
+    if smax <= s0:
+        return s0
+    k = st.cnt[i] - st.cnt_rb[i]
+    if k < st.prm[P_HIST_FEW]:
+        s = s * 1.25
+    elif k > st.prm[P_HIST_MANY]:
+        s = s / 1.25
+    return min(max(s, s0), smax)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def move_to_cell(i, nc, st):
     """File particle i's list centre under cell nc (from its old cell); returns an error code or 0."""
     c = st.cell_of[i]
@@ -499,10 +533,8 @@ def centre_list(i, st, perx, pery):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def rebuild(i, st, perx, pery):
-    """Shell-exit event: new list centre at i's position, a new shell, new neighbour lists;
-    returns an error code or 0."""
-    # take i out of its old neighbours' lists
+def unlink(i, st):
+    """Take i out of its neighbours' lists and empty its own."""
     for q in range(st.nl_n[i]):
         j = st.nl[i, q]
         n = st.nl_n[j]
@@ -512,17 +544,39 @@ def rebuild(i, st, perx, pery):
                 st.nl_n[j] = n - 1
                 break
     st.nl_n[i] = 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def unlink_and_shrink(i, st):
+    """Undo a partly built list of i and give i the base shell (after an overflow)."""
+    unlink(i, st)
+    st.sh[i] = st.prm[P_SHELL]
+    return True
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def rebuild(i, st, perx, pery):
+    """Shell-exit event: new list centre at i's position, a new shell, new neighbour lists;
+    returns an error code or 0."""
+    unlink(i, st)
     centre_list(i, st, perx, pery)
     nc = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
     err = move_to_cell(i, nc, st)
     if err != 0:
         return err
-    st.sh[i] = choose_shell(nc, st, perx, pery)
+    st.sh[i] = max(choose_shell(nc, st, perx, pery), history_shell(i, st))
+    st.cnt_rb[i] = st.cnt[i]
     # the bound only grows between full rebuilds (a stale bound costs a look, never a pair)
     if st.sh[i] > st.cell_smax[nc]:
         st.cell_smax[nc] = st.sh[i]
+    if st.sh[i] > st.prm[P_SHELL_INUSE]:
+        st.prm[P_SHELL_INUSE] = st.sh[i]
     if not link_neighbours(i, st, perx, pery, False):
-        return ERR_LIST_FULL
+        # a wide shell in a region that has become dense: fall back to the base shell
+        if st.sh[i] <= st.prm[P_SHELL] or not unlink_and_shrink(i, st):
+            return ERR_LIST_FULL
+        if not link_neighbours(i, st, perx, pery, False):
+            return ERR_LIST_FULL
     return 0
 
 
@@ -691,11 +745,15 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         if not build_cells(st):
             return ERR_CELL_FULL
         st.cell_smax[:] = 0.0
+        st.prm[P_SHELL_INUSE] = st.prm[P_SHELL]
         for i in range(n):
             c = st.cell_of[i]
-            st.sh[i] = choose_shell(c, st, perx, pery)
+            # a shell widened by the rebuild history survives a renumbering
+            st.sh[i] = max(choose_shell(c, st, perx, pery), min(st.sh[i], st.prm[P_HIST_SHELL_MAX]))
             if st.sh[i] > st.cell_smax[c]:
                 st.cell_smax[c] = st.sh[i]
+            if st.sh[i] > st.prm[P_SHELL_INUSE]:
+                st.prm[P_SHELL_INUSE] = st.sh[i]
         for i in range(n):
             if not link_neighbours(i, st, perx, pery, True):
                 return ERR_LIST_FULL

@@ -21,6 +21,13 @@ SHELL_HALF_WIDTH = 0.2
 #: this many list neighbours (kernels.choose_shell), up to the widest shell whose list
 #: radius fits in two grid cells; 0 turns this off (every shell is SHELL_HALF_WIDTH)
 SHELL_LIST_TARGET = 5.0
+#: a particle whose shell lasted fewer than SHELL_HISTORY_FEW trajectory changes (a mobile
+#: particle of a fluid) gets a 1.25x wider one at its next rebuild, up to SHELL_HISTORY_MAX, and
+#: one that lasted more than SHELL_HISTORY_MANY a 1.25x narrower one, down to the base width
+#: (kernels.history_shell); SHELL_HISTORY_MAX = 0 turns this off
+SHELL_HISTORY_FEW = 12.0
+SHELL_HISTORY_MANY = 40.0
+SHELL_HISTORY_MAX = 0.4
 #: particles are renumbered in spatial (Morton) order at the start and, by default, after every
 #: this many pair collisions per particle, so that neighbours stay close in memory
 #: (``HardDiskSystem(sort_every=...)``)
@@ -143,6 +150,14 @@ def _widest_shell(shell, wx, wy, ncx, ncy, b, adaptive):
     return max(shell, 0.999 * (2.0 * min(wx, wy) - 1.0) / (2.0 * np.sqrt(2.0)))
 
 
+def _widest_history_shell(shell, widest, on):
+    """Largest shell the rebuild history may give: SHELL_HISTORY_MAX, within the widest shell
+    the grid allows (with adaptive shells off that is the base shell, so the rule is off too)."""
+    if not on or SHELL_HISTORY_MAX <= 0:
+        return shell
+    return max(shell, min(SHELL_HISTORY_MAX, widest))
+
+
 def _cells(L, width, periodic):
     n = max(int(np.floor(L / (width * (1.0 + 1e-9)))), 1)
     return max(n, 3) if periodic else n
@@ -160,7 +175,12 @@ class HardDiskSystem:
     the particles in spatial order at the first common time after this many pair collisions
     per particle (0: only the initial order). A renumbering rebuilds every list and event, so
     the event order after it (and which particle draws which wall random number) depends on
-    this option; the statistics do not.
+    this option; the statistics do not. ``adaptive_shell``: a particle whose list centre sits
+    in a dilute region gets a wider shell (``kernels.choose_shell``); ``history_shell``: so does
+    one whose last shell lasted only a few collisions, a mobile particle of a fluid
+    (``kernels.history_shell``). Shells decide when lists are rebuilt, so these options change
+    the event order (not the statistics) wherever a shell widens; with both off every shell is
+    ``shell``.
     """
     positions: np.ndarray
     velocities: np.ndarray
@@ -174,6 +194,7 @@ class HardDiskSystem:
     shell: float = SHELL_HALF_WIDTH
     moments: bool = False
     adaptive_shell: bool = True
+    history_shell: bool = True
     sort_every: float = REORDER_EVERY
     _restored: dict = None
 
@@ -230,9 +251,12 @@ class HardDiskSystem:
         self.prm[K.P_SHELL], self.prm[K.P_RNL2] = self.shell, rnl * rnl
         self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.adaptive_shell)
         self.prm[K.P_LIST_TARGET] = SHELL_LIST_TARGET
+        self.prm[K.P_HIST_SHELL_MAX] = _widest_history_shell(self.shell, self.prm[K.P_SHELL_MAX], self.history_shell)
+        self.prm[K.P_HIST_FEW], self.prm[K.P_HIST_MANY] = SHELL_HISTORY_FEW, SHELL_HISTORY_MANY
         if self._restored is not None:
             self._load_arrays(self._restored)
             self._restored = None
+            self.prm[K.P_SHELL_INUSE] = max(self.shell, float(np.max(self.sh)), float(np.max(self.cell_smax)))
             return
         order = spatial_order(pos[:, 0], pos[:, 1], self.Lx, self.Ly)
         self.x = pos[order, 0].copy()
@@ -249,6 +273,7 @@ class HardDiskSystem:
         self.cx0 = np.zeros(n)
         self.cy0 = np.zeros(n)
         self.sh = np.full(n, self.shell)
+        self.cnt_rb = np.zeros(n, dtype=np.int32)
         self.nl = np.zeros((n, LIST_CAPACITY), dtype=np.int32)
         self.nl_n = np.zeros(n, dtype=np.int32)
         self.ev_p = np.full(n, -1, dtype=np.int32)
@@ -342,7 +367,7 @@ class HardDiskSystem:
         loop then misses the cache on most neighbour reads. Trajectories are unchanged.
         """
         order = spatial_order(self.x, self.y, self.Lx, self.Ly)
-        for name in ("x", "y", "vx", "vy", "tl", "cnt"):
+        for name in ("x", "y", "vx", "vy", "tl", "cnt", "sh", "cnt_rb"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name)[order]))
         if self.tc_on:
             self.tlast = np.ascontiguousarray(self.tlast[order])
@@ -496,12 +521,15 @@ class HardDiskSystem:
         # options that decide the event order: a resumed run must go on with the same ones
         d["sort_every"] = np.array(float(self.sort_every))
         d["adaptive_shell"] = np.array(bool(self.adaptive_shell))
+        d["history_shell"] = np.array(bool(self.history_shell))
         return d
 
     def _load_arrays(self, d):
         if "sh" not in d:  # a checkpoint from before per-particle shells: every list was built with the base shell
             d = dict(d, sh=np.full(len(d["x"]), float(d["shell"])),
                      cell_smax=np.full(len(d["cell_n"]), float(d["shell"])))
+        if "cnt_rb" not in d:  # a checkpoint from before the rebuild-history shells
+            d = dict(d, cnt_rb=np.array(d["cnt"]).copy())
         for k in _ARRAYS:
             setattr(self, k, np.array(d[k]).copy())
         self.time_offset = float(d["time_offset"])
@@ -512,12 +540,14 @@ class HardDiskSystem:
         come from the dict (a checkpoint written before they were stored: the defaults)."""
         pos = np.column_stack((d["x"], d["y"]))
         vel = np.column_stack((d["vx"], d["vy"]))
-        # an option missing from an old checkpoint keeps the class default
+        # an option missing from an old checkpoint keeps the class default, except the history
+        # shells: a checkpoint without them was written by an engine without them, and goes on so
         options = {k: cast(d[k]) for k, cast in (("sort_every", float), ("adaptive_shell", bool)) if k in d}
+        options["history_shell"] = bool(d["history_shell"]) if "history_shell" in d else False
         return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), moments, **options, _restored=d)
 
 
-_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt", "cx0", "cy0", "sh", "nl", "nl_n", "ev_p", "ev_kind",
+_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt", "cx0", "cy0", "sh", "cnt_rb", "nl", "nl_n", "ev_p", "ev_kind",
            "ev_dir", "ev_pc", "tree_t", "tree_i", "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "acc",
            "ctr", "rng")
 
