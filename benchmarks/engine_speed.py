@@ -111,7 +111,8 @@ def worker(spec):
     reps, n_coll = spec["repeats"], spec["collisions"]
     if kind == "periodic":
         s = periodic(spec["N"], spec["nu"], options=spec.get("options"))
-        s.advance_collisions(5 * s.N)  # melt the lattice / settle the event calendar
+        # melt the lattice, settle the event calendar and let the shells adapt to the state
+        s.advance_collisions(int(spec.get("equilibrate", 5.0) * s.N))
         rates, prof = [], None
         for _ in range(reps):
             r, d = timed(s, max(n_coll, 2 * s.N))
@@ -201,6 +202,8 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--collisions", type=float, default=1e6, help="collisions per timed chunk")
     ap.add_argument("--equilibrate", type=float, default=500.0, help="scene collisions per particle before timing")
+    ap.add_argument("--periodic-equilibrate", dest="periodic_equilibrate", type=float, default=5.0,
+                    help="periodic collisions per particle before timing (from a lattice; shells adapt meanwhile)")
     ap.add_argument("--before", help="scripts folder of another checkout: its periodic rate at N=1e4, nu=0.80")
     ap.add_argument("--skip-periodic", action="store_true", help="no periodic size scan")
     ap.add_argument("--baseline", help="scripts folder of another checkout: every periodic case timed on it too")
@@ -236,7 +239,7 @@ def main():
                 # alternating (which goes first alternates too), the median over --repeats processes each
                 reps = 1 if args.baseline else args.repeats
                 spec = dict(kind="periodic", N=N, nu=nu, repeats=reps, collisions=int(args.collisions),
-                            options=options)
+                            options=options, equilibrate=args.periodic_equilibrate)
                 now, base = [], []
                 runs = [(now, None), (base, args.baseline)] if args.baseline else [(now, None)]
                 for k in range(args.repeats if args.baseline else 1):
@@ -245,6 +248,9 @@ def main():
                 r = dict(now[0], median=float(np.median([q["median"] for q in now])))
                 if base:
                     r["baseline_median"] = float(np.median([q["median"] for q in base]))
+                    # each process against the baseline process run next to it: the spread of the ratio
+                    pair_ratios = [a["median"] / b["median"] for a, b in zip(now, base)]
+                    r["pair_ratio_range"] = [float(min(pair_ratios)), float(max(pair_ratios))]
                 per.append(r)
                 extra = (f"  baseline {r['baseline_median'] / 1e6:.3f} M/s, ratio {r['median'] / r['baseline_median']:.2f}"
                          if base else "")
@@ -255,8 +261,9 @@ def main():
                 "vs nu=0.80 |")
         rule = "|---|---|---|---|---|---|---|---|"
         if args.baseline:
-            head += " baseline M coll/CPU-s | baseline vs N=1e3 | baseline vs nu=0.80 | ratio to baseline |"
-            rule += "---|---|---|---|"
+            head += (" baseline M coll/CPU-s | baseline vs N=1e3 | baseline vs nu=0.80 | ratio to baseline | "
+                     "ratio, range over process pairs |")
+            rule += "---|---|---|---|---|"
         lines += [head, rule]
         for r in per:
             first = next(q for q in per if q["nu"] == r["nu"])
@@ -269,7 +276,7 @@ def main():
                 b = r["baseline_median"]
                 row += (f" {b / 1e6:.3f} | {first['baseline_median'] / b:.2f}x slower | "
                         + (f"{b / same_n['baseline_median']:.2f}" if same_n else "-")
-                        + f" | {r['median'] / b:.2f} |")
+                        + f" | {r['median'] / b:.2f} | {r['pair_ratio_range'][0]:.2f}-{r['pair_ratio_range'][1]:.2f} |")
             lines.append(row)
         lines.append("")
 

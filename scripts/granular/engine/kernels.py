@@ -696,6 +696,18 @@ def build_cells(st):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def latest_clock(tl):
+    """The latest particle clock, the time of the last event processed (a plain loop: numpy's
+    max between two chunks of the event loop, with its 512-bit vector instructions, slowed
+    the next chunk by up to 25 % on an AVX-512 Xeon; measured at N = 1000)."""
+    m = -INF
+    for k in range(tl.shape[0]):
+        if tl[k] > m:
+            m = tl[k]
+    return m
+
+
+@nb.njit(cache=True, error_model="numpy")
 def sync_all(t, st, grav):
     """Advance every particle's own clock to t (trajectories unchanged)."""
     for i in range(st.x.shape[0]):

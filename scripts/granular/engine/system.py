@@ -388,7 +388,7 @@ class HardDiskSystem:
         """Run until n_pair more pair collisions have happened (stops at an event time)."""
         target = int(self.ctr[K.C_PAIR] + n_pair)
         status = self._run_chunked(np.inf, target)
-        t_local = float(self.tl.max()) if status == K.ST_COLLISIONS else 0.0
+        t_local = float(K.latest_clock(self.tl)) if status == K.ST_COLLISIONS else 0.0
         self._settle(t_local)
 
     def _run_chunked(self, t_stop, target):
@@ -401,7 +401,7 @@ class HardDiskSystem:
             status = self._call_run(t_stop, min(target, c0 + chunk))
             if status != K.ST_COLLISIONS or self.ctr[K.C_PAIR] >= target:
                 return status
-            t_now = float(self.tl.max())
+            t_now = float(K.latest_clock(self.tl))
             self._check_collapse(int(self.ctr[K.C_PAIR]) - c0, c0, t_prev, t_now)
             t_prev = t_now
             if self.chunk_callback is not None:
