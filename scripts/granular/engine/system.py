@@ -27,7 +27,7 @@ SHELL_LIST_TARGET = 5.0
 #: (kernels.history_shell); SHELL_HISTORY_MAX = 0 turns this off
 SHELL_HISTORY_FEW = 12.0
 SHELL_HISTORY_MANY = 40.0
-SHELL_HISTORY_MAX = 0.4
+SHELL_HISTORY_MAX = 0.3
 #: particles are renumbered in spatial (Morton) order at the start and, by default, after every
 #: this many pair collisions per particle, so that neighbours stay close in memory
 #: (``HardDiskSystem(sort_every=...)``)
