@@ -98,6 +98,8 @@ def main():
     ap.add_argument("--column-equilibrate", dest="column_equilibrate", type=float, default=4000.0,
                     help="pair collisions per particle before the column is measured (it starts packed at the floor)")
     ap.add_argument("--nu", type=float, default=0.80, help="area fraction of the periodic case")
+    ap.add_argument("--periodic-equilibrate", dest="periodic_equilibrate", type=float, default=200.0,
+                    help="pair collisions per particle before the periodic case is measured (it starts as a lattice)")
     ap.add_argument("--seeds", default="1,2")
     ap.add_argument("--option", default="sort_every", choices=sorted(OPTIONS), help="the engine option compared")
     ap.add_argument("--values", "--sort", dest="values", default="0,200",
@@ -112,7 +114,7 @@ def main():
     cast = OPTIONS[args.option]
     values = [float(v) for v in args.values.split(",")]
     names = dict(periodic=("Z", "coll/particle/time", "T"), column=("lid pressure", "coll/particle/time", "T", "<y>"))
-    equil = dict(periodic=200.0, column=args.column_equilibrate)
+    equil = dict(periodic=args.periodic_equilibrate, column=args.column_equilibrate)
     sizes = dict(periodic=args.N, column=args.column_N)
     lines = []
     for case in args.cases.split(","):
@@ -150,7 +152,8 @@ def main():
                 lines.append(f"| {case} | {values[1]:g} - {values[0]:g} (seed scatter) | all | {cells} | | | | |")
             print("\n".join(lines[-2:]), flush=True)
         lines.append("")
-    lines.append(f"N = {args.N} (periodic, nu = {args.nu:g}), {args.column_N} (column, after {args.column_equilibrate:g} collisions "
+    lines.append(f"N = {args.N} (periodic, nu = {args.nu:g}, after {args.periodic_equilibrate:g} collisions per "
+                 f"particle), {args.column_N} (column, after {args.column_equilibrate:g} collisions "
                  f"per particle); {args.blocks} blocks of {args.samples} samples, {args.per_sample:g} pair collisions "
                  f"per particle apart; load average {' '.join(f'{v:.1f}' for v in os.getloadavg())}.")
     text = "\n".join(lines)
