@@ -15,17 +15,17 @@ budget:
   #   python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
   collisions_per_cpu_second: 1.0e+6   # a run kind not listed below
   runtime_safety_factor: 3.0
-  # measured in a default run (2026-12-16, fresh clone, two jobs side by side on a quiet 2-core
-  # machine): each kind's collisions over its runs' engine CPU time
+  # measured in a default run (2026-12-17, fresh clone of 6d43e9e, two jobs side by side on a
+  # quiet 2-core machine): each kind's collisions over its runs' engine CPU time
   scene_collisions_per_cpu_second:
-    eos: 4.85e+5            # the melting-region points (fluid, list rebuilds) are the slow ones
-    cooling: 5.7e+5
-    conduction: 6.7e+5
-    leidenfrost: 4.3e+5
-    helfand: 5.6e+5
-    leidenfrost_sweep: 2.4e+5   # N = 800 in a tall box: mostly gas
-  job_startup_seconds: 4.8          # median job wall time minus engine CPU time, same run
-  postprocessing_cpu_seconds: 235   # collect, fit, table and plot jobs, same run
+    eos: 6.4e+5             # the melting-region points (fluid, list rebuilds) are the slow ones
+    cooling: 5.0e+5         # short runs: start-up and sampling weigh more
+    conduction: 8.2e+5
+    leidenfrost: 5.0e+5
+    helfand: 5.8e+5
+    leidenfrost_sweep: 2.9e+5   # N = 800 in a tall box: mostly gas
+  job_startup_seconds: 4.2          # median job wall time minus engine CPU time, same run
+  postprocessing_cpu_seconds: 200   # collect, fit, table and plot jobs, same run
 
 md:                         # options common to every MD run (scripts/simulate.py)
   blocks: 20                # block averages per run -> standard errors

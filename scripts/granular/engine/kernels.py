@@ -546,14 +546,6 @@ def unlink(i, st):
     st.nl_n[i] = 0
 
 
-@nb.njit(cache=True, error_model="numpy")
-def unlink_and_shrink(i, st):
-    """Undo a partly built list of i and give i the base shell (after an overflow)."""
-    unlink(i, st)
-    st.sh[i] = st.prm[P_SHELL]
-    return True
-
-
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def rebuild(i, st, perx, pery):
     """Shell-exit event: new list centre at i's position, a new shell, new neighbour lists;
@@ -572,9 +564,11 @@ def rebuild(i, st, perx, pery):
     if st.sh[i] > st.prm[P_SHELL_INUSE]:
         st.prm[P_SHELL_INUSE] = st.sh[i]
     if not link_neighbours(i, st, perx, pery, False):
-        # a wide shell in a region that has become dense: fall back to the base shell
-        if st.sh[i] <= st.prm[P_SHELL] or not unlink_and_shrink(i, st):
+        if st.sh[i] <= st.prm[P_SHELL]:
             return ERR_LIST_FULL
+        # a wide shell where the lists are full: undo the partial list, retry with the base shell
+        unlink(i, st)
+        st.sh[i] = st.prm[P_SHELL]
         if not link_neighbours(i, st, perx, pery, False):
             return ERR_LIST_FULL
     return 0
