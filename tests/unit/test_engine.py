@@ -183,7 +183,7 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
     assert packed._arena is not None and loose._arena is None
     assert packed.ctr[K.C_LAST_REORDER] > 30 * packed.N  # renumbered after the resume: repacked
     start = np.frombuffer(packed._arena, np.uint8).ctypes.data
-    for name in ("x", "vy", "nl", "tree_t", "cell_list", "ctr"):
+    for name in ("kin", "evr", "nl", "tree_t", "cell_list", "ctr"):
         a = getattr(packed, name)
         assert start <= a.ctypes.data < start + len(packed._arena), name  # in the block
         assert a.flags.c_contiguous and a.ctypes.data % 64 == 0, name
@@ -200,6 +200,57 @@ def test_state_dict_roundtrip_is_bit_identical():
     s2.advance_collisions(30 * s2.N)
     assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vx, s2.vx)
     assert s1.time == s2.time
+
+
+def test_a_checkpoint_with_the_binary_event_tree_resumes_bit_for_bit():
+    """Checkpoints written before the 8-ary tree hold a binary tree of 2P nodes (leaves at P) and
+    int8 event kinds; the tree is rebuilt from those leaves and the run goes on as it would have."""
+    s1 = periodic_system(0.7, 300, r=0.99)
+    s1.advance_collisions(20 * s1.N)
+    d = s1.state_dict()
+    P = 1 << (s1.N - 1).bit_length()
+    old_tree = np.full(2 * P, np.inf)
+    old_tree[P:P + s1.N] = d.pop("ev_time")
+    d["tree_t"], d["tree_i"] = old_tree, np.zeros(2 * P, np.int32)
+    d["ev_kind"], d["ev_dir"] = d["ev_kind"].astype(np.int8), d["ev_dir"].astype(np.int8)
+    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
+    s1.advance_collisions(30 * s1.N)
+    s2.advance_collisions(30 * s2.N)
+    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
+
+
+def test_event_tree_finds_the_earliest_event_and_the_lowest_index_among_ties():
+    """8-ary tree against a brute-force minimum over the leaves: random earlier and later times,
+    many equal times (pair partners share one), sizes with one to four levels above the leaves."""
+    from collections import namedtuple
+
+    import numba as nb
+
+    Tree = namedtuple("Tree", ("tree_t", "tree_off", "P"))
+
+    @nb.njit
+    def set_and_find(tr, p, t):
+        K.tree_set(tr, p, t)
+        return K.tree_first(tr, tr.tree_t[0])
+
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 8, 9, 64, 65, 1000, 4097):
+        off, size = K.tree_layout(n)
+        assert np.all(off % 8 == 0) and off[-1] == 0 and size >= n + off[0]
+        tr = Tree(np.full(size, np.inf), off, int(off[0]))
+        leaves = np.full(n, np.inf)
+        for step in range(20 * n + 50):
+            p = int(rng.integers(n))
+            t = float(rng.integers(0, 30)) if rng.random() < 0.5 else float(rng.random() * 30)
+            leaves[p] = t
+            first = set_and_find(tr, p, t)
+            assert tr.tree_t[0] == leaves.min()
+            if np.isfinite(leaves.min()):
+                assert first == int(np.flatnonzero(leaves == leaves.min())[0])
+        built = np.full(size, np.inf)
+        built[off[0]:off[0] + n] = leaves
+        K.tree_fill(built, off, n)
+        assert np.array_equal(built, tr.tree_t)  # every node, not only the root
 
 
 def test_state_dict_keeps_the_renumbering_interval_and_shell_choice():
@@ -330,7 +381,7 @@ def test_time_rebasing_keeps_absolute_time():
 
 def test_simulation_error_is_raised_on_corrupt_state():
     s = periodic_system(0.5, 200)
-    s.tree_t[1] = np.nan  # the root: the next event the loop would take
+    s.tree_t[0] = np.nan  # the root: the next event the loop would take
     with pytest.raises(SimulationError):
         s.advance_by(1.0)
 

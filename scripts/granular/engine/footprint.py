@@ -2,20 +2,21 @@
 
 A run too big for the machine should be refused with a message naming N and
 the estimate, not die half-way with a MemoryError. The engine's arrays are
-counted exactly from ``HardDiskSystem``'s layout (per particle, the event tree
-of 2P leaves and nodes, the cells of list centres over the box's area); a
+counted exactly from ``HardDiskSystem``'s layout (per particle, the 8-ary event
+tree of about 8N/7 times, the cells of list centres over the box's area); a
 checkpoint copies them once more (``state_dict``), and building the initial
 state (lattice, velocities, spatial order, the overlap check's grid) needs a
 few more arrays of N. The measurement keeps one row per sample.
 """
 import os
 
+from .kernels import tree_layout
 from .system import CELL_CAPACITY, LIST_CAPACITY, SHELL_HALF_WIDTH, list_radius
 
-#: float64 positions, velocities, local clocks, list centres, TC clocks and flight starts (the last
-#: two only with the TC model or moments: an upper bound); int32 counters, partners, cells and
-#: slots; int8 event kinds and directions; the neighbour lists
-BYTES_PER_PARTICLE = 9 * 8 + 6 * 4 + 2 + 4 * LIST_CAPACITY
+#: a 64-byte row of kinematics (position, velocity, clock, list centre, shell) and a 32-byte row
+#: of event bookkeeping per disk; float64 TC clocks and flight starts (only with the TC model or
+#: moments: an upper bound); int32 cells and slots; the neighbour lists
+BYTES_PER_PARTICLE = 64 + 32 + 2 * 8 + 2 * 4 + 4 * LIST_CAPACITY
 #: arrays of N alive while the initial state is built (lattice, velocities, Morton keys, argsort, copies)
 BUILD_BYTES_PER_PARTICLE = 200
 #: the overlap check's grid of unit cells (int64 head per cell)
@@ -26,10 +27,10 @@ def engine_bytes(N, area):
     """Bytes of a ``HardDiskSystem`` of N disks in a box of ``area`` d^2 (default list shell):
     dict with ``disks`` (per-disk arrays and the event tree) and ``box`` (the cells)."""
     N = int(N)
-    P = 1 << max(int(N - 1).bit_length(), 0)
+    tree_size = tree_layout(N)[1]
     rnl = list_radius(SHELL_HALF_WIDTH)
     cells = area / (rnl * rnl) + 3.0
-    return {"disks": float(N * BYTES_PER_PARTICLE + 2 * P * (8 + 4)), "box": cells * (4 * CELL_CAPACITY + 4)}
+    return {"disks": float(N * BYTES_PER_PARTICLE + 8 * tree_size), "box": cells * (4 * CELL_CAPACITY + 4)}
 
 
 def run_bytes(N, area, n_samples=0, bytes_per_sample=0):

@@ -12,10 +12,13 @@ invalidation by trajectory counters):
 * when a particle is re-predicted, each neighbour whose own event is later than
   the new pair time takes that pair event too, which keeps the invariant that a
   particle's stored time never exceeds its true next event;
-* the minimum over particles is kept in a complete binary tournament tree whose
-  nodes hold the time as well as the index of their subtree's earliest event
-  (leaf P + i holds particle i's event time), so that a climb reads adjacent
-  nodes instead of the scattered event times of sibling winners;
+* the minimum over particles is kept in an 8-ary tree of times (``tree_t``): leaf
+  P + i holds particle i's event time, every other node the earliest time of its 8
+  children, which lie side by side in one 64-byte cache line. A change climbs one
+  line per level (6 levels at N = 1.6e5, where a binary tree climbs 18), an earlier
+  time only as far as it lowers a minimum; the next event is found by descending
+  from the root to the first child holding the root's time, so among equal times
+  the lowest particle index goes first, as in a binary tournament tree;
 * candidates come from neighbour lists: particle i keeps a list centre c_i (its
   position when the list was built) and may move at most s_i along each axis
   from it before a shell-exit event rebuilds its list; two particles can then
@@ -64,6 +67,16 @@ INF = np.inf
 EV_PAIR = 0
 EV_SHELL = 1
 EV_WALL = 2
+
+#: columns of the kinematics array ``kin`` (N x 8 float64, one 64-byte cache line per disk):
+#: position and velocity at the disk's own clock, the clock, list centre and shell half-width
+K_X, K_Y, K_VX, K_VY, K_TL, K_CX, K_CY, K_SH = 0, 1, 2, 3, 4, 5, 6, 7
+N_KIN = 8
+#: columns of the event record ``evr`` (N x 8 int32, 32 bytes per disk): predicted partner and its
+#: trajectory counter at prediction, the disk's trajectory counter and its value at the last list
+#: rebuild, list length, event kind and direction (shell side or wall); the last column is padding
+R_P, R_PC, R_CNT, R_CNT_RB, R_NL_N, R_KIND, R_DIR = 0, 1, 2, 3, 4, 5, 6
+N_EVR = 8
 
 # indices into the float parameter array ``prm``
 P_LX, P_LY, P_WX, P_WY, P_G, P_R, P_TC = 0, 1, 2, 3, 4, 5, 6
@@ -159,67 +172,142 @@ def rise_time(h, vy, g):
 #: The kernels read arrays as ``st.name[...]`` and never bind them to local names: numba keeps
 #: a locally bound array alive by reference counting, which inside the inlined event loop cost
 #: about 20 % of the speed (measured); a field access costs nothing.
-#: Particle arrays: position and velocity at the particle's own clock ``tl``; ``tlast`` last
-#: collision (TC model), ``tv`` start of the current flight (Helfand moment), ``cnt`` trajectory
-#: counter; list centre (``cx0``, ``cy0``), shell half-width ``sh``, trajectory counter at the last
-#: rebuild ``cnt_rb`` (how many collisions the shell lasted, ``history_shell``), neighbour lists (``nl``,
-#: ``nl_n``); predicted event: partner ``ev_p``, kind, direction (shell side / wall), partner's
-#: counter ``ev_pc``. Calendar: tournament tree (``tree_t``, ``tree_i``) over ``P`` leaves.
+#: Per-disk rows, so that reading a neighbour touches one cache line rather than one per quantity:
+#: ``kin`` (N x 8 float64, columns K_*) position and velocity at the disk's own clock, the clock,
+#: list centre and shell half-width; ``evr`` (N x 8 int32, columns R_*) predicted partner and its
+#: trajectory counter at prediction, the disk's trajectory counter and its value at the last
+#: rebuild (how many collisions the shell lasted, ``history_shell``), list length, event kind and
+#: direction (shell side / wall). ``tlast`` last collision (TC model), ``tv`` start of the current
+#: flight (Helfand moment), ``nl`` neighbour lists.
+#: Calendar: 8-ary tree of times ``tree_t`` (``tree_layout``): its levels start at
+#: ``tree_off`` (leaves first, root last at 0), the leaves at ``P`` = ``tree_off[0]``.
 #: Grid of list centres: ``cell_of``, ``slot`` (index in the cell), ``cell_n``, ``cell_list``,
 #: ``cell_smax`` (upper bound of the members' shells), ``ncx`` x ``ncy`` cells. ``prm``
 #: parameters (P_*), ``acc`` accumulators (A_*), ``ctr`` counters (C_*), ``rng`` wall random numbers.
 State = namedtuple("State", (
-    "x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt",
-    "cx0", "cy0", "sh", "cnt_rb", "nl", "nl_n",
-    "ev_p", "ev_kind", "ev_dir", "ev_pc",
-    "tree_t", "tree_i", "P",
+    "kin", "evr", "tlast", "tv", "nl",
+    "tree_t", "tree_off", "P",
     "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "ncx", "ncy",
     "prm", "acc", "ctr", "rng"))
 
 
+def tree_layout(n):
+    """Level offsets and size of the 8-ary event tree over n leaves.
+
+    Level 0 holds the n leaves, level l + 1 one node per 8 nodes of level l, up to a single
+    root. Every level is padded to a multiple of 8 (padding holds inf), and the levels are
+    stored from the root down (root at 0, leaves last), each at a multiple of 8, so that in a
+    64-byte aligned array the 8 children of a node fill one cache line.
+    Returns (offsets from the leaves up as an int64 array, total length).
+    """
+    counts = [max(int(n), 1)]
+    while counts[-1] > 1:
+        counts.append(-(-counts[-1] // 8))
+    sizes = [-(-c // 8) * 8 for c in counts]
+    offsets = np.zeros(len(counts), dtype=np.int64)
+    for lev in range(len(counts) - 2, -1, -1):
+        offsets[lev] = offsets[lev + 1] + sizes[lev + 1]
+    return offsets, int(offsets[0] + sizes[0])
+
+
+def tree_fill(tree_t, offsets, n):
+    """Set every node above the leaves (``tree_t[offsets[0]:][:n]``) to its children's minimum,
+    and the padding to inf (after the leaves were written directly, e.g. from a checkpoint)."""
+    tree_t[offsets[0] + n:] = INF
+    count = n
+    for lev in range(1, len(offsets)):
+        groups = -(-count // 8)
+        below = tree_t[offsets[lev - 1]:offsets[lev - 1] + 8 * groups].reshape(groups, 8)
+        tree_t[offsets[lev]:offsets[lev] + 8 * (-(-groups // 8))] = INF
+        tree_t[offsets[lev]:offsets[lev] + groups] = below.min(axis=1)
+        count = groups
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _min2(a, b):
+    return a if a < b else b
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _min8(st, first):
+    """The smallest of tree_t[first:first + 8], as a tree of pairwise minima (a chain of seven
+    dependent minima is twice as slow)."""
+    a = _min2(st.tree_t[first], st.tree_t[first + 1])
+    b = _min2(st.tree_t[first + 2], st.tree_t[first + 3])
+    c = _min2(st.tree_t[first + 4], st.tree_t[first + 5])
+    d = _min2(st.tree_t[first + 6], st.tree_t[first + 7])
+    return _min2(_min2(a, b), _min2(c, d))
+
+
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def tree_set(st, p, t):
-    """Give particle p the event time t and restore the tree above its leaf."""
+    """Give particle p the event time t and restore the minima above its leaf.
+
+    An earlier time lowers each minimum above it until one is already no later; a later one
+    rescans the 8 children (one cache line) of each node whose minimum it was.
+    """
     node = st.P + p
+    old = st.tree_t[node]
     st.tree_t[node] = t
-    node >>= 1
-    while node > 0:
-        a = 2 * node
-        if st.tree_t[a] <= st.tree_t[a + 1]:
-            wt = st.tree_t[a]
-            wi = st.tree_i[a]
-        else:
-            wt = st.tree_t[a + 1]
-            wi = st.tree_i[a + 1]
-        # nothing above changes once a node keeps the same earliest event
-        if wi == st.tree_i[node] and wt == st.tree_t[node]:
-            break
-        st.tree_t[node] = wt
-        st.tree_i[node] = wi
-        node >>= 1
+    k = p
+    if t <= old:
+        for lev in range(1, st.tree_off.shape[0]):
+            k >>= 3
+            node = st.tree_off[lev] + k
+            if st.tree_t[node] <= t:
+                return
+            st.tree_t[node] = t
+        return
+    for lev in range(1, st.tree_off.shape[0]):
+        first = st.tree_off[lev - 1] + ((k >> 3) << 3)
+        k >>= 3
+        node = st.tree_off[lev] + k
+        was = st.tree_t[node]
+        if old > was:
+            return  # the changed child was not this node's minimum
+        m = _min8(st, first)
+        if m == was:
+            return
+        st.tree_t[node] = m
+        old = was
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def tree_first(st, t):
+    """The particle whose event time is the root's t: the lowest index among equal times."""
+    k = 0
+    for lev in range(st.tree_off.shape[0] - 1, 0, -1):
+        first = st.tree_off[lev - 1] + 8 * k
+        # the first child holding t, without a branch per child: which child it is cannot be
+        # predicted, and a mispredicted branch per level cost ~6 % at N = 1000
+        c = 7
+        for q in range(6, -1, -1):
+            c = q if st.tree_t[first + q] == t else c
+        k = 8 * k + c
+    return k
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def advance(i, t, st, grav):
     """Move particle i along its trajectory to time t (its own clock becomes t)."""
-    dt = t - st.tl[i]
-    st.x[i] += st.vx[i] * dt
+    dt = t - st.kin[i, K_TL]
+    st.kin[i, K_X] += st.kin[i, K_VX] * dt
     if grav:
         g = st.prm[P_G]
-        st.y[i] += (st.vy[i] - 0.5 * g * dt) * dt
-        st.vy[i] -= g * dt
+        st.kin[i, K_Y] += (st.kin[i, K_VY] - 0.5 * g * dt) * dt
+        st.kin[i, K_VY] -= g * dt
     else:
-        st.y[i] += st.vy[i] * dt
-    st.tl[i] = t
+        st.kin[i, K_Y] += st.kin[i, K_VY] * dt
+    st.kin[i, K_TL] = t
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def close_flight(k, t, st):
     """Add particle k's finished straight flight (tv[k] .. t) to the kinetic energy moment."""
-    e = 0.5 * (st.vx[k] * st.vx[k] + st.vy[k] * st.vy[k])
+    e = 0.5 * (st.kin[k, K_VX] * st.kin[k, K_VX] + st.kin[k, K_VY] * st.kin[k, K_VY])
     dt = t - st.tv[k]
-    st.acc[A_HELFAND_KIN_X] += e * st.vx[k] * dt
-    st.acc[A_HELFAND_KIN_Y] += e * st.vy[k] * dt
+    st.acc[A_HELFAND_KIN_X] += e * st.kin[k, K_VX] * dt
+    st.acc[A_HELFAND_KIN_Y] += e * st.kin[k, K_VY] * dt
     st.tv[k] = t
 
 
@@ -269,13 +357,13 @@ def predict(i, tnow, st, perx, pery, grav):
     Lx = st.prm[P_LX]
     Ly = st.prm[P_LY]
     g = st.prm[P_G]
-    s = st.sh[i]
-    cxi = st.cx0[i]
-    cyi = st.cy0[i]
-    xi = st.x[i]
-    yi = st.y[i]
-    vxi = st.vx[i]
-    vyi = st.vy[i]
+    s = st.kin[i, K_SH]
+    cxi = st.kin[i, K_CX]
+    cyi = st.kin[i, K_CY]
+    xi = st.kin[i, K_X]
+    yi = st.kin[i, K_Y]
+    vxi = st.kin[i, K_VX]
+    vyi = st.kin[i, K_VY]
 
     # leaving the shell box around the list centre (x: straight line; y: parabola under gravity)
     best, side = linear_exit(xi, vxi, cxi - s, cxi + s)
@@ -332,19 +420,19 @@ def predict(i, tnow, st, perx, pery, grav):
                 bdir = 2 + side
 
     P = st.P
-    for q in range(st.nl_n[i]):
+    for q in range(st.evr[i, R_NL_N]):
         j = st.nl[i, q]
-        dtj = tnow - st.tl[j]
+        dtj = tnow - st.kin[j, K_TL]
         if grav:
-            vyj = st.vy[j] - g * dtj
-            yj = st.y[j] + (st.vy[j] - 0.5 * g * dtj) * dtj
+            vyj = st.kin[j, K_VY] - g * dtj
+            yj = st.kin[j, K_Y] + (st.kin[j, K_VY] - 0.5 * g * dtj) * dtj
         else:
-            vyj = st.vy[j]
-            yj = st.y[j] + vyj * dtj
-        xj = st.x[j] + st.vx[j] * dtj
+            vyj = st.kin[j, K_VY]
+            yj = st.kin[j, K_Y] + vyj * dtj
+        xj = st.kin[j, K_X] + st.kin[j, K_VX] * dtj
         dx = min_image(xj - xi, Lx, perx)
         dy = min_image(yj - yi, Ly, pery)
-        dt = pair_time(dx, dy, st.vx[j] - vxi, vyj - vyi)
+        dt = pair_time(dx, dy, st.kin[j, K_VX] - vxi, vyj - vyi)
         if dt < INF:
             if dt < best:
                 best = dt
@@ -352,18 +440,18 @@ def predict(i, tnow, st, perx, pery, grav):
                 bp = j
             tc = tnow + dt
             if tc < st.tree_t[P + j]:
-                st.ev_kind[j] = EV_PAIR
-                st.ev_p[j] = i
-                st.ev_pc[j] = st.cnt[i]
+                st.evr[j, R_KIND] = EV_PAIR
+                st.evr[j, R_P] = i
+                st.evr[j, R_PC] = st.evr[i, R_CNT]
                 tree_set(st, j, tc)
 
     if bkind == EV_PAIR:
-        st.ev_p[i] = bp
-        st.ev_pc[i] = st.cnt[bp]
+        st.evr[i, R_P] = bp
+        st.evr[i, R_PC] = st.evr[bp, R_CNT]
     else:
-        st.ev_p[i] = -1
-    st.ev_kind[i] = bkind
-    st.ev_dir[i] = bdir
+        st.evr[i, R_P] = -1
+    st.evr[i, R_KIND] = bkind
+    st.evr[i, R_DIR] = bdir
     tree_set(st, i, tnow + best)
 
 
@@ -399,7 +487,7 @@ def link_neighbours(i, st, perx, pery, only_higher):
     Ly = st.prm[P_LY]
     wx = st.prm[P_WX]
     wy = st.prm[P_WY]
-    si = st.sh[i]
+    si = st.kin[i, K_SH]
     reach = 1.0 + SQRT2 * (si + st.prm[P_SHELL_INUSE])
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
@@ -407,8 +495,8 @@ def link_neighbours(i, st, perx, pery, only_higher):
     c = st.cell_of[i]
     kx0 = c % ncx
     ky0 = c // ncx
-    fx = min(max(st.cx0[i] - kx0 * wx, 0.0), wx)
-    fy = min(max(st.cy0[i] - ky0 * wy, 0.0), wy)
+    fx = min(max(st.kin[i, K_CX] - kx0 * wx, 0.0), wx)
+    fy = min(max(st.kin[i, K_CY] - ky0 * wy, 0.0), wy)
     # only the cells that the square of half-width ``reach`` around c_i overlaps; the cells
     # left out hold no partner, so the lists (and their order) are those of the full block
     ox_lo = max(int(np.floor((fx - reach) / wx)), -mx)
@@ -433,16 +521,16 @@ def link_neighbours(i, st, perx, pery, only_higher):
                 j = st.cell_list[cc, q]
                 if j == i or (only_higher and j < i):
                     continue
-                dx = min_image(st.cx0[j] - st.cx0[i], Lx, perx)
-                dy = min_image(st.cy0[j] - st.cy0[i], Ly, pery)
-                r = 1.0 + SQRT2 * (si + st.sh[j])
+                dx = min_image(st.kin[j, K_CX] - st.kin[i, K_CX], Lx, perx)
+                dy = min_image(st.kin[j, K_CY] - st.kin[i, K_CY], Ly, pery)
+                r = 1.0 + SQRT2 * (si + st.kin[j, K_SH])
                 if dx * dx + dy * dy < r * r:
-                    if st.nl_n[i] >= cap or st.nl_n[j] >= cap:
+                    if st.evr[i, R_NL_N] >= cap or st.evr[j, R_NL_N] >= cap:
                         return False
-                    st.nl[i, st.nl_n[i]] = j
-                    st.nl_n[i] += 1
-                    st.nl[j, st.nl_n[j]] = i
-                    st.nl_n[j] += 1
+                    st.nl[i, st.evr[i, R_NL_N]] = j
+                    st.evr[i, R_NL_N] += 1
+                    st.nl[j, st.evr[j, R_NL_N]] = i
+                    st.evr[j, R_NL_N] += 1
     return True
 
 
@@ -488,10 +576,10 @@ def history_shell(i, st):
     """
     s0 = st.prm[P_SHELL]
     smax = st.prm[P_HIST_SHELL_MAX]
-    s = st.sh[i]
+    s = st.kin[i, K_SH]
     if smax <= s0:
         return s0
-    k = st.cnt[i] - st.cnt_rb[i]
+    k = st.evr[i, R_CNT] - st.evr[i, R_CNT_RB]
     if k < st.prm[P_HIST_FEW]:
         s = s * 1.25
     elif k > st.prm[P_HIST_MANY]:
@@ -525,25 +613,25 @@ def centre_list(i, st, perx, pery):
     periodic edge it may have crossed since its last rebuild (or the grid would file it in the
     wrong cell)."""
     if perx:
-        st.x[i] = wrap_into_box(st.x[i], st.prm[P_LX])
+        st.kin[i, K_X] = wrap_into_box(st.kin[i, K_X], st.prm[P_LX])
     if pery:
-        st.y[i] = wrap_into_box(st.y[i], st.prm[P_LY])
-    st.cx0[i] = st.x[i]
-    st.cy0[i] = st.y[i]
+        st.kin[i, K_Y] = wrap_into_box(st.kin[i, K_Y], st.prm[P_LY])
+    st.kin[i, K_CX] = st.kin[i, K_X]
+    st.kin[i, K_CY] = st.kin[i, K_Y]
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def unlink(i, st):
     """Take i out of its neighbours' lists and empty its own."""
-    for q in range(st.nl_n[i]):
+    for q in range(st.evr[i, R_NL_N]):
         j = st.nl[i, q]
-        n = st.nl_n[j]
+        n = st.evr[j, R_NL_N]
         for k in range(n):
             if st.nl[j, k] == i:
                 st.nl[j, k] = st.nl[j, n - 1]
-                st.nl_n[j] = n - 1
+                st.evr[j, R_NL_N] = n - 1
                 break
-    st.nl_n[i] = 0
+    st.evr[i, R_NL_N] = 0
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -552,23 +640,23 @@ def rebuild(i, st, perx, pery):
     returns an error code or 0."""
     unlink(i, st)
     centre_list(i, st, perx, pery)
-    nc = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
+    nc = cell_index(st.kin[i, K_CX], st.kin[i, K_CY], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
     err = move_to_cell(i, nc, st)
     if err != 0:
         return err
-    st.sh[i] = max(choose_shell(nc, st, perx, pery), history_shell(i, st))
-    st.cnt_rb[i] = st.cnt[i]
+    st.kin[i, K_SH] = max(choose_shell(nc, st, perx, pery), history_shell(i, st))
+    st.evr[i, R_CNT_RB] = st.evr[i, R_CNT]
     # the bound only grows between full rebuilds (a stale bound costs a look, never a pair)
-    if st.sh[i] > st.cell_smax[nc]:
-        st.cell_smax[nc] = st.sh[i]
-    if st.sh[i] > st.prm[P_SHELL_INUSE]:
-        st.prm[P_SHELL_INUSE] = st.sh[i]
+    if st.kin[i, K_SH] > st.cell_smax[nc]:
+        st.cell_smax[nc] = st.kin[i, K_SH]
+    if st.kin[i, K_SH] > st.prm[P_SHELL_INUSE]:
+        st.prm[P_SHELL_INUSE] = st.kin[i, K_SH]
     if not link_neighbours(i, st, perx, pery, False):
-        if st.sh[i] <= st.prm[P_SHELL]:
+        if st.kin[i, K_SH] <= st.prm[P_SHELL]:
             return ERR_LIST_FULL
         # a wide shell where the lists are full: undo the partial list, retry with the base shell
         unlink(i, st)
-        st.sh[i] = st.prm[P_SHELL]
+        st.kin[i, K_SH] = st.prm[P_SHELL]
         if not link_neighbours(i, st, perx, pery, False):
             return ERR_LIST_FULL
     return 0
@@ -595,37 +683,37 @@ def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
     A pair overlapping by round-off and receding is left alone (no momentum exchange).
     """
     advance(j, t, st, grav)
-    dx = min_image(st.x[j] - st.x[i], st.prm[P_LX], perx)
-    dy = min_image(st.y[j] - st.y[i], st.prm[P_LY], pery)
+    dx = min_image(st.kin[j, K_X] - st.kin[i, K_X], st.prm[P_LX], perx)
+    dy = min_image(st.kin[j, K_Y] - st.kin[i, K_Y], st.prm[P_LY], pery)
     inv = 1.0 / np.sqrt(dx * dx + dy * dy)
     nx = dx * inv
     ny = dy * inv
     # the sign test is pair_time's own (d . dv), so a pair predicted to touch now, overlapping
     # by round-off and approaching by round-off, collides instead of being re-predicted
     # at the same instant for ever (a hang seen in inelastic collapse)
-    vn = ((st.vx[j] - st.vx[i]) * dx + (st.vy[j] - st.vy[i]) * dy) * inv
+    vn = ((st.kin[j, K_VX] - st.kin[i, K_VX]) * dx + (st.kin[j, K_VY] - st.kin[i, K_VY]) * dy) * inv
     if vn < 0.0:
         rr = tc_restitution(i, j, t, st) if tcon else st.prm[P_R]
         a = 0.5 * (1.0 + rr) * vn
         if mom:
             close_flight(i, t, st)
             close_flight(j, t, st)
-            e_i = 0.5 * (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i])
-        st.vx[i] += a * nx
-        st.vy[i] += a * ny
-        st.vx[j] -= a * nx
-        st.vy[j] -= a * ny
+            e_i = 0.5 * (st.kin[i, K_VX] * st.kin[i, K_VX] + st.kin[i, K_VY] * st.kin[i, K_VY])
+        st.kin[i, K_VX] += a * nx
+        st.kin[i, K_VY] += a * ny
+        st.kin[j, K_VX] -= a * nx
+        st.kin[j, K_VY] -= a * ny
         st.acc[A_DISSIPATED] += 0.25 * (1.0 - rr * rr) * vn * vn
         if mom:
             # r_i - r_j = -(dx, dy); dp_i = a (nx, ny)
             st.acc[A_VIRIAL_XX] -= dx * a * nx
             st.acc[A_VIRIAL_YY] -= dy * a * ny
-            de_i = 0.5 * (st.vx[i] * st.vx[i] + st.vy[i] * st.vy[i]) - e_i
+            de_i = 0.5 * (st.kin[i, K_VX] * st.kin[i, K_VX] + st.kin[i, K_VY] * st.kin[i, K_VY]) - e_i
             st.acc[A_HELFAND_COL_X] -= dx * de_i
             st.acc[A_HELFAND_COL_Y] -= dy * de_i
         st.ctr[C_PAIR] += 1
-    st.cnt[i] += 1
-    st.cnt[j] += 1
+    st.evr[i, R_CNT] += 1
+    st.evr[j, R_CNT] += 1
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -633,7 +721,7 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
     """Particle i (at t) meets wall ev_dir[i]: mirrored (elastic) or re-emitted with a
     normal speed from the flux-weighted Maxwellian of the wall's temperature (thermal;
     ``rtang``: the tangential velocity redrawn too). ``wk0..wk3``: the four walls' kinds."""
-    w = st.ev_dir[i]
+    w = st.evr[i, R_DIR]
     if w == 0:
         wk = wk0
     elif w == 1:
@@ -645,11 +733,11 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
     # normal points into the gas; v_n < 0 means moving into the wall
     sign = 1.0 if (w == 0 or w == 2) else -1.0
     if w < 2:
-        vn = sign * st.vx[i]
-        vt = st.vy[i]
+        vn = sign * st.kin[i, K_VX]
+        vt = st.kin[i, K_VY]
     else:
-        vn = sign * st.vy[i]
-        vt = st.vx[i]
+        vn = sign * st.kin[i, K_VY]
+        vt = st.kin[i, K_VX]
     e_before = 0.5 * (vn * vn + vt * vt)
     if mom:
         close_flight(i, t, st)
@@ -665,12 +753,12 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
     st.acc[A_IMPULSE + w] += vn_new - vn
     st.acc[A_WALL_ENERGY + w] += 0.5 * (vn_new * vn_new + vt * vt) - e_before
     if w < 2:
-        st.vx[i] = sign * vn_new
-        st.vy[i] = vt
+        st.kin[i, K_VX] = sign * vn_new
+        st.kin[i, K_VY] = vt
     else:
-        st.vy[i] = sign * vn_new
-        st.vx[i] = vt
-    st.cnt[i] += 1
+        st.kin[i, K_VY] = sign * vn_new
+        st.kin[i, K_VX] = vt
+    st.evr[i, R_CNT] += 1
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -678,8 +766,8 @@ def build_cells(st):
     """File every list centre under its cell; returns False if a cell overflows."""
     st.cell_n[:] = 0
     cap = st.cell_list.shape[1]
-    for i in range(st.cx0.shape[0]):
-        c = cell_index(st.cx0[i], st.cy0[i], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
+    for i in range(st.kin.shape[0]):
+        c = cell_index(st.kin[i, K_CX], st.kin[i, K_CY], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
         if st.cell_n[c] >= cap:
             return False
         st.cell_list[c, st.cell_n[c]] = i
@@ -704,7 +792,7 @@ def latest_clock(tl):
 @nb.njit(cache=True, error_model="numpy")
 def sync_all(t, st, grav):
     """Advance every particle's own clock to t (trajectories unchanged)."""
-    for i in range(st.x.shape[0]):
+    for i in range(st.kin.shape[0]):
         advance(i, t, st, grav)
 
 
@@ -717,7 +805,8 @@ def _shift(a, t):
 @nb.njit(cache=True, error_model="numpy")
 def rebase(t, st):
     """Shift the time origin to t, keeping relative times (bounded round-off in long runs)."""
-    _shift(st.tl, t)
+    for k in range(st.kin.shape[0]):
+        st.kin[k, K_TL] -= t
     _shift(st.tv, t)
     _shift(st.tree_t, t)
     _shift(st.tlast, t)
@@ -744,10 +833,10 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
     @nb.njit(cache=True, error_model="numpy")
     def init_events(tnow, st):
         """List centres at the current positions, shells, all neighbour lists, all events. Returns an error code or 0."""
-        n = st.x.shape[0]
+        n = st.kin.shape[0]
         for i in range(n):
             centre_list(i, st, perx, pery)
-            st.nl_n[i] = 0
+            st.evr[i, R_NL_N] = 0
         if not build_cells(st):
             return ERR_CELL_FULL
         st.cell_smax[:] = 0.0
@@ -755,21 +844,15 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         for i in range(n):
             c = st.cell_of[i]
             # a shell widened by the rebuild history survives a renumbering
-            st.sh[i] = max(choose_shell(c, st, perx, pery), min(st.sh[i], st.prm[P_HIST_SHELL_MAX]))
-            if st.sh[i] > st.cell_smax[c]:
-                st.cell_smax[c] = st.sh[i]
-            if st.sh[i] > st.prm[P_SHELL_INUSE]:
-                st.prm[P_SHELL_INUSE] = st.sh[i]
+            st.kin[i, K_SH] = max(choose_shell(c, st, perx, pery), min(st.kin[i, K_SH], st.prm[P_HIST_SHELL_MAX]))
+            if st.kin[i, K_SH] > st.cell_smax[c]:
+                st.cell_smax[c] = st.kin[i, K_SH]
+            if st.kin[i, K_SH] > st.prm[P_SHELL_INUSE]:
+                st.prm[P_SHELL_INUSE] = st.kin[i, K_SH]
         for i in range(n):
             if not link_neighbours(i, st, perx, pery, True):
                 return ERR_LIST_FULL
-        P = st.P
-        for k in range(P):
-            st.tree_t[P + k] = INF
-            st.tree_i[P + k] = k
-        for node in range(P - 1, 0, -1):
-            st.tree_t[node] = INF
-            st.tree_i[node] = st.tree_i[2 * node]
+        st.tree_t[:] = INF
         for i in range(n):
             predict(i, tnow, st, perx, pery, grav)
         return 0
@@ -782,8 +865,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         """
         tprev = -INF
         while True:
-            i = st.tree_i[1]
-            t = st.tree_t[1]
+            t = st.tree_t[0]
             if t > t_stop or t == INF:
                 return ST_TIME
             if st.ctr[C_PAIR] >= max_pair:
@@ -794,16 +876,17 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
             if t < tprev:
                 st.ctr[C_ERROR] = ERR_BACKWARDS
                 return ERR_BACKWARDS
+            i = tree_first(st, t)
             tprev = t
             st.ctr[C_EVENTS] += 1
-            kind = st.ev_kind[i]
+            kind = st.evr[i, R_KIND]
             advance(i, t, st, grav)
             # every event ends with new predictions for i and, after a real collision, its partner j;
             # one call site keeps the inlined predict (and the compile time) single
             j = -1
             if kind == EV_PAIR:
-                j = st.ev_p[i]
-                if st.cnt[j] != st.ev_pc[i]:
+                j = st.evr[i, R_P]
+                if st.evr[j, R_CNT] != st.evr[i, R_PC]:
                     st.ctr[C_STALE] += 1  # j has moved on since the prediction: re-predict i alone
                     j = -1
                 else:

@@ -77,6 +77,36 @@ def pack_state_arrays(obj, names, min_bytes=None):
     return block
 
 
+def aligned_full(shape, value, dtype=np.float64, align=64):
+    """An array of ``shape`` set to ``value`` whose data start on an ``align``-byte boundary (the
+    event tree's 8 children of a node, and each disk's row of kinematics, then fill one cache line)."""
+    itemsize = np.dtype(dtype).itemsize
+    size = int(np.prod(shape))
+    raw = np.empty(size + align // itemsize, dtype=dtype)
+    skip = (-raw.ctypes.data % align) // itemsize
+    a = raw[skip:skip + size].reshape(shape)
+    a[...] = value
+    return a
+
+
+def _column(table, k, doc):
+    """A view of column k of the array attribute ``table``; assigning to it writes the column."""
+    def get(self):
+        return getattr(self, table)[:, k]
+
+    def put(self, value):
+        getattr(self, table)[:, k] = value
+    return property(get, put, doc=doc)
+
+
+def _kinematics_column(k, doc):
+    return _column("kin", k, doc)
+
+
+def _record_column(k, doc):
+    return _column("evr", k, doc)
+
+
 class SimulationError(RuntimeError):
     """The event loop detected an impossible state (NaN, time reversal, overfull cell)."""
 
@@ -236,6 +266,24 @@ class HardDiskSystem:
     adaptive_shell: bool = True
     history_shell: bool = True
     sort_every: float = REORDER_EVERY
+
+    # each disk's kinematics share one 64-byte row of ``kin`` (a neighbour read is one cache line)
+    x = _kinematics_column(K.K_X, "x at each disk's own clock")
+    y = _kinematics_column(K.K_Y, "y at each disk's own clock")
+    vx = _kinematics_column(K.K_VX, "x velocity at each disk's own clock")
+    vy = _kinematics_column(K.K_VY, "y velocity at each disk's own clock")
+    tl = _kinematics_column(K.K_TL, "each disk's own clock (local time)")
+    cx0 = _kinematics_column(K.K_CX, "x of each disk's list centre")
+    cy0 = _kinematics_column(K.K_CY, "y of each disk's list centre")
+    sh = _kinematics_column(K.K_SH, "each disk's shell half-width")
+    # and its event bookkeeping one 32-byte row of ``evr``
+    ev_p = _record_column(K.R_P, "partner of each disk's predicted event (-1: none)")
+    ev_pc = _record_column(K.R_PC, "the partner's trajectory counter when the event was predicted")
+    cnt = _record_column(K.R_CNT, "trajectory counter (compared for equality only: wrapping is harmless)")
+    cnt_rb = _record_column(K.R_CNT_RB, "trajectory counter at the last list rebuild")
+    nl_n = _record_column(K.R_NL_N, "neighbour-list length")
+    ev_kind = _record_column(K.R_KIND, "kind of each disk's predicted event (kernels.EV_*)")
+    ev_dir = _record_column(K.R_DIR, "shell side or wall of each disk's predicted event")
     _restored: dict = None
 
     def __post_init__(self):
@@ -279,10 +327,8 @@ class HardDiskSystem:
         self.gravity_on = self.g > 0.0
         self.tc_on = self.tc > 0.0
         self._init_events, self._run = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
-        P = 1
-        while P < n:
-            P *= 2
-        self.P = P
+        self.tree_off, self._tree_size = K.tree_layout(n)
+        self.P = int(self.tree_off[0])
         self.prm = np.zeros(K.N_PRM)
         self.prm[K.P_LX], self.prm[K.P_LY] = self.Lx, self.Ly
         self.prm[K.P_WX], self.prm[K.P_WY] = self.wx, self.wy
@@ -300,6 +346,8 @@ class HardDiskSystem:
             self.prm[K.P_SHELL_INUSE] = max(self.shell, float(np.max(self.sh)), float(np.max(self.cell_smax)))
             return
         order = spatial_order(pos[:, 0], pos[:, 1], self.Lx, self.Ly)
+        self.kin = aligned_full((n, K.N_KIN), 0.0)
+        self.evr = aligned_full((n, K.N_EVR), 0, dtype=np.int32)
         self.x = pos[order, 0].copy()
         self.y = pos[order, 1].copy()
         self.vx = vel[order, 0].copy()
@@ -310,19 +358,18 @@ class HardDiskSystem:
         # start of each particle's current flight, needed only for the Helfand moment
         self.tv = np.zeros(n if self.moments else 1)
         # trajectory counters are compared for equality only, so wrapping around is harmless
-        self.cnt = np.zeros(n, dtype=np.int32)
+        self.cnt = 0
         self.cx0 = np.zeros(n)
         self.cy0 = np.zeros(n)
         self.sh = np.full(n, self.shell)
-        self.cnt_rb = np.zeros(n, dtype=np.int32)
+        self.cnt_rb = 0
         self.nl = np.zeros((n, LIST_CAPACITY), dtype=np.int32)
-        self.nl_n = np.zeros(n, dtype=np.int32)
-        self.ev_p = np.full(n, -1, dtype=np.int32)
-        self.ev_kind = np.zeros(n, dtype=np.int8)
-        self.ev_dir = np.zeros(n, dtype=np.int8)
-        self.ev_pc = np.zeros(n, dtype=np.int32)
-        self.tree_t = np.full(2 * P, np.inf)
-        self.tree_i = np.zeros(2 * P, dtype=np.int32)
+        self.nl_n = 0
+        self.ev_p = -1
+        self.ev_kind = 0
+        self.ev_dir = 0
+        self.ev_pc = 0
+        self.tree_t = aligned_full(self._tree_size, np.inf)
         self.cell_of = np.zeros(n, dtype=np.int32)
         self.slot = np.zeros(n, dtype=np.int32)
         self.cell_n = np.zeros(self.ncx * self.ncy, dtype=np.int32)
@@ -558,12 +605,13 @@ class HardDiskSystem:
                     tc_elastic_collisions=int(c[K.C_TC_ELASTIC]))
 
     def nbytes(self):
-        arrays = [getattr(self, k) for k in _ARRAYS]
+        arrays = [getattr(self, k) for k in K.State._fields if isinstance(getattr(self, k), np.ndarray)]
         return sum(a.nbytes for a in arrays)
 
     # -- checkpoints -----------------------------------------------------------
     def state_dict(self):
         d = {k: getattr(self, k).copy() for k in _ARRAYS}
+        d["ev_time"] = self.ev_t.copy()  # the tree above the leaves is rebuilt on loading
         d["time_offset"] = np.array(self.time_offset)
         d["shell"] = np.array(self.shell)
         # options that decide the event order: a resumed run must go on with the same ones
@@ -578,8 +626,19 @@ class HardDiskSystem:
                      cell_smax=np.full(len(d["cell_n"]), float(d["shell"])))
         if "cnt_rb" not in d:  # a checkpoint from before the rebuild-history shells
             d = dict(d, cnt_rb=np.array(d["cnt"]).copy())
+        self.kin = aligned_full((len(d["x"]), K.N_KIN), 0.0)
+        self.evr = aligned_full((len(d["x"]), K.N_EVR), 0, dtype=np.int32)
         for k in _ARRAYS:
             setattr(self, k, np.array(d[k]).copy())
+        n = len(self.x)
+        if "ev_time" in d:
+            leaves = np.asarray(d["ev_time"], dtype=np.float64)
+        else:  # a checkpoint with the binary tree of 2P nodes, its leaves at P
+            old_tree = np.asarray(d["tree_t"], dtype=np.float64)
+            leaves = old_tree[len(old_tree) // 2:len(old_tree) // 2 + n]
+        self.tree_t = aligned_full(self._tree_size, np.inf)
+        self.tree_t[self.P:self.P + n] = leaves
+        K.tree_fill(self.tree_t, self.tree_off, n)
         self.time_offset = float(d["time_offset"])
 
     @classmethod
@@ -596,7 +655,7 @@ class HardDiskSystem:
 
 
 _ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt", "cx0", "cy0", "sh", "cnt_rb", "nl", "nl_n", "ev_p", "ev_kind",
-           "ev_dir", "ev_pc", "tree_t", "tree_i", "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "acc",
+           "ev_dir", "ev_pc", "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "acc",
            "ctr", "rng")
 
 
