@@ -97,9 +97,10 @@ def run_pairs(a):
                                  check=True, capture_output=True, text=True).stdout
             d = json.loads(out.strip().splitlines()[-1])
             ratio = 1.0 / d["ratio_median"] if flip else d["ratio_median"]
+            rates = (d["rate_after"], d["rate_before"]) if flip else (d["rate_before"], d["rate_after"])
             ratios.append(ratio)
             print(f"process {len(ratios)} ({'AFTER' if flip else 'BEFORE'} built first): AFTER/BEFORE {ratio:.3f} "
-                  f"(rates {d['rate_before']:.3f}, {d['rate_after']:.3f} M/s; load {d['load']:.2f})", flush=True)
+                  f"(BEFORE {rates[0]:.3f}, AFTER {rates[1]:.3f} M/s; load {d['load']:.2f})", flush=True)
     r = np.array(ratios)
     print(json.dumps(dict(N=int(a.N), nu=a.nu, processes=len(r), ratio_median=float(np.median(r)),
                           ratio_min=float(r.min()), ratio_max=float(r.max()))))
