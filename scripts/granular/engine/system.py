@@ -347,28 +347,19 @@ class HardDiskSystem:
             return
         order = spatial_order(pos[:, 0], pos[:, 1], self.Lx, self.Ly)
         self.kin = aligned_full((n, K.N_KIN), 0.0)
+        # clocks, list centres, counters and list lengths start at 0 (the lists are built below)
         self.evr = aligned_full((n, K.N_EVR), 0, dtype=np.int32)
         self.x = pos[order, 0].copy()
         self.y = pos[order, 1].copy()
         self.vx = vel[order, 0].copy()
         self.vy = vel[order, 1].copy()
-        self.tl = np.zeros(n)
         # last-collision times are needed only by the TC model
         self.tlast = np.full(n if self.tc_on else 1, -1e300)
         # start of each particle's current flight, needed only for the Helfand moment
         self.tv = np.zeros(n if self.moments else 1)
-        # trajectory counters are compared for equality only, so wrapping around is harmless
-        self.cnt = 0
-        self.cx0 = np.zeros(n)
-        self.cy0 = np.zeros(n)
         self.sh = np.full(n, self.shell)
-        self.cnt_rb = 0
         self.nl = np.zeros((n, LIST_CAPACITY), dtype=np.int32)
-        self.nl_n = 0
         self.ev_p = -1
-        self.ev_kind = 0
-        self.ev_dir = 0
-        self.ev_pc = 0
         self.tree_t = aligned_full(self._tree_size, np.inf)
         self.cell_of = np.zeros(n, dtype=np.int32)
         self.slot = np.zeros(n, dtype=np.int32)
