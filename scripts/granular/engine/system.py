@@ -99,14 +99,6 @@ def _column(table, k, doc):
     return property(get, put, doc=doc)
 
 
-def _kinematics_column(k, doc):
-    return _column("kin", k, doc)
-
-
-def _record_column(k, doc):
-    return _column("evr", k, doc)
-
-
 class SimulationError(RuntimeError):
     """The event loop detected an impossible state (NaN, time reversal, overfull cell)."""
 
@@ -268,22 +260,22 @@ class HardDiskSystem:
     sort_every: float = REORDER_EVERY
 
     # each disk's kinematics share one 64-byte row of ``kin`` (a neighbour read is one cache line)
-    x = _kinematics_column(K.K_X, "x at each disk's own clock")
-    y = _kinematics_column(K.K_Y, "y at each disk's own clock")
-    vx = _kinematics_column(K.K_VX, "x velocity at each disk's own clock")
-    vy = _kinematics_column(K.K_VY, "y velocity at each disk's own clock")
-    tl = _kinematics_column(K.K_TL, "each disk's own clock (local time)")
-    cx0 = _kinematics_column(K.K_CX, "x of each disk's list centre")
-    cy0 = _kinematics_column(K.K_CY, "y of each disk's list centre")
-    sh = _kinematics_column(K.K_SH, "each disk's shell half-width")
+    x = _column("kin", K.K_X, "x at each disk's own clock")
+    y = _column("kin", K.K_Y, "y at each disk's own clock")
+    vx = _column("kin", K.K_VX, "x velocity at each disk's own clock")
+    vy = _column("kin", K.K_VY, "y velocity at each disk's own clock")
+    tl = _column("kin", K.K_TL, "each disk's own clock (local time)")
+    cx0 = _column("kin", K.K_CX, "x of each disk's list centre")
+    cy0 = _column("kin", K.K_CY, "y of each disk's list centre")
+    sh = _column("kin", K.K_SH, "each disk's shell half-width")
     # and its event bookkeeping one 32-byte row of ``evr``
-    ev_p = _record_column(K.R_P, "partner of each disk's predicted event (-1: none)")
-    ev_pc = _record_column(K.R_PC, "the partner's trajectory counter when the event was predicted")
-    cnt = _record_column(K.R_CNT, "trajectory counter (compared for equality only: wrapping is harmless)")
-    cnt_rb = _record_column(K.R_CNT_RB, "trajectory counter at the last list rebuild")
-    nl_n = _record_column(K.R_NL_N, "neighbour-list length")
-    ev_kind = _record_column(K.R_KIND, "kind of each disk's predicted event (kernels.EV_*)")
-    ev_dir = _record_column(K.R_DIR, "shell side or wall of each disk's predicted event")
+    ev_p = _column("evr", K.R_P, "partner of each disk's predicted event (-1: none)")
+    ev_pc = _column("evr", K.R_PC, "the partner's trajectory counter when the event was predicted")
+    cnt = _column("evr", K.R_CNT, "trajectory counter (compared for equality only: wrapping is harmless)")
+    cnt_rb = _column("evr", K.R_CNT_RB, "trajectory counter at the last list rebuild")
+    nl_n = _column("evr", K.R_NL_N, "neighbour-list length")
+    ev_kind = _column("evr", K.R_KIND, "kind of each disk's predicted event (kernels.EV_*)")
+    ev_dir = _column("evr", K.R_DIR, "shell side or wall of each disk's predicted event")
     _restored: dict = None
 
     def __post_init__(self):
