@@ -275,27 +275,90 @@ def test_state_dict_without_the_options_restores_the_defaults():
     # a checkpoint written before the options were stored: the defaults, as its run had them
     from granular.engine.system import REORDER_EVERY
 
-    s1 = periodic_system(0.7, 200)
+    lat = triangular(200, 0.7)
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
+    s1 = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=1, round_shell=False)
     s1.advance_collisions(5 * s1.N)
     d = {k: v for k, v in s1.state_dict().items() if k not in ("sort_every", "adaptive_shell", "history_shell",
-                                                                 "cnt_rb")}
+                                                                 "cnt_rb", "round_shell")}
     s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
     assert s2.sort_every == REORDER_EVERY and s2.adaptive_shell is True
-    # the engine that wrote such a checkpoint had no history shells: it goes on without them
-    assert s2.history_shell is False
+    # the engine that wrote such a checkpoint had no history shells and square shells: it goes on so
+    assert s2.history_shell is False and s2.round_shell is False
     s2.advance_collisions(5 * s2.N)
+
+
+def test_a_checkpoint_with_square_shells_resumes_bit_for_bit():
+    """A checkpoint without the shell shape was written with square shells (their cell grid and
+    lists); it goes on with them, exactly as the run that wrote it would have."""
+    lat = triangular(400, 0.7)
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(6))
+    s1 = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=6, round_shell=False)
+    s1.advance_collisions(20 * s1.N)
+    d = {k: v for k, v in s1.state_dict().items() if k != "round_shell"}
+    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
+    assert s2.round_shell is False and s2.ncx == s1.ncx
+    s1.advance_collisions(30 * s1.N)
+    s2.advance_collisions(30 * s2.N)
+    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
+
+
+def test_round_exit_time_is_the_root_on_the_circle():
+    # straight motion from inside a circle of radius s leaves it where |p + v t| = s, both for motion
+    # towards the rim (b > 0) and away from it (b < 0); outside (round-off, a square checkpoint): now
+    import numba as nb
+
+    exit_time = nb.njit(lambda px, py, vx, vy, s: K.round_exit(px, py, vx, vy, s))
+    rng = np.random.default_rng(8)
+    for _ in range(2000):
+        s = rng.uniform(0.05, 1.0)
+        r, a = s * np.sqrt(rng.random()), rng.uniform(0, 2 * np.pi)
+        px, py = r * np.cos(a), r * np.sin(a)
+        vx, vy = rng.normal(size=2) * 10.0 ** rng.uniform(-3, 3)
+        t = exit_time(px, py, vx, vy, s)
+        assert t >= 0 and np.hypot(px + vx * t, py + vy * t) == pytest.approx(s, rel=1e-9, abs=1e-12)
+        # and it has not left before: halfway there it is still inside
+        assert np.hypot(px + vx * t / 2, py + vy * t / 2) < s
+    assert exit_time(0.3, 0.0, -1.0, 0.0, 0.2) == 0.0
+    assert exit_time(0.0, 0.0, 0.0, 0.0, 0.2) == np.inf
+
+
+@pytest.mark.parametrize("nu", [0.70, 0.85])
+def test_round_and_square_shells_keep_exact_lists(nu):
+    # round shells (straight flights): the lists hold exactly the pairs with |c_i - c_j| < 1 + s_i + s_j.
+    # A round shell of radius s lies inside the square of half-width s and its widest history shell
+    # has the square's widest list radius, so in a fluid (nu = 0.70) its lists are no longer and its
+    # rebuilds fewer; in a solid (nu = 0.85, from the lattice) no particle leaves its shell
+    out = {}
+    for rnd in (False, True):
+        lat = triangular(500, nu)
+        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(9))
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=9, round_shell=rnd)
+        s.advance_collisions(40 * s.N)
+        k0, c0 = s.counters()["list_rebuilds"], s.pair_collisions
+        for _ in range(3):
+            s.advance_collisions(40 * s.N)
+            missing, extra, asym, beyond = _list_errors(s)
+            assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
+        assert min_pair_distance(s) > 1.0 - 1e-9
+        out[rnd] = (float(s.nl_n.mean()), (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0))
+    assert out[True][0] <= out[False][0]
+    if nu == 0.70:
+        assert out[True][1] < 0.9 * out[False][1]
 
 
 def test_history_shells_widen_in_a_fluid_and_keep_lists_exact():
     # nu = 0.70 fluid: particles leave a base shell every few collisions, so the rebuild history
-    # widens their shells (up to SHELL_HISTORY_MAX), which halves the rebuilds; the lists stay exact
+    # widens their shells (up to SHELL_HISTORY_MAX), which halves the rebuilds; the lists stay exact.
+    # Square shells, so that without the history every shell keeps the base width (round ones are
+    # sized by the density rule for the same list length with a wider s, which a fluctuation reaches)
     from granular.engine.system import SHELL_HISTORY_MAX
 
     rebuilds, widths = {}, {}
     for on in (False, True):
         lat = triangular(900, 0.70)
         v = thermal_velocities(lat.N, 1.0, np.random.default_rng(3))
-        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=3, history_shell=on)
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=3, history_shell=on, round_shell=False)
         s.advance_collisions(40 * s.N)
         k0 = s.counters()["list_rebuilds"]
         c0 = s.pair_collisions
@@ -433,15 +496,17 @@ def test_moments_do_not_change_the_trajectory():
 
 
 def _list_errors(s):
-    """Pairs the lists must hold (|c_i - c_j| < 1 + sqrt(2)(s_i + s_j)) but miss, pairs they hold but
-    need not, asymmetric entries, and the largest excursion of a particle beyond its shell box."""
+    """Pairs the lists must hold (|c_i - c_j| < 1 + k (s_i + s_j), k = 1 for round shells, sqrt(2) for
+    square ones) but miss, pairs they hold but need not, asymmetric entries, and the largest excursion
+    of a particle beyond its shell (the disk of radius s_i or the square of half-width s_i)."""
     dx = s.cx0[:, None] - s.cx0[None, :]
     dy = s.cy0[:, None] - s.cy0[None, :]
     if s.boundaries.periodic_x:
         dx -= s.Lx * np.round(dx / s.Lx)
     if s.boundaries.periodic_y:
         dy -= s.Ly * np.round(dy / s.Ly)
-    need = dx * dx + dy * dy < (1.0 + np.sqrt(2.0) * (s.sh[:, None] + s.sh[None, :])) ** 2
+    k = 1.0 if (s.round_shell and s.g == 0) else np.sqrt(2.0)
+    need = dx * dx + dy * dy < (1.0 + k * (s.sh[:, None] + s.sh[None, :])) ** 2
     np.fill_diagonal(need, False)
     have = np.zeros_like(need)
     for i in range(s.N):
@@ -449,7 +514,10 @@ def _list_errors(s):
     ex = s.x - s.cx0
     if s.boundaries.periodic_x:
         ex -= s.Lx * np.round(ex / s.Lx)
-    out = np.maximum(np.abs(ex), np.abs(s.y - s.cy0)) - s.sh
+    ey = s.y - s.cy0
+    if s.boundaries.periodic_y:
+        ey -= s.Ly * np.round(ey / s.Ly)
+    out = (np.hypot(ex, ey) if k == 1.0 else np.maximum(np.abs(ex), np.abs(ey))) - s.sh
     return int((need & ~have).sum()), int((have & ~need).sum()), int((have != have.T).sum()), float(out.max())
 
 

@@ -20,10 +20,15 @@ invalidation by trajectory counters):
   from the root to the first child holding the root's time, so among equal times
   the lowest particle index goes first, as in a binary tournament tree;
 * candidates come from neighbour lists: particle i keeps a list centre c_i (its
-  position when the list was built) and may move at most s_i along each axis
-  from it before a shell-exit event rebuilds its list; two particles can then
-  only touch if |c_i - c_j| < 1 + sqrt(2) (s_i + s_j), and the lists hold exactly
-  those pairs (kept symmetric). A grid of cells over the list centres finds them.
+  position when the list was built) and may move within its shell around it before a
+  shell-exit event rebuilds its list; two particles can then only touch if
+  |c_i - c_j| < 1 + k (s_i + s_j), and the lists hold exactly those pairs (kept
+  symmetric). A grid of cells over the list centres finds them. In straight flight
+  the shell is the disk |r_i - c_i| < s_i (k = 1, ``round_exit``); under gravity, or
+  with ``P_SHELL_K`` = sqrt(2), it is the square |x_i - cx_i|, |y_i - cy_i| < s_i,
+  whose parabolic exits are quadratic roots (k = sqrt(2), its circumscribed circle).
+  For the same list radius the disk is 2x the square's area: fewer rebuilds, or shorter
+  lists for the same rebuilds.
 * the shell half-width s_i is chosen at every rebuild from the density of list
   centres around c_i (``choose_shell``): the base width where it is dense, wider
   in a dilute gas, whose particles would otherwise rebuild their lists many times
@@ -81,13 +86,14 @@ N_EVR = 8
 # indices into the float parameter array ``prm``
 P_LX, P_LY, P_WX, P_WY, P_G, P_R, P_TC = 0, 1, 2, 3, 4, 5, 6
 P_TW = 7  # wall temperatures at 7..10
-P_SHELL, P_RNL2 = 11, 12  # base shell half-width s and squared list radius (1 + 2 sqrt(2) s)^2
+P_SHELL, P_RNL2 = 11, 12  # base shell half-width s and squared list radius (1 + 2 k s)^2
 P_SHELL_MAX = 13  # largest per-particle shell half-width (= P_SHELL: every shell is the base one)
 P_LIST_TARGET = 14  # neighbours a dilute particle's shell is sized for (see ``choose_shell``)
 P_HIST_SHELL_MAX = 15  # widest shell the rebuild history may give (= P_SHELL: history rule off)
 P_HIST_FEW, P_HIST_MANY = 16, 17  # trajectory changes per rebuild below which a shell widens, above which it narrows
 P_SHELL_INUSE = 18  # an upper bound of every shell in use (it sets how far a list search looks)
-N_PRM = 19
+P_SHELL_K = 19  # list radius 1 + k (s_i + s_j): k = 1 for round shells (straight flights), sqrt(2) for square ones
+N_PRM = 20
 
 SQRT2 = np.sqrt(2.0)
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
@@ -138,6 +144,23 @@ def linear_exit(pos, vel, lo, hi):
     if vel < 0.0:
         return max((lo - pos) / vel, 0.0), 0
     return INF, -1
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def round_exit(px, py, vx, vy, s):
+    """Time at which straight motion from offset (px, py) leaves the circle of radius s around
+    the origin; 0 if it is not inside (round-off at the rim, or a checkpoint of square shells)."""
+    arg = s * s - (px * px + py * py)
+    if arg <= 0.0:
+        return 0.0
+    v2 = vx * vx + vy * vy
+    if v2 <= 0.0:
+        return INF
+    b = px * vx + py * vy
+    root = np.sqrt(b * b + v2 * arg)
+    if b > 0.0:
+        return arg / (b + root)
+    return (root - b) / v2
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -365,24 +388,29 @@ def predict(i, tnow, st, perx, pery, grav):
     vxi = st.kin[i, K_VX]
     vyi = st.kin[i, K_VY]
 
-    # leaving the shell box around the list centre (x: straight line; y: parabola under gravity)
-    best, side = linear_exit(xi, vxi, cxi - s, cxi + s)
+    # leaving the shell around the list centre: the disk of radius s (round shells, straight
+    # flights only: list radius 1 + s_i + s_j) or the square of half-width s (list radius
+    # 1 + sqrt(2) (s_i + s_j); x: straight line, y: parabola under gravity)
     bkind = EV_SHELL
-    bdir = side
-    if grav:
-        t_up = rise_time(cyi + s - yi, vyi, g)
-        if t_up < INF:
-            ty = t_up
-            sy = 3
-        else:
-            ty = fall_time(yi - (cyi - s), vyi, g)
-            sy = 2
+    if not grav and st.prm[P_SHELL_K] == 1.0:
+        best = round_exit(xi - cxi, yi - cyi, vxi, vyi, s)
+        bdir = -1
     else:
-        ty, sy = linear_exit(yi, vyi, cyi - s, cyi + s)
-        sy += 2
-    if ty < best:
-        best = ty
-        bdir = sy
+        best, bdir = linear_exit(xi, vxi, cxi - s, cxi + s)
+        if grav:
+            t_up = rise_time(cyi + s - yi, vyi, g)
+            if t_up < INF:
+                ty = t_up
+                sy = 3
+            else:
+                ty = fall_time(yi - (cyi - s), vyi, g)
+                sy = 2
+        else:
+            ty, sy = linear_exit(yi, vyi, cyi - s, cyi + s)
+            sy += 2
+        if ty < best:
+            best = ty
+            bdir = sy
     bp = -1
 
     # walls: a wall beyond the shell box cannot be reached before the shell exit, so only
@@ -474,7 +502,7 @@ def _gap(o, f, w):
 
 @nb.njit(cache=True, error_model="numpy")
 def link_neighbours(i, st, perx, pery, only_higher):
-    """Add every j with |c_i - c_j| < 1 + sqrt(2) (s_i + s_j) to both lists.
+    """Add every j with |c_i - c_j| < 1 + k (s_i + s_j) to both lists (k = ``P_SHELL_K``).
 
     The cells are at least as wide as the base list radius; with larger shells the search
     reaches two cells out, and a cell is skipped when even its largest shell (``cell_smax``,
@@ -488,7 +516,8 @@ def link_neighbours(i, st, perx, pery, only_higher):
     wx = st.prm[P_WX]
     wy = st.prm[P_WY]
     si = st.kin[i, K_SH]
-    reach = 1.0 + SQRT2 * (si + st.prm[P_SHELL_INUSE])
+    k = st.prm[P_SHELL_K]
+    reach = 1.0 + k * (si + st.prm[P_SHELL_INUSE])
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
     cap = st.nl.shape[1]
@@ -514,7 +543,7 @@ def link_neighbours(i, st, perx, pery, only_higher):
                 continue
             cc = ky * ncx + kx
             gx = _gap(ox, fx, wx)
-            rc = 1.0 + SQRT2 * (si + st.cell_smax[cc])
+            rc = 1.0 + k * (si + st.cell_smax[cc])
             if gx * gx + gy * gy >= rc * rc:
                 continue
             for q in range(st.cell_n[cc]):
@@ -523,7 +552,7 @@ def link_neighbours(i, st, perx, pery, only_higher):
                     continue
                 dx = min_image(st.kin[j, K_CX] - st.kin[i, K_CX], Lx, perx)
                 dy = min_image(st.kin[j, K_CY] - st.kin[i, K_CY], Ly, pery)
-                r = 1.0 + SQRT2 * (si + st.kin[j, K_SH])
+                r = 1.0 + k * (si + st.kin[j, K_SH])
                 if dx * dx + dy * dy < r * r:
                     if st.evr[i, R_NL_N] >= cap or st.evr[j, R_NL_N] >= cap:
                         return False
@@ -540,7 +569,7 @@ def choose_shell(c, st, perx, pery):
     in the 3 x 3 cells around it.
 
     The shell trades rebuilds against list length: a particle rebuilds its list about once
-    per s of travel, and its list holds about n pi (1 + 2 sqrt(2) s)^2 particles. In a dense
+    per s of travel, and its list holds about n pi (1 + 2 k s)^2 particles. In a dense
     region the collisions (which read the list) outnumber the rebuilds and the base shell is
     best; in a dilute gas a particle crosses many shells per free path, so its shell grows
     until the list would hold ``P_LIST_TARGET`` particles, up to ``P_SHELL_MAX``.
@@ -559,7 +588,7 @@ def choose_shell(c, st, perx, pery):
     n = count / (ncell * st.prm[P_WX] * st.prm[P_WY])
     if n <= 0.0:
         return smax
-    s = (np.sqrt(st.prm[P_LIST_TARGET] / (np.pi * n)) - 1.0) / (2.0 * SQRT2)
+    s = (np.sqrt(st.prm[P_LIST_TARGET] / (np.pi * n)) - 1.0) / (2.0 * st.prm[P_SHELL_K])
     return min(max(s, s0), smax)
 
 

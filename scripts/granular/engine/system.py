@@ -15,8 +15,10 @@ from . import kernels as K
 from .rng import seed_state
 
 BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
-#: default half-width s of the square shell a particle may move in before its
-#: neighbour list is rebuilt (list radius 1 + 2 sqrt(2) s)
+#: default half-width s of the shell a particle may move in before its neighbour list is rebuilt:
+#: in straight flight the disk of radius s around its list centre (list radius 1 + 2 s), under
+#: gravity the square of half-width s, whose parabolic exits need no quartic (list radius
+#: 1 + 2 sqrt(2) s, the square's circumscribed circle)
 SHELL_HALF_WIDTH = 0.2
 #: a particle whose list centre sits in a dilute region gets a wider shell, sized for about
 #: this many list neighbours (kernels.choose_shell), up to the widest shell whose list
@@ -183,8 +185,15 @@ def kernels_for(boundaries, gravity_on, tc_on, moments_on=False):
     return _KERNEL_CACHE[key]
 
 
-def list_radius(shell):
-    return 1.0 + 2.0 * np.sqrt(2.0) * shell
+def shell_factor(round_shell, gravity_on):
+    """k in the list radius 1 + k (s_i + s_j): 1 for round shells (straight flights only), sqrt(2)
+    for square ones."""
+    return 1.0 if (round_shell and not gravity_on) else float(np.sqrt(2.0))
+
+
+def list_radius(shell, k=np.sqrt(2.0)):
+    """List radius of two shells of half-width ``shell`` (the default k is the square's: an upper bound)."""
+    return 1.0 + 2.0 * k * shell
 
 
 def _check_box(L, periodic, name):
@@ -194,30 +203,32 @@ def _check_box(L, periodic, name):
         raise ValueError(f"box length {name}={L:.4g}: walls need more than one diameter between them")
 
 
-def _shell_for_box(shell, Lx, Ly, perx, pery):
+def _shell_for_box(shell, Lx, Ly, perx, pery, k):
     """Shrink the shell where a periodic box is too short for 3 cells of list radius."""
     for L, per in ((Lx, perx), (Ly, pery)):
         if per:
-            shell = min(shell, 0.999 * (L / 3.0 - 1.0) / (2.0 * np.sqrt(2.0)))
+            shell = min(shell, 0.999 * (L / 3.0 - 1.0) / (2.0 * k))
     return shell
 
 
-def _widest_shell(shell, wx, wy, ncx, ncy, b, adaptive):
+def _widest_shell(shell, wx, wy, ncx, ncy, b, adaptive, k):
     """Largest per-particle shell: its list radius fits in two cells (the search reaches two cells
     out), and a periodic direction needs 5 cells so that the search never meets a cell twice."""
     if not adaptive or SHELL_LIST_TARGET <= 0:
         return shell
     if (b.periodic_x and ncx < 5) or (b.periodic_y and ncy < 5):
         return shell
-    return max(shell, 0.999 * (2.0 * min(wx, wy) - 1.0) / (2.0 * np.sqrt(2.0)))
+    return max(shell, 0.999 * (2.0 * min(wx, wy) - 1.0) / (2.0 * k))
 
 
-def _widest_history_shell(shell, widest, on):
-    """Largest shell the rebuild history may give: SHELL_HISTORY_MAX, within the widest shell
-    the grid allows (with adaptive shells off that is the base shell, so the rule is off too)."""
+def _widest_history_shell(shell, widest, on, k):
+    """Largest shell the rebuild history may give: the one whose list radius is that of a square
+    shell of half-width SHELL_HISTORY_MAX (SHELL_HISTORY_MAX itself for square shells, sqrt(2) x
+    it for round ones), within the widest shell the grid allows (with adaptive shells off that is
+    the base shell, so the rule is off too)."""
     if not on or SHELL_HISTORY_MAX <= 0:
         return shell
-    return max(shell, min(SHELL_HISTORY_MAX, widest))
+    return max(shell, min(SHELL_HISTORY_MAX * np.sqrt(2.0) / k, widest))
 
 
 def _cells(L, width, periodic):
@@ -242,7 +253,11 @@ class HardDiskSystem:
     one whose last shell lasted only a few collisions, a mobile particle of a fluid
     (``kernels.history_shell``). Shells decide when lists are rebuilt, so these options change
     the event order (not the statistics) wherever a shell widens; with both off every shell is
-    ``shell``.
+    ``shell``. ``round_shell``: in straight flight (g = 0) a shell is the disk of radius s around
+    the list centre, whose lists are shorter (list radius 1 + s_i + s_j) than those of the square
+    of half-width s (1 + sqrt(2) (s_i + s_j)); under gravity shells are square (a parabola leaves
+    a square by quadratic roots). The shape decides when lists are rebuilt, so it changes the
+    event order, not the statistics.
     """
     positions: np.ndarray
     velocities: np.ndarray
@@ -258,6 +273,7 @@ class HardDiskSystem:
     adaptive_shell: bool = True
     history_shell: bool = True
     sort_every: float = REORDER_EVERY
+    round_shell: bool = True
 
     # each disk's kinematics share one 64-byte row of ``kin`` (a neighbour read is one cache line)
     x = _column("kin", K.K_X, "x at each disk's own clock")
@@ -306,17 +322,18 @@ class HardDiskSystem:
         self.N = n
         _check_box(self.Lx, b.periodic_x, "Lx")
         _check_box(self.Ly, b.periodic_y, "Ly")
-        self.shell = _shell_for_box(float(self.shell), self.Lx, self.Ly, b.periodic_x, b.periodic_y)
+        self.gravity_on = self.g > 0.0
+        self.shell_k = shell_factor(self.round_shell, self.gravity_on)
+        self.shell = _shell_for_box(float(self.shell), self.Lx, self.Ly, b.periodic_x, b.periodic_y, self.shell_k)
         if not self.shell > 0:
             raise ValueError(f"shell={self.shell}: the neighbour-list shell must be positive")
-        rnl = list_radius(self.shell)
+        rnl = list_radius(self.shell, self.shell_k)
         self.ncx = _cells(self.Lx, rnl, b.periodic_x)
         self.ncy = _cells(self.Ly, rnl, b.periodic_y)
         self.wx = self.Lx / self.ncx
         self.wy = self.Ly / self.ncy
         if self._restored is None:
             self._check_inside(pos)  # a restored state may sit past a periodic edge until its next rebuild
-        self.gravity_on = self.g > 0.0
         self.tc_on = self.tc > 0.0
         self._init_events, self._run = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
         self.tree_off, self._tree_size = K.tree_layout(n)
@@ -327,9 +344,12 @@ class HardDiskSystem:
         self.prm[K.P_G], self.prm[K.P_R], self.prm[K.P_TC] = self.g, self.r, self.tc
         self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
         self.prm[K.P_SHELL], self.prm[K.P_RNL2] = self.shell, rnl * rnl
-        self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.adaptive_shell)
+        self.prm[K.P_SHELL_K] = self.shell_k
+        self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.adaptive_shell,
+                                                self.shell_k)
         self.prm[K.P_LIST_TARGET] = SHELL_LIST_TARGET
-        self.prm[K.P_HIST_SHELL_MAX] = _widest_history_shell(self.shell, self.prm[K.P_SHELL_MAX], self.history_shell)
+        self.prm[K.P_HIST_SHELL_MAX] = _widest_history_shell(self.shell, self.prm[K.P_SHELL_MAX], self.history_shell,
+                                                             self.shell_k)
         self.prm[K.P_HIST_FEW], self.prm[K.P_HIST_MANY] = SHELL_HISTORY_FEW, SHELL_HISTORY_MANY
         if self._restored is not None:
             self._load_arrays(self._restored)
@@ -601,6 +621,7 @@ class HardDiskSystem:
         d["sort_every"] = np.array(float(self.sort_every))
         d["adaptive_shell"] = np.array(bool(self.adaptive_shell))
         d["history_shell"] = np.array(bool(self.history_shell))
+        d["round_shell"] = np.array(bool(self.round_shell))
         return d
 
     def _load_arrays(self, d):
@@ -634,6 +655,8 @@ class HardDiskSystem:
         # shells: a checkpoint without them was written by an engine without them, and goes on so
         options = {k: cast(d[k]) for k, cast in (("sort_every", float), ("adaptive_shell", bool)) if k in d}
         options["history_shell"] = bool(d["history_shell"]) if "history_shell" in d else False
+        # likewise the round shells: the cell grid and the lists of an older checkpoint are the square's
+        options["round_shell"] = bool(d["round_shell"]) if "round_shell" in d else False
         return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), moments, **options, _restored=d)
 
 
