@@ -27,7 +27,7 @@ invalidation by trajectory counters):
   the shell is the disk |r_i - c_i| < s_i (k = 1, ``round_exit``); under gravity, or
   with ``P_SHELL_K`` = sqrt(2), it is the square |x_i - cx_i|, |y_i - cy_i| < s_i,
   whose parabolic exits are quadratic roots (k = sqrt(2), its circumscribed circle).
-  For the same list radius the disk is 2x the square's area: fewer rebuilds, or shorter
+  For the same list radius the disk has pi/2 times the square's area: fewer rebuilds, or shorter
   lists for the same rebuilds.
 * the shell half-width s_i is chosen at every rebuild from the density of list
   centres around c_i (``choose_shell``): the base width where it is dense, wider
