@@ -95,7 +95,6 @@ P_SHELL_INUSE = 18  # an upper bound of every shell in use (it sets how far a li
 P_SHELL_K = 19  # list radius 1 + k (s_i + s_j): k = 1 for round shells (straight flights), sqrt(2) for square ones
 N_PRM = 20
 
-SQRT2 = np.sqrt(2.0)
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
 WALL_MARGIN = 1e-6
 
