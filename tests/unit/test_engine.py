@@ -505,7 +505,7 @@ def _list_errors(s):
         dx -= s.Lx * np.round(dx / s.Lx)
     if s.boundaries.periodic_y:
         dy -= s.Ly * np.round(dy / s.Ly)
-    k = 1.0 if (s.round_shell and s.g == 0) else np.sqrt(2.0)
+    k = s.shell_k
     need = dx * dx + dy * dy < (1.0 + k * (s.sh[:, None] + s.sh[None, :])) ** 2
     np.fill_diagonal(need, False)
     have = np.zeros_like(need)
