@@ -9,8 +9,9 @@
 but not the dynamics: ``sort_every`` (a renumbering rebuilds every neighbour list and event
 from scratch) or ``history_shell`` (values 0/1: shells widened by the rebuild history change
 when lists are rebuilt) or ``round_shell`` (0/1: square or round shells in straight flight; the
-gas column, under gravity, has square shells either way, so its runs must agree bit for bit). With another event order the trajectory leaves the one without it
-(round-off, then chaos), so the check is statistical. Two cases, each with every value and
+gas column, under gravity, has square shells either way, so its runs must agree bit for bit).
+With another event order the trajectory leaves the one without it (round-off, then chaos), so
+the check is statistical. Two cases, each with every value and
 every seed (same seed: same start):
 
 * periodic elastic disks at ``--nu`` (default 0.80): the virial compressibility factor
