@@ -191,6 +191,26 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
     assert packed.time == loose.time and np.array_equal(packed.acc, loose.acc)
 
 
+def test_prefetch_is_emitted_and_changes_no_value():
+    # the event loop's cache hint: the compiled code must hold the prefetch instruction (else the
+    # speed it buys is gone without a sign), and reading through it gives the plain values
+    import numba as nb
+    from granular.engine.prefetch import prefetch
+
+    @nb.njit
+    def read(a, b, i):
+        prefetch(a, i)
+        prefetch(b, i)
+        return a[i] + b[i, 1]
+
+    a = np.arange(10.0)
+    b = np.arange(30.0).reshape(10, 3)
+    assert read(a, b, np.int32(4)) == 4.0 + 13.0
+    assert "@llvm.prefetch" in read.inspect_llvm(read.signatures[0])
+    with pytest.raises(nb.core.errors.TypingError):
+        nb.njit(lambda c: prefetch(c, 0))(np.zeros((2, 2, 2)))
+
+
 def test_state_dict_roundtrip_is_bit_identical():
     s1 = periodic_system(0.7, 400, r=0.99)
     s1.advance_collisions(20 * s1.N)

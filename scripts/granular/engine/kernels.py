@@ -64,6 +64,7 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
+from .prefetch import prefetch
 from .rng import normal, uniform_open0
 
 INF = np.inf
@@ -371,6 +372,15 @@ def cell_around(c, o, ncx, ncy, perx, pery):
     if kx < 0 or ky < 0:
         return -1
     return ky * ncx + kx
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def prefetch_neighbours(i, st):
+    """Start loading the rows that predicting i will read: each neighbour's kinematics and tree leaf."""
+    for q in range(st.evr[i, R_NL_N]):
+        j = st.nl[i, q]
+        prefetch(st.kin, j)
+        prefetch(st.tree_t, st.P + j)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -905,6 +915,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                 st.ctr[C_ERROR] = ERR_BACKWARDS
                 return ERR_BACKWARDS
             i = tree_first(st, t)
+            prefetch(st.nl, i)
             tprev = t
             st.ctr[C_EVENTS] += 1
             kind = st.evr[i, R_KIND]
@@ -917,7 +928,12 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                 if st.evr[j, R_CNT] != st.evr[i, R_PC]:
                     st.ctr[C_STALE] += 1  # j has moved on since the prediction: re-predict i alone
                     j = -1
+                    prefetch_neighbours(i, st)
                 else:
+                    # the rows both predictions read load while the collision is computed
+                    prefetch(st.nl, j)
+                    prefetch_neighbours(i, st)
+                    prefetch_neighbours(j, st)
                     pair_event(i, j, t, st, perx, pery, grav, tcon, mom)
             elif kind == EV_SHELL:
                 st.ctr[C_REBUILD] += 1
