@@ -38,6 +38,10 @@ invalidation by trajectory counters):
   partner are skipped. With every s_i at the base width (dense systems) the
   lists, the events and the trajectories are those of a single fixed shell.
 * wall roots are computed only for particles whose shell box reaches a wall.
+* when an event pops, the loop prefetches (``prefetch``) the rows its predictions will read:
+  the disk's list and, for a collision, its partner's list and both disks' neighbours' rows
+  and tree leaves. In a system larger than the cache these reads miss; issued together at the
+  start they overlap with one another and with the collision's arithmetic.
 
 Stability follows Bannerman, Strobl, Formella and Poeschel (2014): a pair that
 overlaps by round-off and approaches collides now, a pair that overlaps and
