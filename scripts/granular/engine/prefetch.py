@@ -1,8 +1,8 @@
 """A software prefetch for numba kernels: ``prefetch(a, i)``.
 
 It asks the processor to start loading the cache line that holds ``a[i]`` (for a 2-D array, the
-start of row i, ``a[i, 0]``) and
-returns at once; it changes no value, so results are bit-identical with or without it. The
+start of row i, ``a[i, 0]``) and returns at once; it changes no value, so results are
+bit-identical with or without it. The
 event loop uses it where it knows early which scattered rows it will read (a disk's neighbour
 list, its neighbours' rows), so that their cache misses overlap instead of following one another.
 LLVM's ``llvm.prefetch`` intrinsic (read, high locality, data cache); on a processor without a
@@ -27,7 +27,9 @@ def _codegen(context, builder, signature, args):
     i8p = ir.IntType(8).as_pointer()
     i32 = ir.IntType(32)
     fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
-    fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+    # the name mangled for an i8 pointer, as LLVM versions with typed pointers need it; newer
+    # ones, with opaque pointers, rename it to llvm.prefetch.p0 when they read the module
+    fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
     builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
     return context.get_dummy_value()
 
