@@ -2,9 +2,9 @@
 
 It asks the processor to start loading the cache line that holds ``a[i]`` (for a 2-D array, the
 start of row i, ``a[i, 0]``) and returns at once; it changes no value, so results are
-bit-identical with or without it. The
-event loop uses it where it knows early which scattered rows it will read (a disk's neighbour
-list, its neighbours' rows), so that their cache misses overlap instead of following one another.
+bit-identical with or without it. The event loop uses it where it knows early which scattered
+rows it will read (a disk's neighbour list, its neighbours' rows), so that their cache misses
+overlap instead of following one another.
 LLVM's ``llvm.prefetch`` intrinsic (read, high locality, data cache); on a processor without a
 prefetch instruction it compiles to nothing. No bounds check: an index outside the array only
 prefetches an unrelated address, which is harmless.
