@@ -191,6 +191,44 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
     assert packed.time == loose.time and np.array_equal(packed.acc, loose.acc)
 
 
+def _mapping_fields(address):
+    """The /proc/self/smaps fields of the mapping holding ``address`` (Linux only)."""
+    fields, inside = {}, False
+    with open("/proc/self/smaps") as f:
+        for line in f:
+            head = line.split()[0]
+            if "-" in head and not head.endswith(":"):
+                lo, hi = (int(h, 16) for h in head.split("-"))
+                if inside:
+                    break
+                inside = lo <= address < hi
+            elif inside:
+                name, _, value = line.partition(":")
+                fields[name] = value.strip()
+    return fields
+
+
+def test_huge_page_block_may_get_huge_pages():
+    # the block must be private memory: an anonymous *shared* mapping is shmem, whose huge pages a
+    # separate kernel switch (shmem_enabled, often "never") governs, so the advice was silently ignored
+    import os
+
+    from granular.engine import system as S
+
+    thp = "/sys/kernel/mm/transparent_hugepage/enabled"
+    if not (os.path.exists("/proc/self/smaps") and os.path.exists(thp)) or "[never]" in open(thp).read():
+        pytest.skip("no transparent huge pages on this system")
+    lat = triangular(20000, 0.6)  # about 5 MB of kernel arrays: above ARENA_MIN_BYTES
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=4)
+    assert s._arena is not None and len(s._arena) >= S.ARENA_MIN_BYTES
+    fields = _mapping_fields(s.kin.ctypes.data)
+    assert "hg" in fields["VmFlags"].split()  # advised MADV_HUGEPAGE
+    if "THPeligible" in fields:
+        assert fields["THPeligible"] == "1", fields
+    assert fields["Anonymous"] != "0 kB", fields  # private anonymous pages; shmem's are not counted here
+
+
 def test_prefetch_is_emitted_and_changes_no_value():
     # the event loop's cache hint: the compiled code must hold the prefetch instruction (else the
     # speed it buys is gone without a sign), and reading through it gives the plain values

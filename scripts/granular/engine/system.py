@@ -51,10 +51,11 @@ def pack_state_arrays(obj, names, min_bytes=None):
     address-translation cache holds, and each miss costs a page-table walk. numpy asks for huge pages
     only for single arrays of 4 MB or more, which leaves the particle arrays of N < 5e5 (1.3 MB each at
     N = 1.6e5) on small pages. One block for all of them, aligned to 2 MB and advised MADV_HUGEPAGE,
-    is measured 1.07x faster at N = 1.6e5, 1.05x at 4e4 and 1.02x at 1e4 (nu = 0.80, the same run
-    alternating chunk by chunk with and without the block). Contents and layout of every array are
-    unchanged (C-contiguous, 64-byte aligned), so the dynamics are bit-identical. Where the system has
-    no MADV_HUGEPAGE (or the kernel's transparent huge pages are off) the block is ordinary memory.
+    gets 2 MB pages. The block is a private mapping: an anonymous shared one is shared memory, whose
+    huge pages the kernel grants only under a separate setting (``shmem_enabled``, often ``never``),
+    and there the advice is ignored. Contents and layout of every array are unchanged (C-contiguous,
+    64-byte aligned), so the dynamics are bit-identical. Where the system has no MADV_HUGEPAGE (or the
+    kernel's transparent huge pages are off) the block is ordinary memory.
     Returns the block (None when the arrays are smaller than ``min_bytes``, default ARENA_MIN_BYTES).
     """
     min_bytes = ARENA_MIN_BYTES if min_bytes is None else min_bytes
@@ -63,7 +64,10 @@ def pack_state_arrays(obj, names, min_bytes=None):
     if min_bytes <= 0 or sum(sizes) < min_bytes:
         return None
     huge = 2 << 20
-    block = mmap.mmap(-1, sum(sizes) + huge)
+    if hasattr(mmap, "MAP_PRIVATE"):  # private, not shared memory (see above)
+        block = mmap.mmap(-1, sum(sizes) + huge, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)
+    else:  # Windows: no flags, and no huge-page advice either
+        block = mmap.mmap(-1, sum(sizes) + huge)
     if hasattr(mmap, "MADV_HUGEPAGE"):
         try:
             block.madvise(mmap.MADV_HUGEPAGE)
