@@ -9,7 +9,11 @@
 but not the dynamics: ``sort_every`` (a renumbering rebuilds every neighbour list and event
 from scratch) or ``history_shell`` (values 0/1: shells widened by the rebuild history change
 when lists are rebuilt) or ``round_shell`` (0/1: square or round shells in straight flight; the
-gas column, under gravity, has square shells either way, so its runs must agree bit for bit).
+gas column, under gravity, has square shells either way, so its runs must agree bit for bit) or
+``exact_square_lists`` (0/1: square shells list the pairs within the circumscribed circle or
+exactly those whose shells can meet; the same events, but a pair time computed anew at a
+rebuild can differ in the last bit, so trajectories part by round-off: the gas column is the case
+to look at, the periodic one has round shells and must agree bit for bit).
 With another event order the trajectory leaves the one without it (round-off, then chaos), so
 the check is statistical. Two cases, each with every value and
 every seed (same seed: same start):
@@ -39,7 +43,8 @@ from granular.engine.initial import fill_box, thermal_velocities, triangular
 
 G_COLUMN = 0.05
 #: the options this check compares, and how a value given on the command line is read
-OPTIONS = dict(sort_every=float, history_shell=lambda v: bool(int(v)), round_shell=lambda v: bool(int(v)))
+OPTIONS = dict(sort_every=float, history_shell=lambda v: bool(int(v)), round_shell=lambda v: bool(int(v)),
+               exact_square_lists=lambda v: bool(int(v)))
 WALL_Y_HIGH = 3  # wall index of the lid (x_low, x_high, y_low, y_high)
 
 
@@ -105,7 +110,7 @@ def main():
     ap.add_argument("--seeds", default="1,2")
     ap.add_argument("--option", default="sort_every", choices=sorted(OPTIONS), help="the engine option compared")
     ap.add_argument("--values", "--sort", dest="values", default="0,200",
-                    help="its values (sort_every: collisions per particle, 0 = never; history_shell, round_shell: 0 or 1)")
+                    help="its values (sort_every: collisions per particle, 0 = never; history_shell, round_shell, exact_square_lists: 0 or 1)")
     ap.add_argument("--blocks", type=int, default=20)
     ap.add_argument("--samples", type=int, default=10, help="samples per block")
     ap.add_argument("--per-sample", type=float, default=10.0, help="pair collisions per particle between samples")

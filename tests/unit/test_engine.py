@@ -338,11 +338,12 @@ def test_state_dict_without_the_options_restores_the_defaults():
     s1 = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=1, round_shell=False)
     s1.advance_collisions(5 * s1.N)
     d = {k: v for k, v in s1.state_dict().items() if k not in ("sort_every", "adaptive_shell", "history_shell",
-                                                                 "cnt_rb", "round_shell")}
+                                                                 "cnt_rb", "round_shell", "exact_square_lists")}
     s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
     assert s2.sort_every == REORDER_EVERY and s2.adaptive_shell is True
-    # the engine that wrote such a checkpoint had no history shells and square shells: it goes on so
-    assert s2.history_shell is False and s2.round_shell is False
+    # the engine that wrote such a checkpoint had no history shells and square shells listed by their
+    # circumscribed circles: it goes on so
+    assert s2.history_shell is False and s2.round_shell is False and s2.exact_square_lists is False
     s2.advance_collisions(5 * s2.N)
 
 
@@ -356,6 +357,23 @@ def test_a_checkpoint_with_square_shells_resumes_bit_for_bit():
     d = {k: v for k, v in s1.state_dict().items() if k != "round_shell"}
     s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
     assert s2.round_shell is False and s2.ncx == s1.ncx
+    s1.advance_collisions(30 * s1.N)
+    s2.advance_collisions(30 * s2.N)
+    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
+
+
+def test_a_checkpoint_with_circle_lists_resumes_bit_for_bit():
+    """A checkpoint without the list rule was written when square shells listed the pairs within
+    their circumscribed circle; it goes on with that rule, exactly as the run that wrote it would have."""
+    Lx, Ly, N = 16.0, 40.0, 300
+    pos = fill_box(N, Lx, Ly)
+    v = thermal_velocities(N, 1.0, np.random.default_rng(4))
+    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
+    s1 = HardDiskSystem(pos, v, Lx, Ly, b, g=0.3, r=0.9, seed=4, exact_square_lists=False)
+    s1.advance_collisions(20 * s1.N)
+    d = {k: v for k, v in s1.state_dict().items() if k != "exact_square_lists"}
+    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
+    assert s2.exact_square_lists is False
     s1.advance_collisions(30 * s1.N)
     s2.advance_collisions(30 * s2.N)
     assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
@@ -385,13 +403,14 @@ def test_round_exit_time_is_the_root_on_the_circle():
 def test_round_and_square_shells_keep_exact_lists(nu):
     # round shells (straight flights): the lists hold exactly the pairs with |c_i - c_j| < 1 + s_i + s_j.
     # A round shell of radius s lies inside the square of half-width s and its widest history shell
-    # has the square's widest list radius, so in a fluid (nu = 0.70) its lists are no longer and its
-    # rebuilds fewer; in a solid (nu = 0.85, from the lattice) no particle leaves its shell
+    # has the list radius of the square's widest, so in a fluid (nu = 0.70) its lists are no longer
+    # than the square's listed by their circumscribed circles, and its rebuilds fewer; in a solid
+    # (nu = 0.85, from the lattice) no particle leaves its shell
     out = {}
     for rnd in (False, True):
         lat = triangular(500, nu)
         v = thermal_velocities(lat.N, 1.0, np.random.default_rng(9))
-        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=9, round_shell=rnd)
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=9, round_shell=rnd, exact_square_lists=False)
         s.advance_collisions(40 * s.N)
         k0, c0 = s.counters()["list_rebuilds"], s.pair_collisions
         for _ in range(3):
@@ -554,9 +573,11 @@ def test_moments_do_not_change_the_trajectory():
 
 
 def _list_errors(s):
-    """Pairs the lists must hold (|c_i - c_j| < 1 + k (s_i + s_j), k = 1 for round shells, sqrt(2) for
-    square ones) but miss, pairs they hold but need not, asymmetric entries, and the largest excursion
-    of a particle beyond its shell (the disk of radius s_i or the square of half-width s_i)."""
+    """Pairs the lists must hold but miss, pairs they hold but need not, asymmetric entries, and the
+    largest excursion of a particle beyond its shell (the disk of radius s_i or the square of
+    half-width s_i). A pair must be listed if its shells can bring it into contact: round shells
+    |c_i - c_j| < 1 + s_i + s_j; square ones c_j - c_i within one diameter of the square of
+    half-width s_i + s_j (with ``exact_square_lists`` off: its circumscribed circle)."""
     dx = s.cx0[:, None] - s.cx0[None, :]
     dy = s.cy0[:, None] - s.cy0[None, :]
     if s.boundaries.periodic_x:
@@ -564,7 +585,11 @@ def _list_errors(s):
     if s.boundaries.periodic_y:
         dy -= s.Ly * np.round(dy / s.Ly)
     k = s.shell_k
-    need = dx * dx + dy * dy < (1.0 + k * (s.sh[:, None] + s.sh[None, :])) ** 2
+    S = s.sh[:, None] + s.sh[None, :]
+    if k != 1.0 and s.exact_square_lists:
+        need = np.maximum(np.abs(dx) - S, 0.0) ** 2 + np.maximum(np.abs(dy) - S, 0.0) ** 2 < 1.0
+    else:
+        need = dx * dx + dy * dy < (1.0 + k * S) ** 2
     np.fill_diagonal(need, False)
     have = np.zeros_like(need)
     for i in range(s.N):
@@ -596,6 +621,54 @@ def test_per_particle_shells_keep_exact_lists_in_a_gas_over_a_cluster():
     assert max(widths) > 3.0 * s.shell  # the test did exercise wide shells ...
     assert s.sh.min() == s.shell  # ... next to base ones
     assert min_pair_distance(s) > 1.0 - 1e-9
+
+
+def test_exact_square_lists_are_the_circles_lists_without_the_pairs_that_cannot_meet():
+    # the same state with both list rules: the rounded-square lists are a subset of the circle's,
+    # shorter, and miss exactly the pairs whose squares are more than a diameter apart
+    Lx, Ly, N = 20.0, 60.0, 400
+    pos = fill_box(N, Lx, Ly)
+    v = thermal_velocities(N, 1.0, np.random.default_rng(12))
+    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
+    base = HardDiskSystem(pos, v, Lx, Ly, b, g=0.3, r=0.9, seed=12)
+    base.advance_collisions(40 * base.N)
+    p, u = base.positions_now.copy(), base.velocities_now.copy()
+    p[:, 0] %= Lx
+    lists = {}
+    for exact in (False, True):
+        s = HardDiskSystem(p, u, Lx, Ly, b, g=0.3, r=0.9, seed=12, exact_square_lists=exact)
+        missing, extra, asym, beyond = _list_errors(s)
+        assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
+        lists[exact] = {(i, j) for i in range(s.N) for j in s.nl[i, :s.nl_n[i]]}
+        s.advance_collisions(30 * s.N)
+        missing, extra, asym, beyond = _list_errors(s)
+        assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
+        assert min_pair_distance(s) > 1.0 - 1e-9
+    assert lists[True] < lists[False]  # a proper subset
+
+
+def test_exact_square_lists_find_the_same_collisions():
+    # the pairs the shorter lists leave out cannot collide, so from the same state both list rules
+    # give the same trajectory up to round-off (a pair time computed anew at a rebuild may differ in
+    # the last bit), which chaos amplifies only slowly: a collision missed or added would move the
+    # disks by O(0.1) at once. Gas over a dense layer under gravity, rebuilds every few collisions
+    Lx, Ly, N = 20.0, 60.0, 300
+    pos = fill_box(N, Lx, Ly)
+    v = thermal_velocities(N, 1.0, np.random.default_rng(13))
+    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
+    base = HardDiskSystem(pos, v, Lx, Ly, b, g=0.1, r=0.95, seed=13)
+    base.advance_collisions(40 * base.N)
+    p, u = base.positions_now.copy(), base.velocities_now.copy()
+    p[:, 0] %= Lx
+    runs = []
+    for exact in (False, True):
+        s = HardDiskSystem(p, u, Lx, Ly, b, g=0.1, r=0.95, seed=13, exact_square_lists=exact)
+        s.advance_collisions(3 * s.N)
+        runs.append((s.positions_now.copy(), s.velocities_now.copy(), s.counters()))
+    assert runs[0][2]["list_rebuilds"] > 0.2 * 3 * N  # the lists were rebuilt often
+    dx = runs[1][0] - runs[0][0]
+    dx[:, 0] -= Lx * np.round(dx[:, 0] / Lx)
+    assert np.abs(dx).max() < 1e-8 and np.abs(runs[1][1] - runs[0][1]).max() < 1e-8
 
 
 def test_lists_stay_exact_across_renumbering_in_a_periodic_gas():

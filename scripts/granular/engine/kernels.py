@@ -21,14 +21,16 @@ invalidation by trajectory counters):
   the lowest particle index goes first, as in a binary tournament tree;
 * candidates come from neighbour lists: particle i keeps a list centre c_i (its
   position when the list was built) and may move within its shell around it before a
-  shell-exit event rebuilds its list; two particles can then only touch if
-  |c_i - c_j| < 1 + k (s_i + s_j), and the lists hold exactly those pairs (kept
-  symmetric). A grid of cells over the list centres finds them. In straight flight
-  the shell is the disk |r_i - c_i| < s_i (k = 1, ``round_exit``); under gravity, or
-  with ``P_SHELL_K`` = sqrt(2), it is the square |x_i - cx_i|, |y_i - cy_i| < s_i,
-  whose parabolic exits are quadratic roots (k = sqrt(2), its circumscribed circle).
-  For the same list radius the disk has pi/2 times the square's area: fewer rebuilds, or shorter
-  lists for the same rebuilds.
+  shell-exit event rebuilds its list; the lists hold exactly the pairs that can touch
+  before one of them leaves its shell (kept symmetric). A grid of cells over the list
+  centres finds them. In straight flight the shell is the disk |r_i - c_i| < s_i
+  (``round_exit``), and two disks can touch only if |c_i - c_j| < 1 + s_i + s_j. Under
+  gravity, or with ``P_SHELL_K`` = sqrt(2), it is the square |x_i - cx_i|, |y_i - cy_i| < s_i,
+  whose parabolic exits are quadratic roots; two disks can touch only if c_j - c_i lies within
+  one diameter of the square of half-width s_i + s_j (a rounded square; ``P_SQUARE_EXACT``),
+  which the engine once replaced by its circumscribed circle 1 + sqrt(2) (s_i + s_j), whose
+  lists are up to 15 % longer in a fluid (no longer in a dense solid). For the same list radius the disk has pi/2 times the square's area:
+  fewer rebuilds, or shorter lists for the same rebuilds.
 * the shell half-width s_i is chosen at every rebuild from the density of list
   centres around c_i (``choose_shell``): the base width where it is dense, wider
   in a dilute gas, whose particles would otherwise rebuild their lists many times
@@ -98,7 +100,8 @@ P_HIST_SHELL_MAX = 15  # widest shell the rebuild history may give (= P_SHELL: h
 P_HIST_FEW, P_HIST_MANY = 16, 17  # trajectory changes per rebuild below which a shell widens, above which it narrows
 P_SHELL_INUSE = 18  # an upper bound of every shell in use (it sets how far a list search looks)
 P_SHELL_K = 19  # list radius 1 + k (s_i + s_j): k = 1 for round shells (straight flights), sqrt(2) for square ones
-N_PRM = 20
+P_SQUARE_EXACT = 20  # 1: square shells list the pairs their squares can bring into contact (see ``link_neighbours``)
+N_PRM = 21
 
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
 WALL_MARGIN = 1e-6
@@ -515,7 +518,11 @@ def _gap(o, f, w):
 
 @nb.njit(cache=True, error_model="numpy")
 def link_neighbours(i, st, perx, pery, only_higher):
-    """Add every j with |c_i - c_j| < 1 + k (s_i + s_j) to both lists (k = ``P_SHELL_K``).
+    """Add to both lists every j that can touch i before one of them leaves its shell: for round
+    shells |c_i - c_j| < 1 + s_i + s_j; for square ones c_j - c_i within one diameter of the square
+    of half-width S = s_i + s_j, that is max(|dx| - S, 0)^2 + max(|dy| - S, 0)^2 < 1
+    (``P_SQUARE_EXACT``; else the square's circumscribed circle |c_i - c_j| < 1 + sqrt(2) S, kept for
+    checkpoints written with it).
 
     The cells are at least as wide as the base list radius; with larger shells the search
     reaches two cells out, and a cell is skipped when even its largest shell (``cell_smax``,
@@ -530,7 +537,10 @@ def link_neighbours(i, st, perx, pery, only_higher):
     wy = st.prm[P_WY]
     si = st.kin[i, K_SH]
     k = st.prm[P_SHELL_K]
-    reach = 1.0 + k * (si + st.prm[P_SHELL_INUSE])
+    # the rounded square of half-width S lies within S + 1 of c_i along each axis
+    square = st.prm[P_SQUARE_EXACT] > 0.0
+    kreach = 1.0 if square else k
+    reach = 1.0 + kreach * (si + st.prm[P_SHELL_INUSE])
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
     cap = st.nl.shape[1]
@@ -556,17 +566,31 @@ def link_neighbours(i, st, perx, pery, only_higher):
                 continue
             cc = ky * ncx + kx
             gx = _gap(ox, fx, wx)
-            rc = 1.0 + k * (si + st.cell_smax[cc])
-            if gx * gx + gy * gy >= rc * rc:
-                continue
+            if square:
+                sc = si + st.cell_smax[cc]
+                ex = max(gx - sc, 0.0)
+                ey = max(gy - sc, 0.0)
+                if ex * ex + ey * ey >= 1.0:
+                    continue
+            else:
+                rc = 1.0 + k * (si + st.cell_smax[cc])
+                if gx * gx + gy * gy >= rc * rc:
+                    continue
             for q in range(st.cell_n[cc]):
                 j = st.cell_list[cc, q]
                 if j == i or (only_higher and j < i):
                     continue
                 dx = min_image(st.kin[j, K_CX] - st.kin[i, K_CX], Lx, perx)
                 dy = min_image(st.kin[j, K_CY] - st.kin[i, K_CY], Ly, pery)
-                r = 1.0 + k * (si + st.kin[j, K_SH])
-                if dx * dx + dy * dy < r * r:
+                if square:
+                    sp = si + st.kin[j, K_SH]
+                    ex = max(abs(dx) - sp, 0.0)
+                    ey = max(abs(dy) - sp, 0.0)
+                    near = ex * ex + ey * ey < 1.0
+                else:
+                    r = 1.0 + k * (si + st.kin[j, K_SH])
+                    near = dx * dx + dy * dy < r * r
+                if near:
                     if st.evr[i, R_NL_N] >= cap or st.evr[j, R_NL_N] >= cap:
                         return False
                     st.nl[i, st.evr[i, R_NL_N]] = j

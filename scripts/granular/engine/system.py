@@ -261,7 +261,11 @@ class HardDiskSystem:
     the list centre, whose lists are shorter (list radius 1 + s_i + s_j) than those of the square
     of half-width s (1 + sqrt(2) (s_i + s_j)); under gravity shells are square (a parabola leaves
     a square by quadratic roots). The shape decides when lists are rebuilt, so it changes the
-    event order, not the statistics.
+    event order, not the statistics. ``exact_square_lists``: square shells list exactly the pairs
+    whose shells can bring them into contact (c_j - c_i within one diameter of the square of
+    half-width s_i + s_j) rather than those within its circumscribed circle, 1 + sqrt(2) (s_i + s_j);
+    the shorter lists find the same events, but the pair times a rebuild computes anew can differ
+    from the ones it kept in the last bit, so the trajectories part by round-off (then chaos).
     """
     positions: np.ndarray
     velocities: np.ndarray
@@ -278,6 +282,7 @@ class HardDiskSystem:
     history_shell: bool = True
     sort_every: float = REORDER_EVERY
     round_shell: bool = True
+    exact_square_lists: bool = True
 
     # each disk's kinematics share one 64-byte row of ``kin`` (a neighbour read is one cache line)
     x = _column("kin", K.K_X, "x at each disk's own clock")
@@ -349,6 +354,7 @@ class HardDiskSystem:
         self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
         self.prm[K.P_SHELL], self.prm[K.P_RNL2] = self.shell, rnl * rnl
         self.prm[K.P_SHELL_K] = self.shell_k
+        self.prm[K.P_SQUARE_EXACT] = 1.0 if (self.exact_square_lists and self.shell_k != 1.0) else 0.0
         self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.adaptive_shell,
                                                 self.shell_k)
         self.prm[K.P_LIST_TARGET] = SHELL_LIST_TARGET
@@ -626,6 +632,7 @@ class HardDiskSystem:
         d["adaptive_shell"] = np.array(bool(self.adaptive_shell))
         d["history_shell"] = np.array(bool(self.history_shell))
         d["round_shell"] = np.array(bool(self.round_shell))
+        d["exact_square_lists"] = np.array(bool(self.exact_square_lists))
         return d
 
     def _load_arrays(self, d):
@@ -661,6 +668,8 @@ class HardDiskSystem:
         options["history_shell"] = bool(d["history_shell"]) if "history_shell" in d else False
         # likewise the round shells: the cell grid and the lists of an older checkpoint are the square's
         options["round_shell"] = bool(d["round_shell"]) if "round_shell" in d else False
+        # and the square shells' lists: an older checkpoint listed the pairs within the circumscribed circle
+        options["exact_square_lists"] = bool(d["exact_square_lists"]) if "exact_square_lists" in d else False
         return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), moments, **options, _restored=d)
 
 
