@@ -405,8 +405,7 @@ def predict(i, tnow, st, perx, pery, grav):
     vyi = st.kin[i, K_VY]
 
     # leaving the shell around the list centre: the disk of radius s (round shells, straight
-    # flights only: list radius 1 + s_i + s_j) or the square of half-width s (list radius
-    # 1 + sqrt(2) (s_i + s_j); x: straight line, y: parabola under gravity)
+    # flights only) or the square of half-width s (x: straight line, y: parabola under gravity)
     bkind = EV_SHELL
     if not grav and st.prm[P_SHELL_K] == 1.0:
         best = round_exit(xi - cxi, yi - cyi, vxi, vyi, s)

@@ -17,8 +17,9 @@ from .rng import seed_state
 BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
 #: default half-width s of the shell a particle may move in before its neighbour list is rebuilt:
 #: in straight flight the disk of radius s around its list centre (list radius 1 + 2 s), under
-#: gravity the square of half-width s, whose parabolic exits need no quartic (list radius
-#: 1 + 2 sqrt(2) s, the square's circumscribed circle)
+#: gravity the square of half-width s, whose parabolic exits need no quartic (lists: within one
+#: diameter of the square of half-width 2 s; the cells are as wide as its circumscribed circle,
+#: 1 + 2 sqrt(2) s)
 SHELL_HALF_WIDTH = 0.2
 #: a particle whose list centre sits in a dilute region gets a wider shell, sized for about
 #: this many list neighbours (kernels.choose_shell), up to the widest shell whose list
@@ -258,8 +259,9 @@ class HardDiskSystem:
     (``kernels.history_shell``). Shells decide when lists are rebuilt, so these options change
     the event order (not the statistics) wherever a shell widens; with both off every shell is
     ``shell``. ``round_shell``: in straight flight (g = 0) a shell is the disk of radius s around
-    the list centre, whose lists are shorter (list radius 1 + s_i + s_j) than those of the square
-    of half-width s (1 + sqrt(2) (s_i + s_j)); under gravity shells are square (a parabola leaves
+    the list centre, whose lists (list radius 1 + s_i + s_j) are shorter than those of the square of
+    half-width s listed by its circumscribed circle (1 + sqrt(2) (s_i + s_j)), and whose rebuilds are
+    fewer than the square's; under gravity shells are square (a parabola leaves
     a square by quadratic roots). The shape decides when lists are rebuilt, so it changes the
     event order, not the statistics. ``exact_square_lists``: square shells list exactly the pairs
     whose shells can bring them into contact (c_j - c_i within one diameter of the square of
