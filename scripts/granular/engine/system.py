@@ -261,9 +261,8 @@ class HardDiskSystem:
     ``shell``. ``round_shell``: in straight flight (g = 0) a shell is the disk of radius s around
     the list centre, whose lists (list radius 1 + s_i + s_j) are shorter than those of the square of
     half-width s listed by its circumscribed circle (1 + sqrt(2) (s_i + s_j)); under gravity shells
-    are square (a parabola leaves
-    a square by quadratic roots). The shape decides when lists are rebuilt, so it changes the
-    event order, not the statistics. ``exact_square_lists``: square shells list exactly the pairs
+    are square (a parabola leaves a square by quadratic roots). The shape decides when lists are
+    rebuilt, so it changes the event order, not the statistics. ``exact_square_lists``: square shells list exactly the pairs
     whose shells can bring them into contact (c_j - c_i within one diameter of the square of
     half-width s_i + s_j) rather than those within its circumscribed circle, 1 + sqrt(2) (s_i + s_j);
     the shorter lists find the same events, but the pair times a rebuild computes anew can differ
