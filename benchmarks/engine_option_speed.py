@@ -33,7 +33,7 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 sys.path.insert(0, HERE)
 
 OPTIONS = dict(exact_square_lists=lambda v: bool(int(v)), history_shell=lambda v: bool(int(v)),
-               adaptive_shell=lambda v: bool(int(v)))
+               adaptive_shell=lambda v: bool(int(v)), comoving_shells=lambda v: bool(int(v)))
 
 
 def base_system(args):
@@ -66,9 +66,18 @@ def copy_with(base, option, value):
     d = base.state_dict()
     d[option] = np.array(value)
     s = HardDiskSystem.from_state_dict(d, base.Lx, base.Ly, base.boundaries, base.g, base.r, base.tc, base.seed)
+    if s.cell_n.shape[0] != s.ncx * s.ncy:  # an option with another cell grid (comoving_shells)
+        from granular.engine.system import CELL_CAPACITY
+
+        s.cell_n = np.zeros(s.ncx * s.ncy, dtype=np.int32)
+        s.cell_list = np.zeros((s.ncx * s.ncy, CELL_CAPACITY), dtype=np.int32)
+        s.cell_smax = np.zeros(s.ncx * s.ncy)
+        s._pack()
     s._settle(K.latest_clock(s.tl))
     if s._init_all_events() != 0:
         raise RuntimeError("rebuilding the lists failed")
+    if getattr(s, "comoving_shells", False):
+        s._move_frame(0.0)  # the frame's velocity now, not after its first interval
     return s
 
 

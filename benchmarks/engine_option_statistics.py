@@ -44,7 +44,7 @@ from granular.engine.initial import fill_box, thermal_velocities, triangular
 G_COLUMN = 0.05
 #: the options this check compares, and how a value given on the command line is read
 OPTIONS = dict(sort_every=float, history_shell=lambda v: bool(int(v)), round_shell=lambda v: bool(int(v)),
-               exact_square_lists=lambda v: bool(int(v)))
+               exact_square_lists=lambda v: bool(int(v)), comoving_shells=lambda v: bool(int(v)))
 WALL_Y_HIGH = 3  # wall index of the lid (x_low, x_high, y_low, y_high)
 
 
@@ -52,6 +52,27 @@ def periodic_case(N, seed, options, nu=0.80):
     lat = triangular(N, nu)
     v = thermal_velocities(lat.N, 1.0, np.random.default_rng(seed))
     return HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=seed, moments=True, **options)
+
+
+def leidenfrost_case(N, seed, options, nu=None):
+    """The Leidenfrost Fig. 7 box at the default config's size (N is the config's), its cluster
+    bobbing; the system rebuilt from the scene's start with the engine options."""
+    import sys
+
+    from granular.engine.system import HardDiskSystem as System
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import argparse as ap
+
+    from engine_speed import ROOT, scene_specs, scene_system
+
+    spec_args = ap.Namespace(sizes="default", scenes="leidenfrost", equilibrate=0.0, repeats=1, collisions=1e6)
+    spec = [x for x in scene_specs(os.path.join(ROOT, "config", "config.yaml"), spec_args)
+            if x["label"] == "leidenfrost fig7"][0]
+    sc, s0 = scene_system("leidenfrost", dict(spec["params"], seed=seed))
+    s = System(s0.positions_now.copy(), s0.velocities_now.copy(), s0.Lx, s0.Ly, s0.boundaries, g=s0.g,
+               r=float(sc.p["r"]), tc=s0.tc, seed=seed, **options)
+    return s
 
 
 def column_case(N, seed, options, nu=None):
@@ -114,18 +135,21 @@ def main():
     ap.add_argument("--blocks", type=int, default=20)
     ap.add_argument("--samples", type=int, default=10, help="samples per block")
     ap.add_argument("--per-sample", type=float, default=10.0, help="pair collisions per particle between samples")
-    ap.add_argument("--cases", default="periodic,column")
+    ap.add_argument("--cases", default="periodic,column", help="periodic, column, leidenfrost (the Fig. 7 box)")
+    ap.add_argument("--leidenfrost-equilibrate", dest="leidenfrost_equilibrate", type=float, default=500.0)
     ap.add_argument("--out", default="results/benchmarks/engine_option_statistics.md")
     args = ap.parse_args()
     seeds = [int(v) for v in args.seeds.split(",")]
     cast = OPTIONS[args.option]
     values = [float(v) for v in args.values.split(",")]
     names = dict(periodic=("Z", "coll/particle/time", "T"), column=("lid pressure", "coll/particle/time", "T", "<y>"))
-    equil = dict(periodic=args.periodic_equilibrate, column=args.column_equilibrate)
-    sizes = dict(periodic=args.N, column=args.column_N)
+    names["leidenfrost"] = names["column"]
+    equil = dict(periodic=args.periodic_equilibrate, column=args.column_equilibrate,
+                 leidenfrost=args.leidenfrost_equilibrate)
+    sizes = dict(periodic=args.N, column=args.column_N, leidenfrost=None)
     lines = []
     for case in args.cases.split(","):
-        make = periodic_case if case == "periodic" else column_case
+        make = dict(periodic=periodic_case, column=column_case, leidenfrost=leidenfrost_case)[case]
         head = (f"| case | {args.option} | seed | " + " | ".join(names[case])
                 + " | collisions | list rebuilds | renumberings | CPU s |")
         lines += [head, "|" + "---|" * (len(names[case]) + 7)]

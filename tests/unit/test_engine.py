@@ -597,7 +597,7 @@ def _list_errors(s):
     ex = s.x - s.cx0
     if s.boundaries.periodic_x:
         ex -= s.Lx * np.round(ex / s.Lx)
-    ey = s.y - s.cy0
+    ey = s.y - s.prm[K.P_FRAME_D] - s.cy0  # list centres are kept in the shell frame (settled: at local time 0)
     if s.boundaries.periodic_y:
         ey -= s.Ly * np.round(ey / s.Ly)
     out = (np.hypot(ex, ey) if k == 1.0 else np.maximum(np.abs(ex), np.abs(ey))) - s.sh
@@ -669,6 +669,89 @@ def test_exact_square_lists_find_the_same_collisions():
     dx = runs[1][0] - runs[0][0]
     dx[:, 0] -= Lx * np.round(dx[:, 0] / Lx)
     assert np.abs(dx).max() < 1e-8 and np.abs(runs[1][1] - runs[0][1]).max() < 1e-8
+
+
+def _flying_layer(seed, comoving, lift=0.4):
+    """A dense layer under a gas (thermal floor, elastic lid, gravity), thrown upwards as a whole:
+    its collective motion is what a comoving shell frame follows."""
+    Lx, Ly, N = 16.0, 60.0, 300
+    pos = fill_box(N, Lx, Ly)
+    v = thermal_velocities(N, 0.05, np.random.default_rng(seed))
+    v[:, 1] += lift
+    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=0.05)
+    return HardDiskSystem(pos, v, Lx, Ly, b, g=0.01, r=0.95, seed=seed, comoving_shells=comoving)
+
+
+def test_comoving_shells_keep_exact_lists_and_follow_the_layer(monkeypatch):
+    # the frame takes the layer's velocity every half collision per particle; lists stay exact
+    # (centres in the frame, excursions measured from the frame's offset), no pair overlaps, the frame
+    # comes back to the box when it has moved by half its spare rows, and the layer's particles
+    # leave their shells less often than without the frame
+    import granular.engine.system as S
+
+    monkeypatch.setattr(S, "FRAME_EVERY", 0.5)
+    rebuilds = {}
+    for comoving in (False, True):
+        s = _flying_layer(21, comoving)
+        offsets, velocities = [], []
+        for _ in range(8):
+            s.advance_collisions(8 * s.N)  # several chunks of the event loop per call
+            missing, extra, asym, beyond = _list_errors(s)
+            assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
+            offsets.append(s.prm[K.P_FRAME_D])
+            velocities.append(s.prm[K.P_FRAME_W])
+        assert min_pair_distance(s) > 1.0 - 1e-9
+        rebuilds[comoving] = s.counters()["list_rebuilds"]
+        if comoving:
+            assert max(abs(w) for w in velocities) > 0.1  # the frame did move ...
+            assert max(abs(d) for d in offsets) <= S.FRAME_ROWS * s.wy  # ... and its centres stayed on the grid
+        else:
+            assert offsets == [0.0] * 8 and velocities == [0.0] * 8
+    assert rebuilds[True] < 0.9 * rebuilds[False]
+
+
+def test_comoving_shells_find_the_same_collisions(monkeypatch):
+    # shell events are not physical: from the same state, with and without the frame, the
+    # trajectories agree up to round-off (the frame's updates settle every particle, which rounds
+    # positions differently), while a collision missed or added would move disks by O(0.1)
+    import granular.engine.system as S
+
+    monkeypatch.setattr(S, "FRAME_EVERY", 0.5)
+    runs = []
+    for comoving in (False, True):
+        s = _flying_layer(22, comoving)
+        s.advance_collisions(3 * s.N)
+        runs.append((s.positions_now.copy(), s.velocities_now.copy(), s.counters()))
+    assert runs[1][2]["list_rebuilds"] < runs[0][2]["list_rebuilds"]
+    dx = runs[1][0] - runs[0][0]
+    dx[:, 0] -= 16.0 * np.round(dx[:, 0] / 16.0)
+    assert np.abs(dx).max() < 1e-8 and np.abs(runs[1][1] - runs[0][1]).max() < 1e-8
+
+
+def test_a_checkpoint_with_a_moving_shell_frame_resumes_bit_for_bit(monkeypatch):
+    import granular.engine.system as S
+
+    monkeypatch.setattr(S, "FRAME_EVERY", 0.5)
+    s1 = _flying_layer(23, True)
+    s1.advance_collisions(5 * s1.N)
+    assert s1.prm[K.P_FRAME_W] != 0.0 and s1.prm[K.P_FRAME_D] != 0.0
+    s2 = HardDiskSystem.from_state_dict(s1.state_dict(), s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
+    assert s2.comoving_shells is True and s2.ncy == s1.ncy
+    s1.advance_collisions(10 * s1.N)
+    s2.advance_collisions(10 * s2.N)
+    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
+    # a checkpoint written before the option: no frame
+    d = {k: v for k, v in s1.state_dict().items() if k not in ("comoving_shells", "frame_d", "frame_w", "frame_collisions")}
+    d = dict(d, cell_n=np.zeros(s1.ncx * (s1.ncy - 2 * S.FRAME_ROWS), dtype=np.int32))
+    assert HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc,
+                                          s1.seed).comoving_shells is False
+
+
+def test_comoving_shells_need_gravity():
+    lat = triangular(100, 0.5)
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
+    with pytest.raises(ValueError, match="comoving_shells"):
+        HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, comoving_shells=True)
 
 
 def test_lists_stay_exact_across_renumbering_in_a_periodic_gas():

@@ -101,7 +101,9 @@ P_HIST_FEW, P_HIST_MANY = 16, 17  # trajectory changes per rebuild below which a
 P_SHELL_INUSE = 18  # an upper bound of every shell in use (it sets how far a list search looks)
 P_SHELL_K = 19  # list radius 1 + k (s_i + s_j): k = 1 for round shells (straight flights), sqrt(2) for square ones
 P_SQUARE_EXACT = 20  # 1: square shells list the pairs their squares can bring into contact (see ``link_neighbours``)
-N_PRM = 21
+P_FRAME_D, P_FRAME_W = 21, 22  # shell frame: vertical offset D at local time 0 and velocity W (D(t) = D + W t)
+P_GRID_Y0 = 23  # y of the cell grid's lower edge (below 0 when the grid has rows beyond the box for a moving frame)
+N_PRM = 24
 
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
 WALL_MARGIN = 1e-6
@@ -398,7 +400,9 @@ def predict(i, tnow, st, perx, pery, grav):
     g = st.prm[P_G]
     s = st.kin[i, K_SH]
     cxi = st.kin[i, K_CX]
-    cyi = st.kin[i, K_CY]
+    # where the list centre is now (the shell frame moves with velocity W along y)
+    w = st.prm[P_FRAME_W]
+    cyi = st.kin[i, K_CY] + (st.prm[P_FRAME_D] + w * tnow)
     xi = st.kin[i, K_X]
     yi = st.kin[i, K_Y]
     vxi = st.kin[i, K_VX]
@@ -413,12 +417,13 @@ def predict(i, tnow, st, perx, pery, grav):
     else:
         best, bdir = linear_exit(xi, vxi, cxi - s, cxi + s)
         if grav:
-            t_up = rise_time(cyi + s - yi, vyi, g)
+            # relative to the moving shell: the same parabola, with velocity vy - W
+            t_up = rise_time(cyi + s - yi, vyi - w, g)
             if t_up < INF:
                 ty = t_up
                 sy = 3
             else:
-                ty = fall_time(yi - (cyi - s), vyi, g)
+                ty = fall_time(yi - (cyi - s), vyi - w, g)
                 sy = 2
         else:
             ty, sy = linear_exit(yi, vyi, cyi - s, cyi + s)
@@ -440,8 +445,10 @@ def predict(i, tnow, st, perx, pery, grav):
                 bkind = EV_WALL
                 bdir = side
     if not pery:
-        near_lo = cyi - s <= 0.5 + WALL_MARGIN
-        near_hi = cyi + s >= Ly - 0.5 - WALL_MARGIN
+        # the shell box's lowest and highest reach before the shell exit (it moves with the frame)
+        drift = w * best if w != 0.0 else 0.0
+        near_lo = cyi + min(drift, 0.0) - s <= 0.5 + WALL_MARGIN
+        near_hi = cyi + max(drift, 0.0) + s >= Ly - 0.5 - WALL_MARGIN
         if grav:
             if near_lo:
                 tw = fall_time(yi - 0.5, vyi, g)
@@ -547,7 +554,7 @@ def link_neighbours(i, st, perx, pery, only_higher):
     kx0 = c % ncx
     ky0 = c // ncx
     fx = min(max(st.kin[i, K_CX] - kx0 * wx, 0.0), wx)
-    fy = min(max(st.kin[i, K_CY] - ky0 * wy, 0.0), wy)
+    fy = min(max(st.kin[i, K_CY] - st.prm[P_GRID_Y0] - ky0 * wy, 0.0), wy)
     # only the cells that the square of half-width ``reach`` around c_i overlaps; the cells
     # left out hold no partner, so the lists (and their order) are those of the full block
     ox_lo = max(int(np.floor((fx - reach) / wx)), -mx)
@@ -682,7 +689,8 @@ def centre_list(i, st, perx, pery):
     if pery:
         st.kin[i, K_Y] = wrap_into_box(st.kin[i, K_Y], st.prm[P_LY])
     st.kin[i, K_CX] = st.kin[i, K_X]
-    st.kin[i, K_CY] = st.kin[i, K_Y]
+    # list centres are kept in the shell frame, which moves by D(t) along y (0 without one)
+    st.kin[i, K_CY] = st.kin[i, K_Y] - (st.prm[P_FRAME_D] + st.prm[P_FRAME_W] * st.kin[i, K_TL])
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -705,7 +713,7 @@ def rebuild(i, st, perx, pery):
     returns an error code or 0."""
     unlink(i, st)
     centre_list(i, st, perx, pery)
-    nc = cell_index(st.kin[i, K_CX], st.kin[i, K_CY], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
+    nc = cell_index(st.kin[i, K_CX], st.kin[i, K_CY] - st.prm[P_GRID_Y0], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
     err = move_to_cell(i, nc, st)
     if err != 0:
         return err
@@ -832,7 +840,7 @@ def build_cells(st):
     st.cell_n[:] = 0
     cap = st.cell_list.shape[1]
     for i in range(st.kin.shape[0]):
-        c = cell_index(st.kin[i, K_CX], st.kin[i, K_CY], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
+        c = cell_index(st.kin[i, K_CX], st.kin[i, K_CY] - st.prm[P_GRID_Y0], st.ncx, st.ncy, st.prm[P_WX], st.prm[P_WY])
         if st.cell_n[c] >= cap:
             return False
         st.cell_list[c, st.cell_n[c]] = i
@@ -870,6 +878,7 @@ def _shift(a, t):
 @nb.njit(cache=True, error_model="numpy")
 def rebase(t, st):
     """Shift the time origin to t, keeping relative times (bounded round-off in long runs)."""
+    st.prm[P_FRAME_D] += st.prm[P_FRAME_W] * t
     for k in range(st.kin.shape[0]):
         st.kin[k, K_TL] -= t
     _shift(st.tv, t)
@@ -882,8 +891,8 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
 
     ``wall_kinds`` is a 4-tuple of WALL_* codes for x low, x high, y low, y high
     (WALL_NONE in a periodic direction). ``moments_on``: accumulate the collisional
-    virial and the energy's Helfand moment (no gravity). Returns (init_events, run),
-    both taking the ``State``.
+    virial and the energy's Helfand moment (no gravity). Returns (init_events, run,
+    repredict), all taking the ``State``.
     """
     perx = bool(perx)
     pery = bool(pery)
@@ -894,6 +903,13 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
     mom = bool(moments_on)
     if mom and grav:
         raise ValueError("transport moments assume straight flights: not available with gravity")
+
+    @nb.njit(cache=True, error_model="numpy")
+    def repredict(st):
+        """Every particle's event afresh, all at local time 0, lists kept (after a new frame velocity)."""
+        st.tree_t[:] = INF
+        for i in range(st.kin.shape[0]):
+            predict(i, 0.0, st, perx, pery, grav)
 
     @nb.njit(cache=True, error_model="numpy")
     def init_events(tnow, st):
@@ -977,7 +993,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                     break
                 predict(k, t, st, perx, pery, grav)
 
-    return init_events, run
+    return init_events, run, repredict
 
 
 @nb.njit(cache=True, error_model="numpy")

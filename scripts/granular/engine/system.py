@@ -42,6 +42,12 @@ ARENA_MIN_BYTES = 4 << 20
 #: room in each neighbour list and in each cell of list centres; an overflow stops the run
 LIST_CAPACITY = 24
 CELL_CAPACITY = 16
+#: comoving shells (``HardDiskSystem.comoving_shells``): collisions per particle between two settings
+#: of the shell frame's velocity, and the rows of cells the grid has beyond each wall in y, so that
+#: list centres kept in a frame that has moved by up to FRAME_ROWS / 2 rows stay on the grid (the
+#: frame is brought back to the box, every list rebuilt, when it has moved further)
+FRAME_EVERY = 10.0
+FRAME_ROWS = 8
 
 
 def pack_state_arrays(obj, names, min_bytes=None):
@@ -284,6 +290,7 @@ class HardDiskSystem:
     sort_every: float = REORDER_EVERY
     round_shell: bool = True
     exact_square_lists: bool = True
+    comoving_shells: bool = False
 
     # each disk's kinematics share one 64-byte row of ``kin`` (a neighbour read is one cache line)
     x = _column("kin", K.K_X, "x at each disk's own clock")
@@ -327,6 +334,8 @@ class HardDiskSystem:
             raise ValueError("moments=True needs g = 0 (the Helfand moment assumes straight flights)")
         if self.g > 0 and b.periodic_y:
             raise ValueError("g > 0 needs walls in y (gravity along a periodic direction has no steady state)")
+        if self.comoving_shells and not self.g > 0:
+            raise ValueError("comoving_shells=True needs g > 0 (the shells that move along y are the square ones of gravity)")
         if not np.all(np.isfinite(pos)) or not np.all(np.isfinite(vel)):
             raise ValueError("positions and velocities must be finite")
         self.N = n
@@ -342,10 +351,14 @@ class HardDiskSystem:
         self.ncy = _cells(self.Ly, rnl, b.periodic_y)
         self.wx = self.Lx / self.ncx
         self.wy = self.Ly / self.ncy
+        # a moving shell frame keeps list centres that may lie beyond the walls: rows of cells there
+        frame_rows = FRAME_ROWS if self.comoving_shells else 0
+        self.ncy += 2 * frame_rows
+        grid_y0 = -frame_rows * self.wy
         if self._restored is None:
             self._check_inside(pos)  # a restored state may sit past a periodic edge until its next rebuild
         self.tc_on = self.tc > 0.0
-        self._init_events, self._run = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
+        self._init_events, self._run, self._repredict = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
         self.tree_off, self._tree_size = K.tree_layout(n)
         self.P = int(self.tree_off[0])
         self.prm = np.zeros(K.N_PRM)
@@ -356,6 +369,8 @@ class HardDiskSystem:
         self.prm[K.P_SHELL], self.prm[K.P_RNL2] = self.shell, rnl * rnl
         self.prm[K.P_SHELL_K] = self.shell_k
         self.prm[K.P_SQUARE_EXACT] = 1.0 if (self.exact_square_lists and self.shell_k != 1.0) else 0.0
+        self.prm[K.P_GRID_Y0] = grid_y0
+        self._frame_collisions = 0  # pair collisions at the last setting of the frame velocity
         self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.adaptive_shell,
                                                 self.shell_k)
         self.prm[K.P_LIST_TARGET] = SHELL_LIST_TARGET
@@ -363,7 +378,11 @@ class HardDiskSystem:
                                                              self.shell_k)
         self.prm[K.P_HIST_FEW], self.prm[K.P_HIST_MANY] = SHELL_HISTORY_FEW, SHELL_HISTORY_MANY
         if self._restored is not None:
+            if self.comoving_shells:
+                self.prm[K.P_FRAME_D] = float(self._restored["frame_d"])
+                self.prm[K.P_FRAME_W] = float(self._restored["frame_w"])
             self._load_arrays(self._restored)
+            self._frame_collisions = int(self._restored.get("frame_collisions", self.ctr[K.C_PAIR]))
             self._restored = None
             self._pack()
             self.prm[K.P_SHELL_INUSE] = max(self.shell, float(np.max(self.sh)), float(np.max(self.cell_smax)))
@@ -483,6 +502,7 @@ class HardDiskSystem:
             self.tv = np.ascontiguousarray(self.tv[order])
         self.ctr[K.C_LAST_REORDER] = self.ctr[K.C_PAIR]
         self._pack()
+        self.prm[K.P_FRAME_D] = 0.0  # every list is rebuilt: the shell frame back at the box
         if self._init_all_events() != 0:
             raise SimulationError("neighbour lists overflowed while renumbering (overlapping disks?)")
 
@@ -490,8 +510,10 @@ class HardDiskSystem:
         """Run the dynamics for a span of simulated time."""
         if duration < 0:
             raise ValueError("duration must be >= 0")
+        origin = self.time_offset
         self._run_chunked(float(duration), np.iinfo(np.int64).max)
-        self._settle(float(duration))
+        # a new frame velocity on the way settles the particles and moves the time origin
+        self._settle(float(duration) - (self.time_offset - origin))
 
     def advance_collisions(self, n_pair):
         """Run until n_pair more pair collisions have happened (stops at an event time)."""
@@ -502,10 +524,16 @@ class HardDiskSystem:
 
     def _run_chunked(self, t_stop, target):
         """The event loop up to local time t_stop or ``target`` pair collisions, in chunks
-        (``CHUNK_PER_PARTICLE``); raises InelasticCollapseError when simulated time stalls."""
+        (``CHUNK_PER_PARTICLE``); raises InelasticCollapseError when simulated time stalls.
+        With comoving shells the frame gets a new velocity between chunks every FRAME_EVERY
+        collisions per particle (which settles the particles and moves the time origin)."""
         chunk = max(int(CHUNK_PER_PARTICLE * self.N), CHUNK_MIN)
-        t_prev = 0.0  # local time: every particle was settled at 0
+        t_prev = t_now = 0.0  # local time: every particle was settled at 0
         while True:
+            if self.comoving_shells and self._frame_due(t_now):
+                self._move_frame(t_now)
+                t_stop -= t_now
+                t_prev = t_now = 0.0
             c0 = int(self.ctr[K.C_PAIR])
             status = self._call_run(t_stop, min(target, c0 + chunk))
             if status != K.ST_COLLISIONS or self.ctr[K.C_PAIR] >= target:
@@ -515,6 +543,32 @@ class HardDiskSystem:
             t_prev = t_now
             if self.chunk_callback is not None:
                 self.chunk_callback(self.time_offset + t_now)
+
+    def _frame_due(self, t_local):
+        """A new frame velocity every FRAME_EVERY collisions per particle, and sooner once the frame has
+        moved by half its spare rows (then it is brought back: list centres must stay on the grid)."""
+        if self.ctr[K.C_PAIR] - self._frame_collisions >= FRAME_EVERY * self.N:
+            return True
+        offset = self.prm[K.P_FRAME_D] + self.prm[K.P_FRAME_W] * t_local
+        return abs(offset) > 0.5 * FRAME_ROWS * self.wy
+
+    def _move_frame(self, t_local):
+        """Settle every particle at local time t_local and give the shell frame the mean vertical
+        velocity of the particles in dense regions (those whose shells kept the widths of a dense
+        fluid), where the collective motion of a cluster is what moves particles out of their
+        shells; every event is predicted anew (the lists stay valid: the frame's offset is
+        continuous). When the frame has moved by half its rows of spare cells, it is brought
+        back (offset 0) and every list rebuilt."""
+        self._settle(t_local)
+        dense = self.sh <= self.prm[K.P_HIST_SHELL_MAX] * (1.0 + 1e-12)
+        self.prm[K.P_FRAME_W] = float(np.mean(self.vy[dense])) if np.any(dense) else 0.0
+        self._frame_collisions = int(self.ctr[K.C_PAIR])
+        if abs(self.prm[K.P_FRAME_D]) > 0.5 * FRAME_ROWS * self.wy:
+            self.prm[K.P_FRAME_D] = 0.0
+            if self._init_all_events() != 0:
+                raise SimulationError("neighbour lists overflowed while the shell frame was reset (overlapping disks?)")
+        else:
+            self._repredict(self.state())
 
     def _check_collapse(self, n_chunk, c_before, t_prev, t_now):
         elapsed = self.time_offset + t_prev
@@ -634,6 +688,10 @@ class HardDiskSystem:
         d["history_shell"] = np.array(bool(self.history_shell))
         d["round_shell"] = np.array(bool(self.round_shell))
         d["exact_square_lists"] = np.array(bool(self.exact_square_lists))
+        d["comoving_shells"] = np.array(bool(self.comoving_shells))
+        d["frame_d"] = np.array(float(self.prm[K.P_FRAME_D]))
+        d["frame_w"] = np.array(float(self.prm[K.P_FRAME_W]))
+        d["frame_collisions"] = np.array(int(self._frame_collisions))
         return d
 
     def _load_arrays(self, d):
@@ -671,6 +729,7 @@ class HardDiskSystem:
         options["round_shell"] = bool(d["round_shell"]) if "round_shell" in d else False
         # and the square shells' lists: an older checkpoint listed the pairs within the circumscribed circle
         options["exact_square_lists"] = bool(d["exact_square_lists"]) if "exact_square_lists" in d else False
+        options["comoving_shells"] = bool(d["comoving_shells"]) if "comoving_shells" in d else False
         return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), moments, **options, _restored=d)
 
 

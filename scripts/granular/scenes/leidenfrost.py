@@ -189,8 +189,10 @@ class Leidenfrost(Scene):
     def build(self):
         p = self.p
         v = thermal_velocities(p["N"], self.T_wall, np.random.default_rng(p["seed"]))
+        # the cluster bobs as a whole, and its particles would leave their shells with it: shells
+        # that move with it (``HardDiskSystem.comoving_shells``) are left only by the motion within it
         return HardDiskSystem(self._positions, v, self.Lx, self.Ly, self.boundaries, g=self.g,
-                              r=float(p["r"]), tc=p["tc"], seed=p["seed"])
+                              r=float(p["r"]), tc=p["tc"], seed=p["seed"], comoving_shells=True)
 
     def equilibrate_chunk(self, system, chunk, n_collisions):
         if self.feedback is None:
