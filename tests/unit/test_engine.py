@@ -623,20 +623,25 @@ def test_per_particle_shells_keep_exact_lists_in_a_gas_over_a_cluster():
     assert min_pair_distance(s) > 1.0 - 1e-9
 
 
-def test_exact_square_lists_are_the_circles_lists_without_the_pairs_that_cannot_meet():
-    # the same state with both list rules: the rounded-square lists are a subset of the circle's,
-    # shorter, and miss exactly the pairs whose squares are more than a diameter apart
-    Lx, Ly, N = 20.0, 60.0, 400
-    pos = fill_box(N, Lx, Ly)
-    v = thermal_velocities(N, 1.0, np.random.default_rng(12))
+def _gas_over_layer(N, g, r, seed, Lx=20.0, Ly=60.0):
+    """Positions and velocities of a gas over a dense layer under gravity (thermal floor, elastic
+    lid), 40 collisions per particle from a packed start, and a maker of systems from that state."""
     b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
-    base = HardDiskSystem(pos, v, Lx, Ly, b, g=0.3, r=0.9, seed=12)
+    v = thermal_velocities(N, 1.0, np.random.default_rng(seed))
+    base = HardDiskSystem(fill_box(N, Lx, Ly), v, Lx, Ly, b, g=g, r=r, seed=seed)
     base.advance_collisions(40 * base.N)
     p, u = base.positions_now.copy(), base.velocities_now.copy()
     p[:, 0] %= Lx
+    return lambda **options: HardDiskSystem(p, u, Lx, Ly, b, g=g, r=r, seed=seed, **options)
+
+
+def test_exact_square_lists_are_the_circles_lists_without_the_pairs_that_cannot_meet():
+    # the same state with both list rules: the rounded-square lists are a subset of the circle's,
+    # shorter, and miss exactly the pairs whose squares are more than a diameter apart
+    from_state = _gas_over_layer(400, 0.3, 0.9, 12)
     lists = {}
     for exact in (False, True):
-        s = HardDiskSystem(p, u, Lx, Ly, b, g=0.3, r=0.9, seed=12, exact_square_lists=exact)
+        s = from_state(exact_square_lists=exact)
         missing, extra, asym, beyond = _list_errors(s)
         assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
         lists[exact] = {(i, j) for i in range(s.N) for j in s.nl[i, :s.nl_n[i]]}
@@ -652,17 +657,11 @@ def test_exact_square_lists_find_the_same_collisions():
     # give the same trajectory up to round-off (a pair time computed anew at a rebuild may differ in
     # the last bit), which chaos amplifies only slowly: a collision missed or added would move the
     # disks by O(0.1) at once. Gas over a dense layer under gravity, rebuilds every few collisions
-    Lx, Ly, N = 20.0, 60.0, 300
-    pos = fill_box(N, Lx, Ly)
-    v = thermal_velocities(N, 1.0, np.random.default_rng(13))
-    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
-    base = HardDiskSystem(pos, v, Lx, Ly, b, g=0.1, r=0.95, seed=13)
-    base.advance_collisions(40 * base.N)
-    p, u = base.positions_now.copy(), base.velocities_now.copy()
-    p[:, 0] %= Lx
+    N, Lx = 300, 20.0
+    from_state = _gas_over_layer(N, 0.1, 0.95, 13, Lx=Lx)
     runs = []
     for exact in (False, True):
-        s = HardDiskSystem(p, u, Lx, Ly, b, g=0.1, r=0.95, seed=13, exact_square_lists=exact)
+        s = from_state(exact_square_lists=exact)
         s.advance_collisions(3 * s.N)
         runs.append((s.positions_now.copy(), s.velocities_now.copy(), s.counters()))
     assert runs[0][2]["list_rebuilds"] > 0.2 * 3 * N  # the lists were rebuilt often
