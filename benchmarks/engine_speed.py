@@ -184,7 +184,8 @@ def scene_specs(config_path, args):
         per_sample = float(params["collisions"]) / (params["blocks"] * params["samples"])
         label = f"{scene} {case}" if case else f"{scene} nu={value}"
         specs.append(dict(kind="scene", scene=scene, label=label, params=params, per_sample=per_sample,
-                          equilibrate=args.equilibrate, repeats=args.repeats, collisions=int(args.collisions)))
+                          equilibrate=float(params["equilibrate"]) if args.equilibrate is None else args.equilibrate,
+                          repeats=args.repeats, collisions=int(args.collisions)))
     return specs
 
 
@@ -201,7 +202,9 @@ def main():
     ap.add_argument("--quick", action="store_true", help="small sizes only: periodic N <= 1e4, default-size scenes")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--collisions", type=float, default=1e6, help="collisions per timed chunk")
-    ap.add_argument("--equilibrate", type=float, default=500.0, help="scene collisions per particle before timing")
+    ap.add_argument("--equilibrate", type=float, default=None,
+                    help="scene collisions per particle before timing (default: the scene's own equilibration, "
+                         "as the workflow passes it; a Leidenfrost box bobs strongly in its first thousand)")
     ap.add_argument("--periodic-equilibrate", dest="periodic_equilibrate", type=float, default=5.0,
                     help="periodic collisions per particle before timing (from a lattice; shells adapt meanwhile)")
     ap.add_argument("--before", help="scripts folder of another checkout: its periodic rate at N=1e4, nu=0.80")
