@@ -59,20 +59,15 @@ def leidenfrost_case(N, seed, options, nu=None):
     bobbing; the system rebuilt from the scene's start with the engine options."""
     import sys
 
-    from granular.engine.system import HardDiskSystem as System
-
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import argparse as ap
-
     from engine_speed import ROOT, scene_specs, scene_system
 
-    spec_args = ap.Namespace(sizes="default", scenes="leidenfrost", equilibrate=0.0, repeats=1, collisions=1e6)
+    spec_args = argparse.Namespace(sizes="default", scenes="leidenfrost", equilibrate=0.0, repeats=1, collisions=1e6)
     spec = [x for x in scene_specs(os.path.join(ROOT, "config", "config.yaml"), spec_args)
             if x["label"] == "leidenfrost fig7"][0]
     sc, s0 = scene_system("leidenfrost", dict(spec["params"], seed=seed))
-    s = System(s0.positions_now.copy(), s0.velocities_now.copy(), s0.Lx, s0.Ly, s0.boundaries, g=s0.g,
-               r=float(sc.p["r"]), tc=s0.tc, seed=seed, **options)
-    return s
+    return HardDiskSystem(s0.positions_now.copy(), s0.velocities_now.copy(), s0.Lx, s0.Ly, s0.boundaries,
+                          g=s0.g, r=float(sc.p["r"]), tc=s0.tc, seed=seed, **options)
 
 
 def column_case(N, seed, options, nu=None):

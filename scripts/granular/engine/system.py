@@ -268,9 +268,10 @@ class HardDiskSystem:
     the list centre, whose lists (list radius 1 + s_i + s_j) are shorter than those of the square of
     half-width s listed by its circumscribed circle (1 + sqrt(2) (s_i + s_j)); under gravity shells
     are square (a parabola leaves a square by quadratic roots). The shape decides when lists are
-    rebuilt, so it changes the event order, not the statistics. ``exact_square_lists``: square shells list exactly the pairs
-    whose shells can bring them into contact (c_j - c_i within one diameter of the square of
-    half-width s_i + s_j) rather than those within its circumscribed circle, 1 + sqrt(2) (s_i + s_j);
+    rebuilt, so it changes the event order, not the statistics. ``exact_square_lists``: square
+    shells list exactly the pairs whose shells can bring them into contact (c_j - c_i within one
+    diameter of the square of half-width s_i + s_j) rather than those within its circumscribed
+    circle, 1 + sqrt(2) (s_i + s_j);
     the shorter lists find the same events, but the pair times a rebuild computes anew can differ
     from the ones it kept in the last bit, so the trajectories part by round-off (then chaos).
     """
@@ -550,7 +551,11 @@ class HardDiskSystem:
         if self.ctr[K.C_PAIR] - self._frame_collisions >= FRAME_EVERY * self.N:
             return True
         offset = self.prm[K.P_FRAME_D] + self.prm[K.P_FRAME_W] * t_local
-        return abs(offset) > 0.5 * FRAME_ROWS * self.wy
+        return abs(offset) > self._frame_reach()
+
+    def _frame_reach(self):
+        """How far the shell frame may move before it is brought back: half its spare rows."""
+        return 0.5 * FRAME_ROWS * self.wy
 
     def _move_frame(self, t_local):
         """Settle every particle at local time t_local and give the shell frame the mean vertical
@@ -563,7 +568,7 @@ class HardDiskSystem:
         dense = self.sh <= self.prm[K.P_HIST_SHELL_MAX] * (1.0 + 1e-12)
         self.prm[K.P_FRAME_W] = float(np.mean(self.vy[dense])) if np.any(dense) else 0.0
         self._frame_collisions = int(self.ctr[K.C_PAIR])
-        if abs(self.prm[K.P_FRAME_D]) > 0.5 * FRAME_ROWS * self.wy:
+        if abs(self.prm[K.P_FRAME_D]) > self._frame_reach():
             self.prm[K.P_FRAME_D] = 0.0
             if self._init_all_events() != 0:
                 raise SimulationError("neighbour lists overflowed while the shell frame was reset (overlapping disks?)")
