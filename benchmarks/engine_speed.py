@@ -13,6 +13,8 @@
   elastic system of the same N and mean area fraction: the ratio is the figure of merit.
   The scene's event profile (events, stale events, list rebuilds, wall events per collision)
   and the share of CPU spent outside the event loop by a run's sampling are printed too.
+  The Helfand runs are timed at the same point (or their sweep's middle area fraction), and
+  each Leidenfrost sweep (F, R) at its first, middle and last value.
 * Two processes of each default-size scene side by side (the workflow runs two).
 * ``--baseline PATH/scripts``: every periodic case is also timed on another checkout (its
   ``scripts`` folder, e.g. the commit before a change), alternating fresh processes of the two,
@@ -25,7 +27,8 @@
 Every rate is CPU time (process_time) of the event loop, the median of ``--repeats``
 timed chunks; the machine may be shared, so compare the ratios, which are measured side
 by side, and read the load (``uptime``) printed with them. Writes a markdown table and a
-JSON file of per-scene rates (``scripts/estimate_budget.py --from-benchmark`` reads it).
+JSON file of rates per run kind, the slowest point of each (``scripts/estimate_budget.py
+--from-benchmark`` reads it).
 """
 import argparse
 import json
@@ -39,7 +42,10 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 SCENE_POINTS = (("eos", None), ("cooling", None), ("conduction", None), ("leidenfrost", "fig5"),
-                ("leidenfrost", "fig7"))
+                ("leidenfrost", "fig7"), ("helfand", None))
+#: the Leidenfrost sweeps (run kind leidenfrost_sweep) are timed at their first, middle and last value:
+#: the state, and with it the speed, changes along a sweep (more gas at large F or small R)
+SWEEP_NAMES = ("F", "R")
 
 
 # -- workers: run in a subprocess, use only the engine's public interface (works on older checkouts) --
@@ -172,18 +178,31 @@ def scene_specs(config_path, args):
 
     config = configs.load(config_path)  # its extends: chain and the schema's defaults, as the workflow sees it
     points = config["error_vs_time"]["points"]
-    specs = []
+    chosen = []  # (run kind, wildcards, label)
     for scene, case in SCENE_POINTS:
-        key, value = ("case", case) if case else ("nu", points[scene])
-        wcs = [wc for wc in sweep.runs(config, scene) if wc.get(key) == value]
-        if not wcs:
-            continue
-        wc = wcs[0]
-        opts = sweep.cli_options(config, scene, wc).split()
+        if case:
+            wcs = [wc for wc in sweep.runs(config, scene) if wc.get("case") == case]
+        else:
+            wcs = sweep.runs(config, scene)
+            nus = list(dict.fromkeys(wc["nu"] for wc in wcs))
+            # the representative point of the error-against-time study, else the sweep's middle one
+            nu = points.get(scene) if points.get(scene) in nus else (nus[len(nus) // 2] if nus else None)
+            wcs = [wc for wc in wcs if wc["nu"] == nu]
+        if wcs:
+            chosen.append((scene, wcs[0], f"{scene} {case}" if case else f"{scene} nu={wcs[0]['nu']}"))
+    for name in SWEEP_NAMES:
+        wcs = [wc for wc in sweep.runs(config, "leidenfrost_sweep") if wc["sweep"] == name]
+        values = list(dict.fromkeys(wc["value"] for wc in wcs))
+        for value in dict.fromkeys(values[k] for k in (0, len(values) // 2, -1) if values):
+            wc = next(w for w in wcs if w["value"] == value)
+            chosen.append(("leidenfrost_sweep", wc, f"leidenfrost sweep {name}={value}"))
+    specs = []
+    for kind, wc, label in chosen:
+        scene = sweep.SCENE_OF.get(kind, kind)
+        opts = sweep.cli_options(config, kind, wc).split()
         params = scene_params(build_parser().parse_args([scene, "--out", "x"] + opts))
         per_sample = float(params["collisions"]) / (params["blocks"] * params["samples"])
-        label = f"{scene} {case}" if case else f"{scene} nu={value}"
-        specs.append(dict(kind="scene", scene=scene, label=label, params=params, per_sample=per_sample,
+        specs.append(dict(kind="scene", scene=scene, run_kind=kind, label=label, params=params, per_sample=per_sample,
                           equilibrate=float(params["equilibrate"]) if args.equilibrate is None else args.equilibrate,
                           repeats=args.repeats, collisions=int(args.collisions)))
     return specs
@@ -216,7 +235,8 @@ def main():
                     help="engine option for this checkout's periodic systems: cell sort every K collisions per particle")
     ap.add_argument("--no-scenes", action="store_true", help="no scene measurements")
     ap.add_argument("--sizes", default="default,paper", help="scene sizes: default, paper or both (comma-separated)")
-    ap.add_argument("--scenes", default="eos,cooling,conduction,leidenfrost", help="scenes to measure (comma-separated)")
+    ap.add_argument("--scenes", default="eos,cooling,conduction,leidenfrost,helfand,leidenfrost_sweep",
+                    help="run kinds to measure (comma-separated; leidenfrost_sweep: the F and R sweeps)")
     ap.add_argument("--no-pairs", action="store_true", help="no two-process runs")
     ap.add_argument("--out", default="results/benchmarks/engine_speed.md")
     args = ap.parse_args()
@@ -307,7 +327,7 @@ def main():
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for size, path in sizes:
         for spec in scene_specs(path, args):
-            if spec["scene"] not in args.scenes.split(","):
+            if spec["run_kind"] not in args.scenes.split(","):
                 continue
             r = run_one(dict(spec, size=size))
             scenes.append(r)
@@ -346,7 +366,8 @@ def main():
     # per-scene rates (collisions per CPU second) by size: what a run of that scene costs
     rates = {}
     for r in scenes:
-        rates.setdefault(r["size"], {}).setdefault(r["scene"], []).append(r["median"])
+        rates.setdefault(r["size"], {}).setdefault(r["run_kind"], []).append(r["median"])
+    # a kind's slowest point: the estimate it feeds should not promise too little CPU time
     data["scene_rates"] = {size: {k: float(min(v)) for k, v in d.items()} for size, d in rates.items()}
     jpath = os.path.splitext(args.out)[0] + ".json"
     write_text_atomic(jpath, json.dumps(data, indent=1))

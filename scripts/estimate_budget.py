@@ -2,14 +2,15 @@
 
     python scripts/estimate_budget.py config/config.yaml [--rate 6e5] [--cores 2]
     python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
-    python scripts/estimate_budget.py config/paper.yaml --from-benchmark results/benchmarks/engine_speed.json
+    python scripts/estimate_budget.py config/paper.yaml --from-benchmark results/benchmarks/engine_speed.json [MORE.json]
 
 The rate (collisions per CPU second) of each scene is the config's
 ``budget.scene_collisions_per_cpu_second`` (measured by benchmarks/engine_speed.py or by a
 finished run) where given, else ``budget.collisions_per_cpu_second``; ``--from-runs`` measures it
 instead from finished run files (their collisions and cpu_seconds attributes), per
 run kind, so the sizes can be recalibrated after a first run; ``--from-benchmark`` takes
-the per-scene rates of an engine_speed.py run (``--size``: its default or paper sizes).
+the per-scene rates of one or more engine_speed.py runs (``--size``: their default or paper sizes; a
+later file's rate of a kind replaces an earlier one's). Each row says where its rate came from.
 The workflow's own cost comes on top: ``budget.job_startup_seconds`` per MD job (interpreter,
 imports, numba cache, writing) and ``budget.postprocessing_cpu_seconds`` for the collect, fit,
 table and plot jobs (both measured from a default run's benchmark files; ``--from-runs`` measures
@@ -29,7 +30,8 @@ def parser():
     p.add_argument("config")
     p.add_argument("--rate", type=float, help="collisions per CPU second (overrides the config)")
     p.add_argument("--from-runs", help="measure the rate per scene from run files under this folder")
-    p.add_argument("--from-benchmark", help="per-scene rates from benchmarks/engine_speed.py's JSON output")
+    p.add_argument("--from-benchmark", nargs="+", default=[],
+                   help="per-scene rates from benchmarks/engine_speed.py's JSON output (one or more files)")
     p.add_argument("--size", choices=("default", "paper"), default="paper",
                    help="which of the benchmark's sizes to take (with --from-benchmark)")
     p.add_argument("--cores", type=int, default=2)
@@ -83,19 +85,23 @@ def main(argv=None):
     config = configs.load(args.config)  # with its extends: chain
     rate = args.rate or float(config["budget"]["collisions_per_cpu_second"])
     rates = measured_rates(args.from_runs) if args.from_runs else {}
-    if args.from_benchmark:
-        rates.update(benchmark_rates(args.from_benchmark, args.size))
+    source = {k: "runs" for k in rates}
+    for path in args.from_benchmark:
+        got = benchmark_rates(path, args.size)
+        rates.update(got)
+        source.update({k: "benchmark" for k in got})
     startup = (measured_startup(args.from_runs) if args.from_runs else None) or sweep.job_startup_seconds(config)
     total = 0.0
     n_runs = 0
-    print(f"{'scene':17s} {'runs':>5s} {'collisions':>12s} {'rate':>10s} {'CPU s':>9s}")
+    print(f"{'scene':17s} {'runs':>5s} {'collisions':>12s} {'rate':>10s} {'CPU s':>9s}  rate from")
     for scene, b in sweep.budget(config).items():
         # --rate overrides everything; then measured rates; then the config's (per scene if given)
         r = args.rate or rates.get(scene, b["rate"])
+        origin = "--rate" if args.rate else source.get(scene, "config")
         cpu = b["collisions"] / r
         total += cpu
         n_runs += b["runs"]
-        print(f"{scene:17s} {b['runs']:5d} {b['collisions']:12.3e} {r:10.3g} {cpu:9.0f}")
+        print(f"{scene:17s} {b['runs']:5d} {b['collisions']:12.3e} {r:10.3g} {cpu:9.0f}  {origin}")
     ecmc = sweep.ecmc_cpu_seconds(config)
     if ecmc > 0:
         n_ecmc = len(sweep.ecmc_runs(config))

@@ -478,6 +478,40 @@ def test_measured_scene_rates_replace_the_common_rate(tmp_path):
         estimate_budget.benchmark_rates(str(bench), "default")
 
 
+def test_engine_benchmark_times_every_run_kind_of_the_paper_config():
+    """benchmarks/engine_speed.py plans a point of every MD run kind the estimate prices (the Helfand
+    runs and each Leidenfrost sweep at its first, middle and last value too), with the workflow's
+    arguments, so that `estimate_budget.py --from-benchmark` needs no assumed rate."""
+    import argparse
+    import os
+    import sys
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "benchmarks"))
+    import engine_speed
+    plan = engine_speed.scene_specs("config/paper.yaml", argparse.Namespace(equilibrate=None, repeats=1,
+                                                                            collisions=1e6))
+    assert {s["run_kind"] for s in plan} == set(sweep.SWEEP_SCENES)
+    assert [s["label"] for s in plan if s["run_kind"] == "leidenfrost_sweep"] == [
+        f"leidenfrost sweep {v}" for v in ("F=0.06", "F=0.2", "F=0.8", "R=100", "R=250", "R=500")]
+    point = next(s for s in plan if s["label"] == "leidenfrost sweep F=0.8")
+    assert point["scene"] == "leidenfrost"
+    assert (point["params"]["F"], point["params"]["R"], point["params"]["N"]) == (0.8, 360.0, 7500)
+    assert point["equilibrate"] == 20000.0  # the sweep's own equilibration, as the workflow runs it
+
+
+def test_budget_from_several_benchmarks_names_each_rate(tmp_path, capsys):
+    """A later benchmark file's rate of a kind replaces an earlier one's; each row says where its rate came from."""
+    import estimate_budget
+    first, second = tmp_path / "a.json", tmp_path / "b.json"
+    first.write_text(json.dumps({"scene_rates": {"paper": {"conduction": 5e5, "eos": 1e6}}}))
+    second.write_text(json.dumps({"scene_rates": {"paper": {"conduction": 2.5e5}}}))
+    estimate_budget.main(["config/paper.yaml", "--from-benchmark", str(first), str(second)])
+    rows = {line.split()[0]: line.split() for line in capsys.readouterr().out.splitlines()[1:7]}
+    assert rows["conduction"][3:] == ["2.5e+05", rows["conduction"][4], "benchmark"]
+    assert rows["eos"][-1] == "benchmark" and rows["helfand"][-1] == "config"
+    conduction = sweep.budget(_config("paper"))["conduction"]["collisions"]
+    assert float(rows["conduction"][4]) == pytest.approx(conduction / 2.5e5, abs=1)
+
+
 def test_rates_and_startup_measured_from_finished_runs(tmp_path):
     """--from-runs reads every run kind (helfand and the Leidenfrost sweep too, which once fell back
     to the assumed rate) and the start-up as job wall time minus engine CPU time."""
