@@ -225,6 +225,31 @@ def test_bin_temperature_is_unbiased_with_few_disks_per_bin():
     assert T_mean == pytest.approx(T_true, rel=0.01)  # plain mean: 2.0 * (1 - 1/30) = 1.93
 
 
+def test_compiled_bin_sums_equal_numpys_to_the_last_bit():
+    """profiles.bin_sums against the numpy binning it replaced (searchsorted, clip, bincount), on disks
+    below, above and exactly on the edges, with the strided columns a system's arrays are."""
+    from granular.scenes import profiles
+
+    rng = np.random.default_rng(11)
+    uneven = np.concatenate(([0.0], np.sort(rng.uniform(0.0, 50.0, size=24)), [50.0]))
+    for edges in (np.linspace(0.0, 50.0, 26), uneven):
+        kin = rng.normal(size=(3000, 8))
+        kin[:, 0] = rng.uniform(-3.0, 53.0, size=3000)
+        kin[:40, 0] = edges[rng.integers(0, 26, size=40)]  # on an edge: the bin above it, as numpy's "right"
+        y, vx, vy = kin[:, 0], kin[:, 1], kin[:, 2]
+        idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, len(edges) - 2)
+        numpy_sums = [np.bincount(idx, minlength=25), np.bincount(idx, weights=vx, minlength=25),
+                      np.bincount(idx, weights=vy, minlength=25),
+                      np.bincount(idx, weights=vx * vx + vy * vy, minlength=25)]
+        got = profiles.bin_sums(y, vx, vy, edges)
+        for row, ref in zip(got, numpy_sums):
+            np.testing.assert_array_equal(row, ref)
+    m = profiles.allocate(2, 25)
+    profiles.add_to_block(m, 1, y, vx, vy, edges, prefix="")
+    profiles.add_to_block(m, 1, y, vx, vy, edges, prefix="")
+    np.testing.assert_array_equal(m["sum_v2"][1], numpy_sums[3] + numpy_sums[3])
+
+
 def test_smooth_window_removes_layer_aliasing():
     """A crystal-like layered density (period 0.87 d, strong peaks): a box window's mean depends on
     where its edges cut the layers; the sin^2 window's mean is the true mean to < 1e-3."""

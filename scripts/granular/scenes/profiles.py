@@ -5,6 +5,7 @@ temperature is T = (1/2) (sum |v|^2 - |sum v|^2 / c) / (c - 1) from the block's 
 sums over its c disk-samples, so the local mean velocity u is removed as the 2D
 definition T = (m/2)<|v - u|^2> asks, without the 1/c bias of the plain mean.
 """
+import numba as nb
 import numpy as np
 
 from .stats import block_mean
@@ -16,24 +17,48 @@ def allocate(n_samples, n_bins):
     return {f: np.zeros((n_samples + 1, n_bins)) for f in FIELDS}
 
 
+@nb.njit(cache=True)
+def bin_sums(y, vx, vy, edges):
+    """One sample's count and sums of vx, vy and |v|^2 per bin, as rows 0-3 of a (4, n_bins) array.
+
+    A disk falls in the bin of the last edge <= y (numpy's ``searchsorted(edges, y, "right") - 1``),
+    clipped to the first and last bin (found in one step for evenly spaced edges, by a walk from
+    that guess for any sorted ones). The sums run over the disks in their order, as
+    ``np.bincount`` adds its weights, so the result is the same to the last bit; one compiled pass
+    instead of a dozen numpy calls, whose fixed cost made the sampling of a small Leidenfrost box
+    (N = 800) a fifth of its run time.
+    """
+    n_bins = edges.shape[0] - 1
+    out = np.zeros((4, n_bins))
+    e0 = edges[0]
+    per_width = n_bins / (edges[-1] - e0)
+    for k in range(y.shape[0]):
+        # a first guess from evenly spaced edges, then the exact rule: edges[b] <= y < edges[b + 1]
+        g = (y[k] - e0) * per_width
+        b = int(min(max(g, 0.0), n_bins - 1.0))
+        while b > 0 and edges[b] > y[k]:
+            b -= 1
+        while b < n_bins - 1 and edges[b + 1] <= y[k]:
+            b += 1
+        out[0, b] += 1.0
+        out[1, b] += vx[k]
+        out[2, b] += vy[k]
+        out[3, b] += vx[k] * vx[k] + vy[k] * vy[k]
+    return out
+
+
 def record(m, k, y, vx, vy, edges):
-    nb = len(edges) - 1
-    idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, nb - 1)
-    m["count"][k] = np.bincount(idx, minlength=nb)
-    m["sum_vx"][k] = np.bincount(idx, weights=vx, minlength=nb)
-    m["sum_vy"][k] = np.bincount(idx, weights=vy, minlength=nb)
-    m["sum_v2"][k] = np.bincount(idx, weights=vx * vx + vy * vy, minlength=nb)
+    sums = bin_sums(y, vx, vy, np.asarray(edges, float))
+    for f, row in zip(FIELDS, sums):
+        m[f][k] = row
 
 
 def add_to_block(m, b, y, vx, vy, edges, prefix=""):
     """Add one sample's binned sums to block row ``b`` (profiles kept per block, not per sample:
     a run may then take many more samples than it could store)."""
-    nb = len(edges) - 1
-    idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, nb - 1)
-    m[prefix + "count"][b] += np.bincount(idx, minlength=nb)
-    m[prefix + "sum_vx"][b] += np.bincount(idx, weights=vx, minlength=nb)
-    m[prefix + "sum_vy"][b] += np.bincount(idx, weights=vy, minlength=nb)
-    m[prefix + "sum_v2"][b] += np.bincount(idx, weights=vx * vx + vy * vy, minlength=nb)
+    sums = bin_sums(y, vx, vy, np.asarray(edges, float))
+    for f, row in zip(FIELDS, sums):
+        m[prefix + f][b] += row
 
 
 def profiles_from_block_sums(m, samples_per_block, bin_area, prefix=""):
