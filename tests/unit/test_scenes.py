@@ -236,6 +236,7 @@ def test_compiled_bin_sums_equal_numpys_to_the_last_bit():
         kin = rng.normal(size=(3000, 8))
         kin[:, 0] = rng.uniform(-3.0, 53.0, size=3000)
         kin[:40, 0] = edges[rng.integers(0, 26, size=40)]  # on an edge: the bin above it, as numpy's "right"
+        kin[40:43, 0] = (np.nan, np.inf, -np.inf)  # numpy's search puts NaN after the last edge
         y, vx, vy = kin[:, 0], kin[:, 1], kin[:, 2]
         idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, len(edges) - 2)
         numpy_sums = [np.bincount(idx, minlength=25), np.bincount(idx, weights=vx, minlength=25),

@@ -35,7 +35,8 @@ def bin_sums(y, vx, vy, edges):
     for k in range(y.shape[0]):
         # a first guess from evenly spaced edges, then the exact rule: edges[b] <= y < edges[b + 1]
         g = (y[k] - e0) * per_width
-        b = int(min(max(g, 0.0), n_bins - 1.0))
+        # a NaN height goes to the last bin, as numpy's search puts it (and never to an index outside)
+        b = n_bins - 1 if g != g else int(min(max(g, 0.0), n_bins - 1.0))
         while b > 0 and edges[b] > y[k]:
             b -= 1
         while b < n_bins - 1 and edges[b + 1] <= y[k]:
