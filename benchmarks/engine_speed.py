@@ -173,7 +173,7 @@ def run_one(spec, pythonpath=None):
 def scene_specs(config_path, args):
     """One spec per representative scene point, with the arguments the workflow would pass."""
     sys.path.insert(0, os.path.join(ROOT, "scripts"))
-    from granular.analysis import configs, sweep
+    from granular.workflow import configs, sweep
     from granular.scenes.cli import build_parser, scene_params
 
     config = configs.load(config_path)  # its extends: chain and the schema's defaults, as the workflow sees it

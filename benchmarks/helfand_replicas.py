@@ -27,8 +27,8 @@ import pandas as pd
 import xarray as xr
 
 from granular import closures
-from granular.analysis import helfand as H
-from granular.analysis import replicas
+from granular.estimators import helfand as H
+from granular.estimators import replicas
 from granular.io import write_csv_atomic
 
 WINDOWS = ((5, 20), (10, 50), (20, 100), (30, 150), (50, 250), (100, 500))

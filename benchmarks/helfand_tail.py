@@ -26,7 +26,7 @@ Re-analyses every run's stored moment series (no MD). Runs are grouped by (set, 
   sound-crossing times L / c (``closures.sound_speed``; L the box side);
 * its rise since 10 collisions per particle, per run then averaged (the lags of one run are
   correlated, so the rise's error comes from the runs' rises);
-* window fits (``analysis.helfand.analyse``) for windows 10-50 ... 200-1000 collisions per particle;
+* window fits (``estimators.helfand.analyse``) for windows 10-50 ... 200-1000 collisions per particle;
 * the 4-block errors at the 10-50 window checked against replicas: every run cut into pieces of
   ``--piece`` collisions per particle (the workflow's run length, 5000), each piece analysed like a
   workflow run (4 blocks): the pieces' scatter over the rms of their block errors.
@@ -43,8 +43,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from helfand_replicas import run_series, slope_at  # noqa: E402
 
 from granular import closures  # noqa: E402
-from granular.analysis import helfand as H  # noqa: E402
-from granular.analysis import replicas  # noqa: E402
+from granular.estimators import helfand as H  # noqa: E402
+from granular.estimators import replicas  # noqa: E402
 from granular.io import write_csv_atomic  # noqa: E402
 
 LAGS = (1, 2, 5, 10, 20, 50, 100, 200, 300, 500, 1000, 2000)  # collisions per particle

@@ -26,7 +26,8 @@ import pandas as pd
 import xarray as xr
 
 from granular import closures
-from granular.analysis import replicas, wallfit
+from granular.analysis.wallfit import wall_kappa_of_run
+from granular.estimators import replicas
 from granular.io import write_csv_atomic
 
 QUANTITIES = ("kappa_bottom", "kappa_top", "kappa", "kappa_asymmetry", "flux_bottom", "flux_top",
@@ -44,7 +45,7 @@ def per_run(paths, window, skip):
                "cpu_seconds": float(d.attrs["cpu_seconds"])}
         nb = int(d.sizes["block"])
         for g in [g for g in GROUPS if g <= nb]:
-            r = wallfit.wall_kappa_of_run(d, window, skip, groups=g)
+            r = wall_kappa_of_run(d, window, skip, groups=g)
             for q in QUANTITIES:
                 row[q] = r[q]
                 row[f"{q}_err_g{g}"] = r[q + "_err"]
@@ -56,7 +57,7 @@ def per_run(paths, window, skip):
 def replica_check(df):
     """Rows per quantity: replicas' mean, its standard error, scatter, mean claimed error per grouping,
     ratio scatter / claimed and the 95% interval of that ratio for correct errors
-    (granular.analysis.replicas, as the validation report's replica check)."""
+    (granular.estimators.replicas, as the validation report's replica check)."""
     n = len(df)
     lo, hi = replicas.chi2_ratio_interval(n)
     out = []

@@ -21,7 +21,7 @@ import numpy as np
 from granular import closures
 from granular.scenes import make_scene
 from granular.scenes.eos import bond_order
-from granular.scenes.stats import rate_error
+from granular.estimators.blocks import rate_error
 
 
 def run_one(nu, start, seed, N, collisions, chunk):

@@ -12,7 +12,7 @@ import argparse
 
 import pandas as pd
 
-from granular.analysis.jobcost import job_costs
+from granular.workflow.jobcost import job_costs
 
 
 def rule_costs(results):

@@ -8,7 +8,8 @@ Under Snakemake ``script:`` the inputs, ``output[0]``, ``params.scene`` and
 """
 import argparse
 
-from granular.analysis import collect, entry
+from granular.analysis import collect
+from granular.workflow import entry
 
 
 def parser():

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 
 def parser():

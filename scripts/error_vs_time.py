@@ -20,7 +20,7 @@ import os
 import numpy as np
 import pandas as pd
 
-from granular.analysis import entry
+from granular.workflow import entry
 from granular.io import write_csv_atomic
 
 SCENES = ("eos", "cooling", "conduction", "leidenfrost")

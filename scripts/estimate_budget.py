@@ -22,7 +22,7 @@ import glob
 import os
 
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 
 def parser():
@@ -41,7 +41,7 @@ def parser():
 def measured_rates(folder):
     """Per run kind: collisions per CPU second of the finished runs under ``folder`` (results/runs)."""
     import xarray as xr
-    from granular.analysis import sweep
+    from granular.workflow import sweep
 
     rates = {}
     for kind in sweep.SWEEP_SCENES:
@@ -58,7 +58,7 @@ def measured_rates(folder):
 def measured_startup(folder):
     """Median (job wall time - engine CPU time) over the MD jobs whose Snakemake benchmark file
     (``<results>/benchmarks/run_<kind>/<run>.tsv``) sits beside the run file; None if there are none."""
-    from granular.analysis.jobcost import job_costs
+    from granular.workflow.jobcost import job_costs
 
     jobs = job_costs(os.path.dirname(os.path.abspath(folder)))
     md = jobs[jobs["engine_cpu_s"] > 0]
@@ -79,9 +79,9 @@ def benchmark_rates(path, size):
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    from granular.analysis import sweep
+    from granular.workflow import sweep
 
-    from granular.analysis import configs
+    from granular.workflow import configs
     config = configs.load(args.config)  # with its extends: chain
     rate = args.rate or float(config["budget"]["collisions_per_cpu_second"])
     rates = measured_rates(args.from_runs) if args.from_runs else {}

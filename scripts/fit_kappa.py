@@ -4,7 +4,7 @@
         --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc \
         --table results/tables/kappa_fit.csv --html results/tables/kappa_fit.html
 
-1. Each run: kappa at each wall from the one estimator, granular.analysis.wallfit.wall_kappa
+1. Each run: kappa at each wall from the one estimator, granular.estimators.wallfit.wall_kappa
    (the wall's flux carried to the centre of a window of ``--window`` H next to the wall, the
    first ``--skip`` diameters left out, over (2/3)|slope of T^1.5| there; jackknife errors).
 2. Replicas combined per point; Eq. (5)'s form fitted with its dense-branch
@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from granular.analysis import entry
+from granular.workflow import entry
 from granular.io import write_csv_atomic, write_text_atomic
 
 
@@ -38,7 +38,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     from granular import closures
     from granular.analysis import collect, kappa_fit, tables, wallfit
-    from granular.analysis.replicas import combine_points
+    from granular.analysis.combine import combine_points
     from granular.closures import NU_C
 
     with xr.open_dataset(args.dataset) as ds:

@@ -10,7 +10,7 @@ Under Snakemake ``script:``: input ``runs``, ``hydro``; output ``csv``, ``html``
 import argparse
 import sys
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 COLUMNS = ["case", "N", "seed", "H", "L", "periods_measured",
            "f0", "f0_err", "f_moment", "f_moment_err", "period", "period_err", "f0_H", "f0_H_err",

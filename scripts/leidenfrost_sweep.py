@@ -12,7 +12,7 @@ import argparse
 import json
 import sys
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 
 def parser():

@@ -17,7 +17,7 @@ import json
 
 import xarray as xr
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 TITLES = {"eos": "Fig. 1 - equation of state: Z = P/(nT) against Eqs. (1)-(2)",
           "eos_ecmc": "Fig. 1 by a second algorithm - event-chain Monte Carlo in the eos box, against the EDMD "

@@ -18,7 +18,7 @@ import json
 import pandas as pd
 import xarray as xr
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_sweep", "oscillation")
 
@@ -69,7 +69,7 @@ def main(argv=None):
         from granular.plotting import cooling
         cooling.plot_fig2(_load(args.dataset, "dataset"), closures, opts, args.out, dpi)
     elif fig == "fig3":
-        from granular.analysis import collect, wallfit
+        from granular.analysis import collect, wallfit  # kappa_wall_fits: collected datasets
         from granular.plotting import conduction
         if not args.nu or not args.runs:
             raise SystemExit("fig3 needs --runs and --nu")

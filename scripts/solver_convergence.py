@@ -24,7 +24,7 @@ import time
 import numpy as np
 import pandas as pd
 
-from granular.analysis import entry
+from granular.workflow import entry
 from granular.io import write_csv_atomic
 
 

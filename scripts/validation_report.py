@@ -6,7 +6,7 @@
         --out results/report/validation.md --tables results/tables/validation [--figure FIG.png]
 
 Reads the run files that ``snakemake validation`` makes, named by check (one option per
-input of ``granular.analysis.sweep.validation_inputs``: the sweeps' runs plus the extra
+input of ``granular.workflow.sweep.validation_inputs``: the sweeps' runs plus the extra
 finite-size, TC, restitution, equilibrium and replica runs) and the hydrodynamic solutions
 of the Leidenfrost runs, and writes one CSV per check and a Markdown report with a verdict
 line per target (docs/validation.md). Each table lists the collisions and CPU seconds of its
@@ -544,7 +544,8 @@ def replicas_section(rep, paths_by_scene, points, leidenfrost_hydro=()):
     the Leidenfrost replicas' hydrodynamic solutions, same order, or none)."""
     import pandas as pd
 
-    from granular.analysis import sweep, validation as V
+    from granular.analysis import validation as V
+    from granular.workflow import sweep
     from granular.analysis.runio import open_run
 
     rep_tables = []
@@ -651,6 +652,6 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    from granular.analysis import entry
+    from granular.workflow import entry
 
     entry.run(main, globals(), from_snakemake)

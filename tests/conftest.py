@@ -18,7 +18,7 @@ def repo():
 def shipped_config():
     """``shipped_config(name)``: config/<name>.yaml as the workflow sees it (extends: chain resolved,
     the schema's defaults filled in), a fresh copy on every call."""
-    from granular.analysis import configs
+    from granular.workflow import configs
 
     return lambda name: configs.load(str(REPO / "config" / f"{name}.yaml"))
 

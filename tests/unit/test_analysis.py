@@ -10,8 +10,10 @@ import xarray as xr
 import yaml
 
 from granular import cluster
-from granular.analysis import (collect, config_check, configs, error_time, kappa_fit, leidenfrost, linefit, replicas, runio,
-                               sweep, wallfit)
+from granular.analysis import collect, error_time, kappa_fit, leidenfrost, runio
+from granular.analysis.wallfit import wall_kappa_of_run
+from granular.estimators import linefit, replicas, wallfit
+from granular.workflow import config_check, configs, sweep
 
 NU_C = np.pi / (2 * np.sqrt(3))
 
@@ -147,7 +149,7 @@ def test_wall_kappa_jackknife_groups():
 def test_wall_kappa_of_run_without_blocks_names_what_is_missing():
     ds = xr.Dataset({"T15": ("y", np.ones(5)), "heat_flux_bottom": ((), 1.0)}, coords={"y": np.arange(5.0)})
     with pytest.raises(ValueError, match="block_T15"):
-        wallfit.wall_kappa_of_run(ds)
+        wall_kappa_of_run(ds)
 
 
 def test_wall_kappa_flags_heat_flowing_up_the_gradient():

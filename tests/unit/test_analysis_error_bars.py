@@ -3,8 +3,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granular.analysis import sweep, validation as V
-from granular.scenes.stats import blocking_analysis, plateau_test
+from granular.analysis import validation as V
+from granular.workflow import sweep
+from granular.estimators.blocks import blocking_analysis, plateau_test
 
 
 def test_blocking_of_white_noise_is_flat_and_right():
@@ -55,9 +56,9 @@ def test_replica_check_accepts_right_errors_and_rejects_inflated_ones():
 
 
 def test_replica_runs_reuse_the_sweeps_seeds_and_extend_them():
-    from granular.analysis import configs
+    from granular.workflow import configs
 
-    cfg = configs.load(sweep.__file__.replace("scripts/granular/analysis/sweep.py", "config/config.yaml"))
+    cfg = configs.load(sweep.__file__.replace("scripts/granular/workflow/sweep.py", "config/config.yaml"))
     cfg["validation"]["replicas"] = {"eos": {"point": "0.885", "n": 5}, "leidenfrost": {"case": "fig7", "n": 3}}
     runs = sweep.replica_runs(cfg, "eos")
     assert [p for p, *_ in runs] == [f"runs/eos/nu0.885_N{cfg['eos']['N']}_s{s}.nc" for s in range(1, 6)]
@@ -77,7 +78,7 @@ def _walk_plus_vibration(rng, n=200, T=100.0, D=0.5, A=30.0, omega=None):
 
 
 def test_rate_error_separates_the_walk_from_a_bounded_vibration():
-    from granular.scenes.stats import rate_error, split_blocks
+    from granular.estimators.blocks import rate_error, split_blocks
 
     rng = np.random.default_rng(7)
     T, D, A = 100.0, 0.5, 30.0
@@ -96,7 +97,7 @@ def test_rate_error_separates_the_walk_from_a_bounded_vibration():
 
 
 def test_rate_error_of_a_pure_walk_is_the_block_error():
-    from granular.scenes.stats import rate_error
+    from granular.estimators.blocks import rate_error
 
     rng = np.random.default_rng(8)
     errs, rates = [], []
@@ -108,7 +109,7 @@ def test_rate_error_of_a_pure_walk_is_the_block_error():
 
 
 def test_rate_per_block_is_each_blocks_slope_per_unit():
-    from granular.scenes.stats import rate_per_block, split_blocks
+    from granular.estimators.blocks import rate_per_block, split_blocks
 
     # a counter growing at 2 per unit time up to t = 2.5 and 7 per unit time after, sampled unevenly
     t = np.array([0.0, 1.0, 2.5, 5.0, 6.0, 9.0])

@@ -1,11 +1,11 @@
-"""The config as the code sees it: the schema's defaults filled in once (granular.analysis.configs),
-and the file names of runs and hydrodynamic solutions known to granular.analysis.sweep alone."""
+"""The config as the code sees it: the schema's defaults filled in once (granular.workflow.configs),
+and the file names of runs and hydrodynamic solutions known to granular.workflow.sweep alone."""
 import copy
 import os
 
 import pytest
 
-from granular.analysis import configs, sweep
+from granular.workflow import configs, sweep
 
 
 @pytest.mark.parametrize("name", ["tiny", "config", "paper"])

@@ -279,12 +279,12 @@ def test_solver_options_are_validated_before_solving(tmp_path, capsys, solve, mo
 
 # ------------------------------------------------------------------ configs
 def _config(name="tiny"):
-    from granular.analysis import configs  # a config may extend another (paper.yaml)
+    from granular.workflow import configs  # a config may extend another (paper.yaml)
     return configs.load(os.path.join(ROOT, "config", f"{name}.yaml"))
 
 
 def test_config_runs_get_their_scene_checks():
-    from granular.analysis import config_check as cc
+    from granular.workflow import config_check as cc
 
     c = _config()
     c["conduction"]["N"] = 40
@@ -307,7 +307,7 @@ def test_config_runs_get_their_scene_checks():
 
 
 def test_unknown_config_keys_are_named_with_the_nearest_known_one():
-    from granular.analysis import config_check as cc
+    from granular.workflow import config_check as cc
 
     schema = os.path.join(ROOT, "workflow", "schemas", "config.schema.yaml")
     for change, words in ((("eso", None), "unknown section 'eso'; did you mean 'eos'?"),

@@ -121,7 +121,7 @@ def test_comparison_table_matches_the_same_box_and_refers_md_to_the_canonical_en
 def test_config_check_names_a_misplaced_ecmc_point():
     import copy
 
-    from granular.analysis import config_check, configs
+    from granular.workflow import config_check, configs
 
     cfg = configs.load(str(Path(__file__).resolve().parents[2] / "config" / "config.yaml"))  # with the defaults
     bad = copy.deepcopy(cfg)

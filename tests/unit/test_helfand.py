@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from granular import closures
-from granular.analysis import helfand as H
+from granular.analysis import helfand as HA
+from granular.estimators import helfand as H
 from granular.engine import Boundaries, HardDiskSystem
 from granular.engine.initial import thermal_velocities, triangular
 from granular.scenes import ParameterError, make_scene
@@ -65,7 +66,7 @@ def test_point_error_of_three_seeds_covers_the_truth():
     # block errors from 4 blocks: right on average, scattered as a 3-degree-of-freedom estimate
     e = sigma * np.sqrt(rng.chisquare(3, (trials, 3)) / 3)
     nu = np.repeat(0.5 + 1e-4 * np.arange(trials), 3)  # one point per trial
-    p = H.points(_replica_dataset(k.ravel(), e.ravel(), nu=nu))
+    p = HA.points(_replica_dataset(k.ravel(), e.ravel(), nu=nu))
     assert len(p) == trials
     assert np.all(p["kappa_err"] >= p["kappa_err_blocks"]) and np.all(p["kappa_err"] >= p["kappa_err_scatter"])
     hits = np.abs(p["kappa"] - truth) < 2 * p["kappa_err"]
@@ -74,9 +75,9 @@ def test_point_error_of_three_seeds_covers_the_truth():
 
 def test_point_error_follows_the_scatter_when_block_errors_are_too_small():
     k = np.array([10.0, 12.0, 14.0])
-    p = H.points(_replica_dataset(k, np.full(3, 0.01))).iloc[0]
+    p = HA.points(_replica_dataset(k, np.full(3, 0.01))).iloc[0]
     assert p["kappa_err"] == pytest.approx(2.0 / np.sqrt(3))
-    one = H.points(_replica_dataset([10.0], [0.7])).iloc[0]  # one seed: its block error
+    one = HA.points(_replica_dataset([10.0], [0.7])).iloc[0]  # one seed: its block error
     assert one["kappa_err"] == pytest.approx(0.7) and one["n_seeds"] == 1
 
 
@@ -91,7 +92,7 @@ def test_mean_over_eq5_error_is_the_noise_not_eq5s_shape():
     means, errs = [], []
     for _ in range(400):
         pts = pd.DataFrame({"kappa": shape + rng.normal(0, err), "kappa_err": err, "kappa_eq5": np.ones(7)})
-        m = H.mean_over_eq5(pts)
+        m = HA.mean_over_eq5(pts)
         means.append(m["mean"])
         errs.append(m["err"])
         assert m["points"] == 7 and m["scatter_err"] > 2 * m["err"]  # the shape dominates the scatter
@@ -175,7 +176,7 @@ def test_sweep_makes_helfand_runs_only_when_configured():
     import copy
     import os
 
-    from granular.analysis import config_check, configs, sweep
+    from granular.workflow import config_check, configs, sweep
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/unit/ -> repo
     c = configs.load(os.path.join(root, "config", "config.yaml"))  # with the schema's defaults
     h = c["helfand"]

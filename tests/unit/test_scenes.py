@@ -274,7 +274,7 @@ def test_smooth_window_removes_layer_aliasing():
 
 
 def test_jackknife_error_of_a_mean_is_the_standard_error():
-    from granular.analysis.wallfit import jackknife_error
+    from granular.estimators.wallfit import jackknife_error
 
     x = np.random.default_rng(4).normal(size=20)
     loo = [(x.sum() - xi) / 19 for xi in x]
@@ -294,7 +294,7 @@ def _script(name):
 def test_one_kappa_for_one_run_in_scene_figures_tables_and_report(tmp_path, capsys):
     """The thermal-wall kappa of one run is the same number wherever it is shown: the scene's own
     record, the wall fits of scripts/fit_kappa.py, Fig. 3's legend, Fig. 4's points, the kappa
-    table and the validation report (one estimator, granular.analysis.wallfit.wall_kappa)."""
+    table and the validation report (one estimator, granular.estimators.wallfit.wall_kappa)."""
     import re
 
     from granular.analysis import collect, tables, validation

@@ -155,7 +155,7 @@ def test_comoving_profile_of_an_oscillating_step_is_sharper_than_the_laboratory_
     for k in range(1, n + 1):
         slab.place(float(k), 100.0 + disp[k], vel[k])
         sc.sample(slab, m, k)
-    from granular.scenes.stats import split_blocks
+    from granular.estimators.blocks import split_blocks
     v, _ = sc.finish(slab, m, split_blocks(n, 8))
     lab = osc.top_widths(v["y_edges"][1], v["n_block"][1])
     co = osc.top_widths(osc._edges_from_centres(v["y_co"][1]), v["n_co_block"][1])

@@ -178,7 +178,7 @@ def main(argv=None) -> int:
             f"-> budget.collisions_per_cpu_second: {float(f'{slowest:.2g}'):.2g} (the MD rules' runtime request)"
         )
     if args.configfile and rates:
-        from granular.analysis import configs, sweep
+        from granular.workflow import configs, sweep
 
         config = configs.load(str(args.configfile))  # with its extends: chain
         for scene in sweep.PATTERNS:

@@ -10,7 +10,7 @@ min_version("9.0")
 
 # the package is installed editable (pip install -e .); the source tree works as well
 sys.path.insert(0, os.path.join(workflow.basedir, "scripts"))
-from granular.analysis import config_check, configs, sweep  # noqa: E402
+from granular.workflow import config_check, configs, sweep  # noqa: E402
 
 # a config may state only what differs from another (extends: config.yaml; docs/workflow.md)
 try:

@@ -1,5 +1,5 @@
 # The MD runs and the datasets that collect them: one rule per entry of the tables below, so
-# a new run kind (a file pattern in granular.analysis.sweep.PATTERNS) or a new scene's dataset
+# a new run kind (a file pattern in granular.workflow.sweep.PATTERNS) or a new scene's dataset
 # is one entry. Rule names: run_<kind>, collect_<scene>.
 
 #: run kind -> Snakemake priority (the longest runs start first, so two cores stay busy to the end:

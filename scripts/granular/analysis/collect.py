@@ -9,7 +9,7 @@ heights or bin counts; shorter profiles are padded with NaN), per-block raw data
 ``(run, block)`` and ``(run, block, bin)`` (padded likewise).
 
 A point of a sweep is a (nu, g) pair; several seeds of one point are
-replicas. Combining them is ``granular.analysis.replicas``' job, so the
+replicas. Combining them is ``granular.analysis.combine``' job, so the
 dataset keeps every run.
 """
 from __future__ import annotations

@@ -15,7 +15,7 @@ import xarray as xr
 
 from .. import closures
 from ..ecmc import canonical_from_md
-from .replicas import combine, scatter_summary
+from ..estimators.replicas import combine, scatter_summary
 
 #: agreement the comparison asks of the two algorithms (and of either with a reference): 0.2% of Z,
 #: the issue's target for the hard-disk references, or 3 combined standard errors where those are larger

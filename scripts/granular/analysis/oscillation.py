@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.special import digamma, erfc
 
-from ..scenes.stats import block_mean
+from ..estimators.blocks import block_mean
 from ..closures import NU_C
 
 

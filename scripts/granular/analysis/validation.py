@@ -14,9 +14,12 @@ import pandas as pd
 from .. import closures
 from ..closures import NU_C
 from ..cluster import cluster_summary, profile_summary
-from . import kappa_fit, wallfit
-from .linefit import line_fit
-from .replicas import chi2_ratio_interval, combine_points, scatter_summary
+from ..estimators import wallfit
+from ..estimators.linefit import line_fit
+from ..estimators.replicas import chi2_ratio_interval, scatter_summary
+from . import kappa_fit
+from .combine import combine_points
+from .wallfit import wall_kappa_of_run
 from .runio import open_run
 
 
@@ -162,7 +165,7 @@ def _profile(ds):
 
 def conduction_fit(ds, window, skip):
     """kappa at each wall of one conduction run file: the one estimator, ``wallfit.wall_kappa``."""
-    return wallfit.wall_kappa_of_run(ds, window=window, skip=skip)
+    return wall_kappa_of_run(ds, window=window, skip=skip)
 
 
 def conduction_check(runs, window=0.25, skip=2.0):

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.kappa_fit import eq5_form
-from ..analysis.replicas import combine_points
+from ..analysis.combine import combine_points
 from ..closures import NU_C
 from . import style
 

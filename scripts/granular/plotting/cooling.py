@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..analysis.replicas import combine_points
+from ..analysis.combine import combine_points
 from ..closures import NU_C
 from . import style
 

@@ -8,7 +8,7 @@ given, g follows the paper's rule, hydrostatic balance for a linear T profile at
 uniform density: g = Z(nu) (T_hot - T_cold) / (m H), H = Ly.
 
 The scene records the raw data per block (T^1.5 profile, each wall's heat flux, the
-bulk area fraction); kappa at each wall is ``granular.analysis.wallfit.wall_kappa`` on
+bulk area fraction); kappa at each wall is ``granular.estimators.wallfit.wall_kappa`` on
 them (the one estimator Figs. 3-4, the tables and the validation report use too), at the
 run's ``fit_window`` and ``fit_skip``.
 """
@@ -17,10 +17,12 @@ import numpy as np
 from .. import closures
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import triangular
-from ..analysis import wallfit
+from ..estimators import wallfit
+from ..estimators.blocks import block_mean, rate_per_block
+from ..estimators.linefit import line
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import add_scalar, block_mean, linear_fit, rate_per_block
+from .variables import add_scalar
 
 
 def gravity_rule(nu, T_hot, T_cold, H):
@@ -140,7 +142,7 @@ class HeatConduction(Scene):
         fit_t = (kap["intercept_top"], kap["slope_top"])
         # the linear trend of n(y) misses the U shape that constant g and a linear T^1.5 give
         bulk = (y >= p["fit_skip"]) & (y <= H - p["fit_skip"])
-        a0, b0 = linear_fit(y[bulk], n_mean[bulk])
+        a0, b0 = line(y[bulk], n_mean[bulk])
         n_bulk = n_mean[bulk].mean()
         smooth = smooth_blk.mean(axis=0)
         inner = smooth[interior]

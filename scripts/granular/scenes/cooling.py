@@ -12,7 +12,8 @@ import numpy as np
 from ..engine import HardDiskSystem
 from ..engine.initial import thermal_velocities
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import add_scalar, block_mean
+from ..estimators.blocks import block_mean
+from .variables import add_scalar
 
 T_UNIT = "m d^2 / tau^2"
 

@@ -40,7 +40,8 @@ import numpy as np
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import square_in_box, thermal_velocities, triangular
 from .base import Scene, check_area_fraction, check_positive, ParameterError
-from .stats import add_scalar, block_mean, blocking_analysis, plateau_test, rate_error, rate_per_block
+from ..estimators.blocks import block_mean, blocking_analysis, plateau_test, rate_error, rate_per_block
+from .variables import add_scalar
 
 T_UNIT = "m d^2 / tau^2"
 BOUNDARIES = ("periodic", "walls")

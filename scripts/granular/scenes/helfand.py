@@ -4,7 +4,7 @@ The engine accumulates the energy's Einstein-Helfand moment G (kinetic transport
 the energy carried across the contact at every collision, minimum-image separations;
 ``HardDiskSystem(moments=True)``). The scene samples its kinetic and collisional parts on
 both axes at a fixed spacing; kappa is the slope of the mean-squared increment of G in a
-lag window given in collision times (``granular.analysis.helfand``: fit MSD = 2 A T^2 kappa
+lag window given in collision times (``granular.estimators.helfand``: fit MSD = 2 A T^2 kappa
 (tau - tau0)), reported as kappa / sqrt(T) to compare with Eq. (5). Total momentum is
 zero (``thermal_velocities``), so the energy current is the heat current. No gravity,
 no walls, no temperature gradient: what this kappa lacks against the thermal-wall one
@@ -12,7 +12,7 @@ is the wall layers and gravity; the box size enters only through the periodic im
 """
 import numpy as np
 
-from ..analysis import helfand as H
+from ..estimators import helfand as H
 from ..engine import HardDiskSystem
 from ..engine.initial import thermal_velocities
 from .base import ParameterError, Scene, check_area_fraction, check_positive

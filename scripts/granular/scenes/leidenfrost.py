@@ -34,7 +34,7 @@ from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import NU_C, fill_box, thermal_velocities
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import block_mean, split_blocks
+from ..estimators.blocks import block_mean, split_blocks
 from .runner import EQUILIBRATION_CHUNKS
 from .wall_feedback import INITIAL_RATIO, WallFeedback
 

@@ -8,7 +8,7 @@ definition T = (m/2)<|v - u|^2> asks, without the 1/c bias of the plain mean.
 import numba as nb
 import numpy as np
 
-from .stats import block_mean
+from ..estimators.blocks import block_mean
 
 FIELDS = ("count", "sum_vx", "sum_vy", "sum_v2")
 

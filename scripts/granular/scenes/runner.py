@@ -265,5 +265,5 @@ def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress
 
 
 def _blocks(n, nb):
-    from .stats import split_blocks
+    from ..estimators.blocks import split_blocks
     return split_blocks(n, nb)

@@ -1,10 +1,9 @@
 """Replicas (seeds) of one sweep point: combined into one value with an error bar, and their
 scatter tested against the errors the runs claim (the one home of both for the analysis, the
-validation report and benchmarks/kappa_replicas.py)."""
+validation report and the benchmarks; numpy and scipy only)."""
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 
 def _finite(values, errors):
@@ -79,21 +78,3 @@ def scatter_summary(values, claimed_errors, average="mean"):
         claimed = float(np.nanmean(e))
     return dict(mean=mean, err=scatter / np.sqrt(n), n=n, scatter=scatter, claimed=claimed,
                 ratio=scatter / claimed if claimed and np.isfinite(claimed) else np.nan)
-
-
-def combine_points(df, value, error, keys=("nu", "g")):
-    """Group a per-run frame by ``keys`` and combine the seeds of each group.
-
-    Returns a frame with the keys, ``value``, ``error``, ``n_replicas`` and the
-    summed ``collisions`` and ``cpu_seconds`` when present.
-    """
-    rows = []
-    for key, grp in df.groupby(list(keys), sort=True):
-        mean, err, n = combine(grp[value], grp[error])
-        row = dict(zip(keys, key if isinstance(key, tuple) else (key,)))
-        row.update({value: mean, error: err, "n_replicas": n})
-        for extra in ("collisions", "cpu_seconds"):
-            if extra in grp:
-                row[extra] = float(grp[extra].sum())
-        rows.append(row)
-    return pd.DataFrame(rows)

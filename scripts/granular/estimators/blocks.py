@@ -1,4 +1,5 @@
-"""Block statistics and small fits used by the scenes' measurements."""
+"""Block statistics of a run's measurement: block means and their errors, rates of cumulative
+counters, the blocking analysis and the increment-variance error of a rate (numpy and scipy only)."""
 import numpy as np
 
 
@@ -17,30 +18,12 @@ def block_mean(values):
     return mean, v.std(axis=0, ddof=1) / np.sqrt(nb)
 
 
-def add_scalar(variables, name, per_block, units, long_name):
-    """Put the block mean of ``per_block`` and its standard error into ``variables`` as Q and Q_err."""
-    mean, err = block_mean(per_block)
-    variables[name] = ((), float(mean), dict(units=units, long_name=long_name))
-    variables[name + "_err"] = ((), float(err), dict(units=units, long_name="standard error of " + long_name))
-    return mean, err
-
-
 def split_blocks(n_samples, n_blocks):
     """Index ranges [start, stop) of n_blocks consecutive equal blocks of samples."""
     if n_blocks < 1 or n_samples < n_blocks:
         raise ValueError(f"cannot split {n_samples} samples into {n_blocks} blocks")
     edges = np.linspace(0, n_samples, n_blocks + 1).round().astype(int)
     return list(zip(edges[:-1], edges[1:]))
-
-
-def linear_fit(x, y):
-    """Least-squares line y = a + b x; returns (a, b)."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    xm, ym = x.mean(), y.mean()
-    sxx = np.sum((x - xm) ** 2)
-    b = np.sum((x - xm) * (y - ym)) / sxx
-    return ym - b * xm, b
 
 
 def rate_per_block(times, cumulative, blocks, per=1.0):

@@ -1,8 +1,8 @@
-"""Least-squares straight lines: the one line fit of the analysis.
+"""Least-squares straight lines: the one line fit of the scenes and the analysis.
 
 Both functions solve the same weighted problem with the same centred sums (x and y about
 their weighted means, which keeps the slope accurate when the abscissae are far from 0, as
-heights in a tall box are): :func:`line_fit` returns the line alone (the kappa estimator's
+heights in a tall box are): :func:`line` is the plain unweighted line, :func:`line_fit` returns the line alone (the kappa estimator's
 inner loop, called once per jackknife subsample), :func:`weighted_linear_fit` adds the
 standard errors, covariance and chi-squared.
 """
@@ -39,6 +39,14 @@ def line_fit(y, T15, mask, weights=None, min_bins=3):
         raise FitWindowError(f"a linear fit needs at least {max(min_bins, 2)} finite bins, got {int(mask.sum())}")
     a, b, xm, _ = _centred_line(y[mask], T15[mask], w[mask])
     return a, b, xm
+
+
+def line(x, y):
+    """Unweighted least-squares line through (x, y): (intercept, slope)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    a, b, _, _ = _centred_line(x, y, np.ones_like(x))
+    return a, b
 
 
 def weighted_linear_fit(x, y, yerr=None):
