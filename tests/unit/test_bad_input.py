@@ -204,6 +204,50 @@ def test_corrupt_checkpoint_is_set_aside_and_the_run_starts_afresh(tmp_path, cap
     assert os.path.exists(ckpt + ".corrupt.1")
 
 
+def _relaid(checkpoint, layout):
+    """A checkpoint's bytes with its engine state in another layout: an older engine's (the kinematics as
+    one array per column, its options stored), one with a key this engine does not know, or one whose
+    grid of cells is not that of the scene's box."""
+    import io
+
+    with np.load(io.BytesIO(checkpoint)) as z:
+        arrays = {k: z[k] for k in z.files}
+    if layout == "columns":
+        kin = arrays.pop("sys__kin")
+        for c, name in enumerate(("x", "y", "vx", "vy", "tl", "cx0", "cy0", "sh")):
+            arrays["sys__" + name] = kin[:, c].copy()
+        arrays["sys__sort_every"] = np.array(200.0)
+    elif layout == "unknown key":
+        arrays["sys__round_shell"] = np.array(True)
+    else:
+        arrays["sys__cell_n"] = arrays["sys__cell_n"][:-1]
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    return buf.getvalue()
+
+
+LAYOUT = "cannot be read (ValueError: not a checkpoint of this engine's layout"
+
+
+@pytest.mark.parametrize("layout, why", [("columns", LAYOUT), ("unknown key", LAYOUT),
+                                         ("grid", "cannot be restored (ValueError: checkpoint array cell_n")])
+def test_checkpoint_of_another_layout_is_set_aside_and_the_run_starts_afresh(tmp_path, capsys, layout, why):
+    params = dict(nu=0.7, N=100, **SHORT)
+    content = _relaid(_checkpoint(tmp_path, **params), layout)
+    out = str(tmp_path / "run.nc")
+    ckpt = out + ".ckpt.npz"
+    with open(ckpt, "wb") as fh:
+        fh.write(content)
+    capsys.readouterr()
+    ds = runner.run_scene(make_scene("eos", **params), out=out, progress=False)
+    err = capsys.readouterr().err
+    assert f"checkpoint {ckpt} {why}" in err and f"moved it to {ckpt}.corrupt" in err
+    with open(ckpt + ".corrupt", "rb") as fh:
+        assert fh.read() == content
+    ref = runner.run_scene(make_scene("eos", **params), progress=False)
+    np.testing.assert_array_equal(ds["pressure"].values, ref["pressure"].values)
+
+
 def test_checkpoint_of_other_parameters_is_named_and_kept(tmp_path, capsys):
     good = _checkpoint(tmp_path, nu=0.7, N=100, **SHORT)
     out = str(tmp_path / "run.nc")

@@ -168,12 +168,14 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
     # arrays: the same walls, gravity and renumberings, the same bits; a checkpoint resumes into a block
     from granular.engine import system as S
 
+    monkeypatch.setattr(S, "REORDER_EVERY", 20)
+
     def run(min_bytes):
         monkeypatch.setattr(S, "ARENA_MIN_BYTES", min_bytes)
         lat = triangular(400, 0.6, walls_along="y")
         v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
         b = Boundaries(y_low="thermal", y_high="elastic", T_y_low=2.0)
-        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, g=0.05, r=0.97, seed=4, sort_every=20.0)
+        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, g=0.05, r=0.97, seed=4)
         s.advance_collisions(30 * s.N)
         s = HardDiskSystem.from_state_dict(s.state_dict(), s.Lx, s.Ly, s.boundaries, s.g, s.r, s.tc, s.seed)
         s.advance_collisions(30 * s.N)
@@ -249,32 +251,43 @@ def test_prefetch_is_emitted_and_changes_no_value():
         nb.njit(lambda c: prefetch(c, 0))(np.zeros((2, 2, 2)))
 
 
-def test_state_dict_roundtrip_is_bit_identical():
+def test_state_dict_roundtrip_is_bit_identical(monkeypatch):
+    # a renumbering (every 40 collisions per particle here) falls in the resumed span: the resumed
+    # run renumbers where the uninterrupted one does
+    from granular.engine import system as S
+
+    monkeypatch.setattr(S, "REORDER_EVERY", 40)
     s1 = periodic_system(0.7, 400, r=0.99)
     s1.advance_collisions(20 * s1.N)
     d = s1.state_dict()
+    assert sorted(d) == sorted(S.CHECKPOINT_KEYS)
     s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
     s1.advance_collisions(30 * s1.N)
     s2.advance_collisions(30 * s2.N)
-    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vx, s2.vx)
+    assert s1.ctr[K.C_LAST_REORDER] > 20 * s1.N
+    assert np.array_equal(s1.kin, s2.kin) and np.array_equal(s1.acc, s2.acc) and np.array_equal(s1.rng, s2.rng)
     assert s1.time == s2.time
 
 
-def test_a_checkpoint_with_the_binary_event_tree_resumes_bit_for_bit():
-    """Checkpoints written before the 8-ary tree hold a binary tree of 2P nodes (leaves at P) and
-    int8 event kinds; the tree is rebuilt from those leaves and the run goes on as it would have."""
-    s1 = periodic_system(0.7, 300, r=0.99)
-    s1.advance_collisions(20 * s1.N)
-    d = s1.state_dict()
-    P = 1 << (s1.N - 1).bit_length()
-    old_tree = np.full(2 * P, np.inf)
-    old_tree[P:P + s1.N] = d.pop("ev_time")
-    d["tree_t"], d["tree_i"] = old_tree, np.zeros(2 * P, np.int32)
-    d["ev_kind"], d["ev_dir"] = d["ev_kind"].astype(np.int8), d["ev_dir"].astype(np.int8)
-    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
-    s1.advance_collisions(30 * s1.N)
-    s2.advance_collisions(30 * s2.N)
-    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
+def test_a_checkpoint_of_another_layout_is_refused():
+    # a key missing or unknown (another engine's layout), or an array that does not fit the box or
+    # the parameters given: ValueError naming it, before any state is built
+    s = periodic_system(0.7, 200)
+    s.advance_collisions(5 * s.N)
+    args = (s.Lx, s.Ly, s.boundaries, s.g, s.r, s.tc, s.seed)
+    d = s.state_dict()
+    with pytest.raises(ValueError, match="layout.*no kin"):
+        HardDiskSystem.from_state_dict({k: v for k, v in d.items() if k != "kin"}, *args)
+    with pytest.raises(ValueError, match="layout.*unknown round_shell"):
+        HardDiskSystem.from_state_dict(dict(d, round_shell=np.array(True)), *args)
+    with pytest.raises(ValueError, match="cell_n"):  # another box: another grid
+        HardDiskSystem.from_state_dict(d, s.Lx + 3.0, *args[1:])
+    with pytest.raises(ValueError, match="tlast"):  # written without the TC model
+        HardDiskSystem.from_state_dict(d, *args[:5], 1e-3, s.seed)
+    with pytest.raises(ValueError, match="evr: int64"):
+        HardDiskSystem.from_state_dict(dict(d, evr=d["evr"].astype(np.int64)), *args)
+    with pytest.raises(ValueError, match="kin"):
+        HardDiskSystem.from_state_dict(dict(d, kin=d["kin"][:, :4]), *args)
 
 
 def test_event_tree_finds_the_earliest_event_and_the_lowest_index_among_ties():
@@ -311,77 +324,9 @@ def test_event_tree_finds_the_earliest_event_and_the_lowest_index_among_ties():
         assert np.array_equal(built, tr.tree_t)  # every node, not only the root
 
 
-def test_state_dict_keeps_the_renumbering_interval_and_shell_choice():
-    # a non-default sort_every renumbers within the resumed span (at 50 collisions per particle),
-    # the default (200) would not: a resumed run that lost the option leaves the uninterrupted one
-    lat = triangular(400, 0.7)
-    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(2))
-    s1 = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, r=0.99, seed=2, sort_every=50.0, adaptive_shell=False)
-    s1.advance_collisions(20 * s1.N)
-    d = s1.state_dict()
-    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
-    assert s2.sort_every == 50.0 and s2.adaptive_shell is False
-    for s in (s1, s2):
-        s.advance_collisions(30 * s.N)
-        s.advance_collisions(30 * s.N)
-    assert s1.ctr[K.C_LAST_REORDER] > 20 * s1.N  # a renumbering happened after the checkpoint
-    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vx, s2.vx) and np.array_equal(s1.acc, s2.acc)
-    assert s1.time == s2.time
-
-
-def test_state_dict_without_the_options_restores_the_defaults():
-    # a checkpoint written before the options were stored: the defaults, as its run had them
-    from granular.engine.system import REORDER_EVERY
-
-    lat = triangular(200, 0.7)
-    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
-    s1 = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=1, round_shell=False)
-    s1.advance_collisions(5 * s1.N)
-    d = {k: v for k, v in s1.state_dict().items() if k not in ("sort_every", "adaptive_shell", "history_shell",
-                                                                 "cnt_rb", "round_shell", "exact_square_lists")}
-    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
-    assert s2.sort_every == REORDER_EVERY and s2.adaptive_shell is True
-    # the engine that wrote such a checkpoint had no history shells and square shells listed by their
-    # circumscribed circles: it goes on so
-    assert s2.history_shell is False and s2.round_shell is False and s2.exact_square_lists is False
-    s2.advance_collisions(5 * s2.N)
-
-
-def test_a_checkpoint_with_square_shells_resumes_bit_for_bit():
-    """A checkpoint without the shell shape was written with square shells (their cell grid and
-    lists); it goes on with them, exactly as the run that wrote it would have."""
-    lat = triangular(400, 0.7)
-    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(6))
-    s1 = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=6, round_shell=False)
-    s1.advance_collisions(20 * s1.N)
-    d = {k: v for k, v in s1.state_dict().items() if k != "round_shell"}
-    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
-    assert s2.round_shell is False and s2.ncx == s1.ncx
-    s1.advance_collisions(30 * s1.N)
-    s2.advance_collisions(30 * s2.N)
-    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
-
-
-def test_a_checkpoint_with_circle_lists_resumes_bit_for_bit():
-    """A checkpoint without the list rule was written when square shells listed the pairs within
-    their circumscribed circle; it goes on with that rule, exactly as the run that wrote it would have."""
-    Lx, Ly, N = 16.0, 40.0, 300
-    pos = fill_box(N, Lx, Ly)
-    v = thermal_velocities(N, 1.0, np.random.default_rng(4))
-    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
-    s1 = HardDiskSystem(pos, v, Lx, Ly, b, g=0.3, r=0.9, seed=4, exact_square_lists=False)
-    s1.advance_collisions(20 * s1.N)
-    d = {k: v for k, v in s1.state_dict().items() if k != "exact_square_lists"}
-    s2 = HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc, s1.seed)
-    assert s2.exact_square_lists is False
-    s1.advance_collisions(30 * s1.N)
-    s2.advance_collisions(30 * s2.N)
-    assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
-
-
 def test_round_exit_time_is_the_root_on_the_circle():
     # straight motion from inside a circle of radius s leaves it where |p + v t| = s, both for motion
-    # towards the rim (b > 0) and away from it (b < 0); outside (round-off, a square checkpoint): now
+    # towards the rim (b > 0) and away from it (b < 0); outside (round-off at the rim): now
     import numba as nb
 
     exit_time = nb.njit(lambda px, py, vx, vy, s: K.round_exit(px, py, vx, vy, s))
@@ -400,68 +345,71 @@ def test_round_exit_time_is_the_root_on_the_circle():
 
 
 @pytest.mark.parametrize("nu", [0.70, 0.85])
-def test_round_and_square_shells_keep_exact_lists(nu):
-    # round shells (straight flights): the lists hold exactly the pairs with |c_i - c_j| < 1 + s_i + s_j.
-    # A round shell of radius s lies inside the square of half-width s and its widest history shell
-    # has the list radius of the square's widest, so in a fluid (nu = 0.70) its lists are no longer
-    # than the square's listed by their circumscribed circles, and its rebuilds fewer; in a solid
-    # (nu = 0.85, from the lattice) no particle leaves its shell
-    out = {}
-    for rnd in (False, True):
-        lat = triangular(500, nu)
-        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(9))
-        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=9, round_shell=rnd, exact_square_lists=False)
+def test_round_shells_keep_exact_lists(nu):
+    # straight flights: the lists hold exactly the pairs with |c_i - c_j| < 1 + s_i + s_j and no disk
+    # leaves its disk-shaped shell, in a fluid whose history shells widen (nu = 0.70) and in a solid
+    lat = triangular(500, nu)
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(9))
+    s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=9)
+    assert s.shell_k == 1.0
+    for _ in range(4):
         s.advance_collisions(40 * s.N)
-        k0, c0 = s.counters()["list_rebuilds"], s.pair_collisions
-        for _ in range(3):
-            s.advance_collisions(40 * s.N)
-            missing, extra, asym, beyond = _list_errors(s)
-            assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
-        assert min_pair_distance(s) > 1.0 - 1e-9
-        out[rnd] = (float(s.nl_n.mean()), (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0))
-    assert out[True][0] <= out[False][0]
-    if nu == 0.70:
-        assert out[True][1] < 0.9 * out[False][1]
+        missing, extra, asym, beyond = _list_errors(s)
+        assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
+    assert min_pair_distance(s) > 1.0 - 1e-9
 
 
-def test_history_shells_widen_in_a_fluid_and_keep_lists_exact():
+def _without_history_shells(monkeypatch):
+    """The widest history shell at the base width: the rebuild history then never widens a shell."""
+    from granular.engine import system as S
+
+    monkeypatch.setattr(S, "SHELL_HISTORY_MAX", 0.0)
+
+
+def test_history_shells_widen_in_a_fluid_and_keep_lists_exact(monkeypatch):
     # nu = 0.70 fluid: particles leave a base shell every few collisions, so the rebuild history
-    # widens their shells (up to SHELL_HISTORY_MAX), which halves the rebuilds; the lists stay exact.
-    # Square shells, so that without the history every shell keeps the base width (round ones are
-    # sized by the density rule for the same list length with a wider s, which a fluctuation reaches)
-    from granular.engine.system import SHELL_HISTORY_MAX
-
+    # widens their shells in steps of 1.25x (up to the widest history shell), which cuts the rebuilds
+    # to about a quarter (0.26-0.29 in four runs); the lists stay exact. The density rule alone gives
+    # this fluid the base shell, or one a few per cent wider where it fluctuates
     rebuilds, widths = {}, {}
     for on in (False, True):
-        lat = triangular(900, 0.70)
-        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(3))
-        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=3, history_shell=on, round_shell=False)
+        with monkeypatch.context() as m:
+            if not on:
+                _without_history_shells(m)
+            lat = triangular(400, 0.70)
+            v = thermal_velocities(lat.N, 1.0, np.random.default_rng(3))
+            s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=3)
         s.advance_collisions(40 * s.N)
         k0 = s.counters()["list_rebuilds"]
         c0 = s.pair_collisions
-        for _ in range(3):
-            s.advance_collisions(70 * s.N)  # crosses a renumbering (every 200 collisions per particle)
+        for _ in range(2):
+            s.advance_collisions(40 * s.N)
             missing, extra, asym, beyond = _list_errors(s)
             assert missing == 0 and extra == 0 and asym == 0
             assert beyond <= 1e-9
         rebuilds[on] = (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0)
-        widths[on] = s.sh.copy()
+        widths[on] = (s.sh.copy(), s.prm[K.P_HIST_SHELL_MAX])
         assert min_pair_distance(s) > 1.0 - 1e-9
-    assert np.all(widths[False] == s.shell)
-    assert np.mean(widths[True] > s.shell) > 0.8 and widths[True].max() <= SHELL_HISTORY_MAX + 1e-12
-    assert rebuilds[True] < 0.6 * rebuilds[False]
+    step = 1.25 * s.shell - 1e-12
+    assert np.mean(widths[False][0] >= step) < 0.01 and widths[False][1] == s.shell
+    assert np.mean(widths[True][0] >= step) > 0.9 and widths[True][0].max() <= widths[True][1] + 1e-12
+    assert rebuilds[True] < 0.5 * rebuilds[False]
 
 
-def test_history_shells_leave_a_solid_at_the_base_shell():
+def test_history_shells_leave_a_solid_at_the_base_shell(monkeypatch):
     # nu = 0.90 solid: a particle rattles in its cage and never leaves its shell, so the history
     # gives it no reason to widen, and the trajectory is the one without history shells, bit for bit
     def run(on):
-        lat = triangular(600, 0.90)
-        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
-        s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=4, history_shell=on)
+        with monkeypatch.context() as m:
+            if not on:
+                _without_history_shells(m)
+            lat = triangular(600, 0.90)
+            v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
+            s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=4)
         s.advance_collisions(250 * s.N)
         return s
     a, b = run(False), run(True)
+    assert b.prm[K.P_HIST_SHELL_MAX] > b.shell and a.prm[K.P_HIST_SHELL_MAX] == a.shell
     assert np.all(b.sh == b.shell)
     assert np.array_equal(a.x, b.x) and np.array_equal(a.vy, b.vy)
 
@@ -576,20 +524,19 @@ def _list_errors(s):
     """Pairs the lists must hold but miss, pairs they hold but need not, asymmetric entries, and the
     largest excursion of a particle beyond its shell (the disk of radius s_i or the square of
     half-width s_i). A pair must be listed if its shells can bring it into contact: round shells
-    |c_i - c_j| < 1 + s_i + s_j; square ones c_j - c_i within one diameter of the square of
-    half-width s_i + s_j (with ``exact_square_lists`` off: its circumscribed circle)."""
+    |c_i - c_j| < 1 + s_i + s_j; square ones (under gravity) c_j - c_i within one diameter of the
+    square of half-width s_i + s_j."""
     dx = s.cx0[:, None] - s.cx0[None, :]
     dy = s.cy0[:, None] - s.cy0[None, :]
     if s.boundaries.periodic_x:
         dx -= s.Lx * np.round(dx / s.Lx)
     if s.boundaries.periodic_y:
         dy -= s.Ly * np.round(dy / s.Ly)
-    k = s.shell_k
     S = s.sh[:, None] + s.sh[None, :]
-    if k != 1.0 and s.exact_square_lists:
+    if s.gravity_on:
         need = np.maximum(np.abs(dx) - S, 0.0) ** 2 + np.maximum(np.abs(dy) - S, 0.0) ** 2 < 1.0
     else:
-        need = dx * dx + dy * dy < (1.0 + k * S) ** 2
+        need = dx * dx + dy * dy < (1.0 + S) ** 2
     np.fill_diagonal(need, False)
     have = np.zeros_like(need)
     for i in range(s.N):
@@ -600,7 +547,7 @@ def _list_errors(s):
     ey = s.y - s.prm[K.P_FRAME_D] - s.cy0  # list centres are kept in the shell frame (settled: at local time 0)
     if s.boundaries.periodic_y:
         ey -= s.Ly * np.round(ey / s.Ly)
-    out = (np.hypot(ex, ey) if k == 1.0 else np.maximum(np.abs(ex), np.abs(ey))) - s.sh
+    out = (np.maximum(np.abs(ex), np.abs(ey)) if s.gravity_on else np.hypot(ex, ey)) - s.sh
     return int((need & ~have).sum()), int((have & ~need).sum()), int((have != have.T).sum()), float(out.max())
 
 
@@ -621,53 +568,6 @@ def test_per_particle_shells_keep_exact_lists_in_a_gas_over_a_cluster():
     assert max(widths) > 3.0 * s.shell  # the test did exercise wide shells ...
     assert s.sh.min() == s.shell  # ... next to base ones
     assert min_pair_distance(s) > 1.0 - 1e-9
-
-
-def _gas_over_layer(N, g, r, seed, Lx=20.0, Ly=60.0):
-    """Positions and velocities of a gas over a dense layer under gravity (thermal floor, elastic
-    lid), 40 collisions per particle from a packed start, and a maker of systems from that state."""
-    b = Boundaries(x_low="periodic", x_high="periodic", y_low="thermal", y_high="elastic", T_y_low=1.0)
-    v = thermal_velocities(N, 1.0, np.random.default_rng(seed))
-    base = HardDiskSystem(fill_box(N, Lx, Ly), v, Lx, Ly, b, g=g, r=r, seed=seed)
-    base.advance_collisions(40 * base.N)
-    p, u = base.positions_now.copy(), base.velocities_now.copy()
-    p[:, 0] %= Lx
-    return lambda **options: HardDiskSystem(p, u, Lx, Ly, b, g=g, r=r, seed=seed, **options)
-
-
-def test_exact_square_lists_are_the_circles_lists_without_the_pairs_that_cannot_meet():
-    # the same state with both list rules: the rounded-square lists are a subset of the circle's,
-    # shorter, and miss exactly the pairs whose squares are more than a diameter apart
-    from_state = _gas_over_layer(400, 0.3, 0.9, 12)
-    lists = {}
-    for exact in (False, True):
-        s = from_state(exact_square_lists=exact)
-        missing, extra, asym, beyond = _list_errors(s)
-        assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
-        lists[exact] = {(i, j) for i in range(s.N) for j in s.nl[i, :s.nl_n[i]]}
-        s.advance_collisions(30 * s.N)
-        missing, extra, asym, beyond = _list_errors(s)
-        assert missing == 0 and extra == 0 and asym == 0 and beyond <= 1e-9
-        assert min_pair_distance(s) > 1.0 - 1e-9
-    assert lists[True] < lists[False]  # a proper subset
-
-
-def test_exact_square_lists_find_the_same_collisions():
-    # the pairs the shorter lists leave out cannot collide, so from the same state both list rules
-    # give the same trajectory up to round-off (a pair time computed anew at a rebuild may differ in
-    # the last bit), which chaos amplifies only slowly: a collision missed or added would move the
-    # disks by O(0.1) at once. Gas over a dense layer under gravity, rebuilds every few collisions
-    N, Lx = 300, 20.0
-    from_state = _gas_over_layer(N, 0.1, 0.95, 13, Lx=Lx)
-    runs = []
-    for exact in (False, True):
-        s = from_state(exact_square_lists=exact)
-        s.advance_collisions(3 * s.N)
-        runs.append((s.positions_now.copy(), s.velocities_now.copy(), s.counters()))
-    assert runs[0][2]["list_rebuilds"] > 0.2 * 3 * N  # the lists were rebuilt often
-    dx = runs[1][0] - runs[0][0]
-    dx[:, 0] -= Lx * np.round(dx[:, 0] / Lx)
-    assert np.abs(dx).max() < 1e-8 and np.abs(runs[1][1] - runs[0][1]).max() < 1e-8
 
 
 def _flying_layer(seed, comoving, lift=0.4):
@@ -739,11 +639,6 @@ def test_a_checkpoint_with_a_moving_shell_frame_resumes_bit_for_bit(monkeypatch)
     s1.advance_collisions(10 * s1.N)
     s2.advance_collisions(10 * s2.N)
     assert np.array_equal(s1.x, s2.x) and np.array_equal(s1.vy, s2.vy) and s1.time == s2.time
-    # a checkpoint written before the option: no frame
-    d = {k: v for k, v in s1.state_dict().items() if k not in ("comoving_shells", "frame_d", "frame_w", "frame_collisions")}
-    d = dict(d, cell_n=np.zeros(s1.ncx * (s1.ncy - 2 * S.FRAME_ROWS), dtype=np.int32))
-    assert HardDiskSystem.from_state_dict(d, s1.Lx, s1.Ly, s1.boundaries, s1.g, s1.r, s1.tc,
-                                          s1.seed).comoving_shells is False
 
 
 def test_comoving_shells_need_gravity():
@@ -764,9 +659,3 @@ def test_lists_stay_exact_across_renumbering_in_a_periodic_gas():
     assert s.sh.max() > 3.0 * s.shell
     assert min_pair_distance(s) > 1.0 - 1e-9
 
-
-def test_sort_every_must_be_a_nonnegative_number():
-    lat = triangular(100, 0.5)
-    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
-    with pytest.raises(ValueError, match="sort_every"):
-        HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, sort_every=-1.0)

@@ -2,21 +2,32 @@
 
 A run too big for the machine should be refused with a message naming N and
 the estimate, not die half-way with a MemoryError. The engine's arrays are
-counted exactly from ``HardDiskSystem``'s layout (per particle, the 8-ary event
-tree of about 8N/7 times, the cells of list centres over the box's area); a
+counted from the table of the state's arrays (``kernels.STATE_ARRAYS``: per
+particle and per cell of list centres over the box's area) and the 8-ary event
+tree of about 8N/7 times; a
 checkpoint copies them once more (``state_dict``), and building the initial
 state (lattice, velocities, spatial order, the overlap check's grid) needs a
 few more arrays of N. The measurement keeps one row per sample.
 """
 import os
 
-from .kernels import tree_layout
-from .system import CELL_CAPACITY, LIST_CAPACITY, SHELL_HALF_WIDTH, list_radius
+import numpy as np
 
-#: a 64-byte row of kinematics (position, velocity, clock, list centre, shell) and a 32-byte row
-#: of event bookkeeping per disk; float64 TC clocks and flight starts (only with the TC model or
-#: moments: an upper bound); int32 cells and slots; the neighbour lists
-BYTES_PER_PARTICLE = 64 + 32 + 2 * 8 + 2 * 4 + 4 * LIST_CAPACITY
+from .kernels import STATE_ARRAYS, tree_layout
+from .system import SHELL_HALF_WIDTH, list_radius
+
+
+def _bytes_per(*lengths):
+    """Bytes per entry of the state's arrays whose length is one of ``lengths`` (kernels.STATE_ARRAYS)."""
+    return sum(int(np.prod(entry)) * np.dtype(dtype).itemsize
+               for _, length, entry, dtype in STATE_ARRAYS if length in lengths)
+
+
+#: the state's arrays per disk (kinematics and event rows, neighbour list, cell and slot), the TC
+#: clocks and flight starts counted too (they exist only with the TC model or moments: an upper bound)
+BYTES_PER_PARTICLE = _bytes_per("disk", "tc", "moments")
+#: the state's arrays per cell of list centres (count, members, the bound of their shells)
+BYTES_PER_CELL = _bytes_per("cell")
 #: arrays of N alive while the initial state is built (lattice, velocities, Morton keys, argsort, copies)
 BUILD_BYTES_PER_PARTICLE = 200
 #: the overlap check's grid of unit cells (int64 head per cell)
@@ -30,7 +41,7 @@ def engine_bytes(N, area):
     tree_size = tree_layout(N)[1]
     rnl = list_radius(SHELL_HALF_WIDTH)
     cells = area / (rnl * rnl) + 3.0
-    return {"disks": float(N * BYTES_PER_PARTICLE + 8 * tree_size), "box": cells * (4 * CELL_CAPACITY + 4)}
+    return {"disks": float(N * BYTES_PER_PARTICLE + 8 * tree_size), "box": cells * BYTES_PER_CELL}
 
 
 def run_bytes(N, area, n_samples=0, bytes_per_sample=0):

@@ -25,12 +25,10 @@ invalidation by trajectory counters):
   before one of them leaves its shell (kept symmetric). A grid of cells over the list
   centres finds them. In straight flight the shell is the disk |r_i - c_i| < s_i
   (``round_exit``), and two disks can touch only if |c_i - c_j| < 1 + s_i + s_j. Under
-  gravity, or with ``P_SHELL_K`` = sqrt(2), it is the square |x_i - cx_i|, |y_i - cy_i| < s_i,
-  whose parabolic exits are quadratic roots; two disks can touch only if c_j - c_i lies within
-  one diameter of the square of half-width s_i + s_j (a rounded square; ``P_SQUARE_EXACT``),
-  which the engine once replaced by its circumscribed circle 1 + sqrt(2) (s_i + s_j), whose
-  lists are up to 15 % longer in a fluid (no longer in a dense solid). For the same list radius the disk has pi/2 times the square's area:
-  fewer rebuilds, or shorter lists for the same rebuilds.
+  gravity it is the square |x_i - cx_i|, |y_i - cy_i| < s_i, whose parabolic exits are
+  quadratic roots (a disk would need a quartic); two disks can touch only if c_j - c_i lies
+  within one diameter of the square of half-width s_i + s_j (a rounded square). For the same
+  list radius the disk has pi/2 times the square's area: fewer rebuilds, or shorter lists.
 * the shell half-width s_i is chosen at every rebuild from the density of list
   centres around c_i (``choose_shell``): the base width where it is dense, wider
   in a dilute gas, whose particles would otherwise rebuild their lists many times
@@ -93,17 +91,18 @@ N_EVR = 8
 # indices into the float parameter array ``prm``
 P_LX, P_LY, P_WX, P_WY, P_G, P_R, P_TC = 0, 1, 2, 3, 4, 5, 6
 P_TW = 7  # wall temperatures at 7..10
-P_SHELL, P_RNL2 = 11, 12  # base shell half-width s and squared list radius (1 + 2 k s)^2
-P_SHELL_MAX = 13  # largest per-particle shell half-width (= P_SHELL: every shell is the base one)
-P_LIST_TARGET = 14  # neighbours a dilute particle's shell is sized for (see ``choose_shell``)
-P_HIST_SHELL_MAX = 15  # widest shell the rebuild history may give (= P_SHELL: history rule off)
-P_HIST_FEW, P_HIST_MANY = 16, 17  # trajectory changes per rebuild below which a shell widens, above which it narrows
-P_SHELL_INUSE = 18  # an upper bound of every shell in use (it sets how far a list search looks)
-P_SHELL_K = 19  # list radius 1 + k (s_i + s_j): k = 1 for round shells (straight flights), sqrt(2) for square ones
-P_SQUARE_EXACT = 20  # 1: square shells list the pairs their squares can bring into contact (see ``link_neighbours``)
-P_FRAME_D, P_FRAME_W = 21, 22  # shell frame: vertical offset D at local time 0 and velocity W (D(t) = D + W t)
-P_GRID_Y0 = 23  # y of the cell grid's lower edge (below 0 when the grid has rows beyond the box for a moving frame)
-N_PRM = 24
+P_SHELL = 11  # base shell half-width s
+P_SHELL_MAX = 12  # largest per-particle shell half-width (= P_SHELL: every shell is the base one)
+P_LIST_TARGET = 13  # neighbours a dilute particle's shell is sized for (see ``choose_shell``)
+P_HIST_SHELL_MAX = 14  # widest shell the rebuild history may give (= P_SHELL: the box has no room for wider ones)
+P_HIST_FEW, P_HIST_MANY = 15, 16  # trajectory changes per rebuild below which a shell widens, above which it narrows
+P_SHELL_INUSE = 17  # an upper bound of every shell in use (it sets how far a list search looks)
+# k in the list radius 1 + k (s_i + s_j): 1 for round shells (straight flights), sqrt(2) for square ones,
+# whose rounded-square lists lie within that circle; it sizes the cells and the density rule's shells
+P_SHELL_K = 18
+P_FRAME_D, P_FRAME_W = 19, 20  # shell frame: vertical offset D at local time 0 and velocity W (D(t) = D + W t)
+P_GRID_Y0 = 21  # y of the cell grid's lower edge (below 0 when the grid has rows beyond the box for a moving frame)
+N_PRM = 22
 
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
 WALL_MARGIN = 1e-6
@@ -158,7 +157,7 @@ def linear_exit(pos, vel, lo, hi):
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def round_exit(px, py, vx, vy, s):
     """Time at which straight motion from offset (px, py) leaves the circle of radius s around
-    the origin; 0 if it is not inside (round-off at the rim, or a checkpoint of square shells)."""
+    the origin; 0 if it is not inside (round-off at the rim)."""
     arg = s * s - (px * px + py * py)
     if arg <= 0.0:
         return 0.0
@@ -198,6 +197,31 @@ def rise_time(h, vy, g):
     return 2.0 * h / (vy + np.sqrt(disc))
 
 
+#: room in each neighbour list and in each cell of list centres; an overflow stops the run
+LIST_CAPACITY = 24
+CELL_CAPACITY = 16
+
+#: The arrays that carry a run, one row each: name, length, the shape of one entry, dtype. Length
+#: "disk" is one entry per disk, "cell" one per cell of the grid of list centres, "tc" and "moments"
+#: one per disk with the TC model or the transport moments (else a single unused entry), a number a
+#: fixed length. ``HardDiskSystem`` allocates them from this table and a checkpoint holds them
+#: (``HardDiskSystem.state_dict``); ``footprint`` counts their bytes from it.
+STATE_ARRAYS = (
+    ("kin", "disk", (N_KIN,), np.float64),
+    ("evr", "disk", (N_EVR,), np.int32),
+    ("tlast", "tc", (), np.float64),
+    ("tv", "moments", (), np.float64),
+    ("nl", "disk", (LIST_CAPACITY,), np.int32),
+    ("cell_of", "disk", (), np.int32),
+    ("slot", "disk", (), np.int32),
+    ("cell_n", "cell", (), np.int32),
+    ("cell_list", "cell", (CELL_CAPACITY,), np.int32),
+    ("cell_smax", "cell", (), np.float64),
+    ("acc", N_ACC, (), np.float64),
+    ("ctr", N_CTR, (), np.int64),
+    ("rng", 4, (), np.uint64),
+)
+
 #: The simulation state the kernels read and write, one object instead of thirty arguments.
 #: ``HardDiskSystem`` owns the arrays and packs them (``HardDiskSystem.state``); numba compiles
 #: a named tuple to a plain struct, so a field costs what the array argument cost before.
@@ -216,11 +240,9 @@ def rise_time(h, vy, g):
 #: Grid of list centres: ``cell_of``, ``slot`` (index in the cell), ``cell_n``, ``cell_list``,
 #: ``cell_smax`` (upper bound of the members' shells), ``ncx`` x ``ncy`` cells. ``prm``
 #: parameters (P_*), ``acc`` accumulators (A_*), ``ctr`` counters (C_*), ``rng`` wall random numbers.
-State = namedtuple("State", (
-    "kin", "evr", "tlast", "tv", "nl",
-    "tree_t", "tree_off", "P",
-    "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "ncx", "ncy",
-    "prm", "acc", "ctr", "rng"))
+#: The arrays that carry the run (``STATE_ARRAYS``) come first; the rest is rebuilt from N, the
+#: box and the parameters (of the tree, a checkpoint keeps the leaves).
+State = namedtuple("State", tuple(a[0] for a in STATE_ARRAYS) + ("tree_t", "tree_off", "P", "ncx", "ncy", "prm"))
 
 
 def tree_layout(n):
@@ -408,26 +430,22 @@ def predict(i, tnow, st, perx, pery, grav):
     vxi = st.kin[i, K_VX]
     vyi = st.kin[i, K_VY]
 
-    # leaving the shell around the list centre: the disk of radius s (round shells, straight
-    # flights only) or the square of half-width s (x: straight line, y: parabola under gravity)
+    # leaving the shell around the list centre: the disk of radius s in straight flight, the
+    # square of half-width s under gravity (x: straight line, y: parabola)
     bkind = EV_SHELL
-    if not grav and st.prm[P_SHELL_K] == 1.0:
+    if not grav:
         best = round_exit(xi - cxi, yi - cyi, vxi, vyi, s)
         bdir = -1
     else:
         best, bdir = linear_exit(xi, vxi, cxi - s, cxi + s)
-        if grav:
-            # relative to the moving shell: the same parabola, with velocity vy - W
-            t_up = rise_time(cyi + s - yi, vyi - w, g)
-            if t_up < INF:
-                ty = t_up
-                sy = 3
-            else:
-                ty = fall_time(yi - (cyi - s), vyi - w, g)
-                sy = 2
+        # relative to the moving shell: the same parabola, with velocity vy - W
+        t_up = rise_time(cyi + s - yi, vyi - w, g)
+        if t_up < INF:
+            ty = t_up
+            sy = 3
         else:
-            ty, sy = linear_exit(yi, vyi, cyi - s, cyi + s)
-            sy += 2
+            ty = fall_time(yi - (cyi - s), vyi - w, g)
+            sy = 2
         if ty < best:
             best = ty
             bdir = sy
@@ -523,12 +541,11 @@ def _gap(o, f, w):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def link_neighbours(i, st, perx, pery, only_higher):
+def link_neighbours(i, st, perx, pery, grav, only_higher):
     """Add to both lists every j that can touch i before one of them leaves its shell: for round
-    shells |c_i - c_j| < 1 + s_i + s_j; for square ones c_j - c_i within one diameter of the square
-    of half-width S = s_i + s_j, that is max(|dx| - S, 0)^2 + max(|dy| - S, 0)^2 < 1
-    (``P_SQUARE_EXACT``; else the square's circumscribed circle |c_i - c_j| < 1 + sqrt(2) S, kept for
-    checkpoints written with it).
+    shells (straight flights) |c_i - c_j| < 1 + s_i + s_j; for square ones (``grav``) c_j - c_i
+    within one diameter of the square of half-width S = s_i + s_j, that is
+    max(|dx| - S, 0)^2 + max(|dy| - S, 0)^2 < 1.
 
     The cells are at least as wide as the base list radius; with larger shells the search
     reaches two cells out, and a cell is skipped when even its largest shell (``cell_smax``,
@@ -542,11 +559,9 @@ def link_neighbours(i, st, perx, pery, only_higher):
     wx = st.prm[P_WX]
     wy = st.prm[P_WY]
     si = st.kin[i, K_SH]
-    k = st.prm[P_SHELL_K]
-    # the rounded square of half-width S lies within S + 1 of c_i along each axis
-    square = st.prm[P_SQUARE_EXACT] > 0.0
-    kreach = 1.0 if square else k
-    reach = 1.0 + kreach * (si + st.prm[P_SHELL_INUSE])
+    # the circle of radius 1 + S and the rounded square of half-width S lie within 1 + S of c_i
+    # along each axis
+    reach = 1.0 + (si + st.prm[P_SHELL_INUSE])
     mx = 1 if reach <= wx else 2
     my = 1 if reach <= wy else 2
     cap = st.nl.shape[1]
@@ -572,14 +587,14 @@ def link_neighbours(i, st, perx, pery, only_higher):
                 continue
             cc = ky * ncx + kx
             gx = _gap(ox, fx, wx)
-            if square:
+            if grav:
                 sc = si + st.cell_smax[cc]
                 ex = max(gx - sc, 0.0)
                 ey = max(gy - sc, 0.0)
                 if ex * ex + ey * ey >= 1.0:
                     continue
             else:
-                rc = 1.0 + k * (si + st.cell_smax[cc])
+                rc = 1.0 + (si + st.cell_smax[cc])
                 if gx * gx + gy * gy >= rc * rc:
                     continue
             for q in range(st.cell_n[cc]):
@@ -588,13 +603,13 @@ def link_neighbours(i, st, perx, pery, only_higher):
                     continue
                 dx = min_image(st.kin[j, K_CX] - st.kin[i, K_CX], Lx, perx)
                 dy = min_image(st.kin[j, K_CY] - st.kin[i, K_CY], Ly, pery)
-                if square:
+                if grav:
                     sp = si + st.kin[j, K_SH]
                     ex = max(abs(dx) - sp, 0.0)
                     ey = max(abs(dy) - sp, 0.0)
                     near = ex * ex + ey * ey < 1.0
                 else:
-                    r = 1.0 + k * (si + st.kin[j, K_SH])
+                    r = 1.0 + (si + st.kin[j, K_SH])
                     near = dx * dx + dy * dy < r * r
                 if near:
                     if st.evr[i, R_NL_N] >= cap or st.evr[j, R_NL_N] >= cap:
@@ -708,7 +723,7 @@ def unlink(i, st):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def rebuild(i, st, perx, pery):
+def rebuild(i, st, perx, pery, grav):
     """Shell-exit event: new list centre at i's position, a new shell, new neighbour lists;
     returns an error code or 0."""
     unlink(i, st)
@@ -724,13 +739,13 @@ def rebuild(i, st, perx, pery):
         st.cell_smax[nc] = st.kin[i, K_SH]
     if st.kin[i, K_SH] > st.prm[P_SHELL_INUSE]:
         st.prm[P_SHELL_INUSE] = st.kin[i, K_SH]
-    if not link_neighbours(i, st, perx, pery, False):
+    if not link_neighbours(i, st, perx, pery, grav, False):
         if st.kin[i, K_SH] <= st.prm[P_SHELL]:
             return ERR_LIST_FULL
         # a wide shell where the lists are full: undo the partial list, retry with the base shell
         unlink(i, st)
         st.kin[i, K_SH] = st.prm[P_SHELL]
-        if not link_neighbours(i, st, perx, pery, False):
+        if not link_neighbours(i, st, perx, pery, grav, False):
             return ERR_LIST_FULL
     return 0
 
@@ -931,7 +946,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
             if st.kin[i, K_SH] > st.prm[P_SHELL_INUSE]:
                 st.prm[P_SHELL_INUSE] = st.kin[i, K_SH]
         for i in range(n):
-            if not link_neighbours(i, st, perx, pery, True):
+            if not link_neighbours(i, st, perx, pery, grav, True):
                 return ERR_LIST_FULL
         st.tree_t[:] = INF
         for i in range(n):
@@ -980,7 +995,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                     pair_event(i, j, t, st, perx, pery, grav, tcon, mom)
             elif kind == EV_SHELL:
                 st.ctr[C_REBUILD] += 1
-                err = rebuild(i, st, perx, pery)
+                err = rebuild(i, st, perx, pery, grav)
                 if err != 0:
                     st.ctr[C_ERROR] = err
                     return err

@@ -23,25 +23,21 @@ BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
 SHELL_HALF_WIDTH = 0.2
 #: a particle whose list centre sits in a dilute region gets a wider shell, sized for about
 #: this many list neighbours (kernels.choose_shell), up to the widest shell whose list
-#: radius fits in two grid cells; 0 turns this off (every shell is SHELL_HALF_WIDTH)
+#: radius fits in two grid cells
 SHELL_LIST_TARGET = 5.0
 #: a particle whose shell lasted fewer than SHELL_HISTORY_FEW trajectory changes (a mobile
-#: particle of a fluid) gets a 1.25x wider one at its next rebuild, up to SHELL_HISTORY_MAX, and
-#: one that lasted more than SHELL_HISTORY_MANY a 1.25x narrower one, down to the base width
-#: (kernels.history_shell); SHELL_HISTORY_MAX = 0 turns this off
+#: particle of a fluid) gets a 1.25x wider one at its next rebuild, up to SHELL_HISTORY_MAX (a
+#: round shell: up to the same list radius), and one that lasted more than SHELL_HISTORY_MANY a
+#: 1.25x narrower one, down to the base width (kernels.history_shell)
 SHELL_HISTORY_FEW = 12.0
 SHELL_HISTORY_MANY = 40.0
 SHELL_HISTORY_MAX = 0.3
-#: particles are renumbered in spatial (Morton) order at the start and, by default, after every
-#: this many pair collisions per particle, so that neighbours stay close in memory
-#: (``HardDiskSystem(sort_every=...)``)
+#: particles are renumbered in spatial (Morton) order at the start and after every this many
+#: pair collisions per particle, so that neighbours stay close in memory
 REORDER_EVERY = 200
 #: the kernels' arrays share one memory block backed by 2 MB pages when they need at least this many
 #: bytes together (``pack_state_arrays``); 0 turns it off
 ARENA_MIN_BYTES = 4 << 20
-#: room in each neighbour list and in each cell of list centres; an overflow stops the run
-LIST_CAPACITY = 24
-CELL_CAPACITY = 16
 #: comoving shells (``HardDiskSystem.comoving_shells``): collisions per particle between two settings
 #: of the shell frame's velocity, and the rows of cells the grid has beyond each wall in y, so that
 #: list centres kept in a frame that has moved by up to FRAME_ROWS / 2 rows stay on the grid (the
@@ -196,10 +192,10 @@ def kernels_for(boundaries, gravity_on, tc_on, moments_on=False):
     return _KERNEL_CACHE[key]
 
 
-def shell_factor(round_shell, gravity_on):
-    """k in the list radius 1 + k (s_i + s_j): 1 for round shells (straight flights only), sqrt(2)
-    for square ones."""
-    return 1.0 if (round_shell and not gravity_on) else float(np.sqrt(2.0))
+def shell_factor(gravity_on):
+    """k in the list radius 1 + k (s_i + s_j): 1 for the round shells of straight flights, sqrt(2)
+    for the square ones of gravity (the circle around their lists)."""
+    return float(np.sqrt(2.0)) if gravity_on else 1.0
 
 
 def list_radius(shell, k=np.sqrt(2.0)):
@@ -222,23 +218,19 @@ def _shell_for_box(shell, Lx, Ly, perx, pery, k):
     return shell
 
 
-def _widest_shell(shell, wx, wy, ncx, ncy, b, adaptive, k):
+def _widest_shell(shell, wx, wy, ncx, ncy, b, k):
     """Largest per-particle shell: its list radius fits in two cells (the search reaches two cells
     out), and a periodic direction needs 5 cells so that the search never meets a cell twice."""
-    if not adaptive or SHELL_LIST_TARGET <= 0:
-        return shell
     if (b.periodic_x and ncx < 5) or (b.periodic_y and ncy < 5):
         return shell
     return max(shell, 0.999 * (2.0 * min(wx, wy) - 1.0) / (2.0 * k))
 
 
-def _widest_history_shell(shell, widest, on, k):
+def _widest_history_shell(shell, widest, k):
     """Largest shell the rebuild history may give: the one whose list radius is that of a square
     shell of half-width SHELL_HISTORY_MAX (SHELL_HISTORY_MAX itself for square shells, sqrt(2) x
-    it for round ones), within the widest shell the grid allows (with adaptive shells off that is
-    the base shell, so the rule is off too)."""
-    if not on or SHELL_HISTORY_MAX <= 0:
-        return shell
+    it for round ones), within the widest shell the grid allows (in a box too small for wider
+    shells that is the base shell, and the rule is off)."""
     return max(shell, min(SHELL_HISTORY_MAX * np.sqrt(2.0) / k, widest))
 
 
@@ -253,27 +245,18 @@ class HardDiskSystem:
 
     Parameters: positions (N, 2), velocities (N, 2), box lengths, ``Boundaries``,
     gravity g >= 0 (acceleration -g along y), restitution 0 < r <= 1, TC-model
-    time tc >= 0 (0 = off), seed for the wall random numbers. ``moments``: accumulate the
-    collisional virial and the energy's Einstein-Helfand moment (``virial``,
-    ``helfand_moment``; straight flights only, so not with gravity). ``sort_every``: renumber
-    the particles in spatial order at the first common time after this many pair collisions
-    per particle (0: only the initial order). A renumbering rebuilds every list and event, so
-    the event order after it (and which particle draws which wall random number) depends on
-    this option; the statistics do not. ``adaptive_shell``: a particle whose list centre sits
-    in a dilute region gets a wider shell (``kernels.choose_shell``); ``history_shell``: so does
-    one whose last shell lasted only a few collisions, a mobile particle of a fluid
-    (``kernels.history_shell``). Shells decide when lists are rebuilt, so these options change
-    the event order (not the statistics) wherever a shell widens; with both off every shell is
-    ``shell``. ``round_shell``: in straight flight (g = 0) a shell is the disk of radius s around
-    the list centre, whose lists (list radius 1 + s_i + s_j) are shorter than those of the square of
-    half-width s listed by its circumscribed circle (1 + sqrt(2) (s_i + s_j)); under gravity shells
-    are square (a parabola leaves a square by quadratic roots). The shape decides when lists are
-    rebuilt, so it changes the event order, not the statistics. ``exact_square_lists``: square
-    shells list exactly the pairs whose shells can bring them into contact (c_j - c_i within one
-    diameter of the square of half-width s_i + s_j) rather than those within its circumscribed
-    circle, 1 + sqrt(2) (s_i + s_j);
-    the shorter lists find the same events, but the pair times a rebuild computes anew can differ
-    from the ones it kept in the last bit, so the trajectories part by round-off (then chaos).
+    time tc >= 0 (0 = off), seed for the wall random numbers, ``shell`` the base half-width of
+    the neighbour-list shells (shrunk where a periodic box is too short for it). ``moments``:
+    accumulate the collisional virial and the energy's Einstein-Helfand moment (``virial``,
+    ``helfand_moment``; straight flights only, so not with gravity). ``comoving_shells``: the
+    shells move along y with the dense regions (under gravity only; FRAME_EVERY, FRAME_ROWS).
+
+    Shells are round in straight flight (the disk of radius s_i around the list centre) and square
+    under gravity (half-width s_i: a parabola leaves a square by quadratic roots); each particle
+    chooses its shell at every rebuild from the density of list centres around it and from how
+    long its last shell lasted (``kernels.choose_shell``, ``kernels.history_shell``), and the
+    particles are renumbered in spatial order every REORDER_EVERY collisions per particle. Shells
+    and renumberings decide the order in which events are found, not the dynamics.
     """
     positions: np.ndarray
     velocities: np.ndarray
@@ -286,11 +269,6 @@ class HardDiskSystem:
     seed: int = 1
     shell: float = SHELL_HALF_WIDTH
     moments: bool = False
-    adaptive_shell: bool = True
-    history_shell: bool = True
-    sort_every: float = REORDER_EVERY
-    round_shell: bool = True
-    exact_square_lists: bool = True
     comoving_shells: bool = False
 
     # each disk's kinematics share one 64-byte row of ``kin`` (a neighbour read is one cache line)
@@ -315,12 +293,33 @@ class HardDiskSystem:
     def __post_init__(self):
         #: called with the simulated time between chunks of the event loop (progress while time stalls)
         self.chunk_callback = None
+        pos, vel = self._checked_input()
+        self.N = pos.shape[0]
+        self.gravity_on = self.g > 0.0
+        self.tc_on = self.tc > 0.0
+        rnl, grid_y0 = self._lay_out_grid()
+        if self._restored is None:
+            self._check_inside(pos)  # a restored state may sit past a periodic edge until its next rebuild
+        b = self.boundaries
+        self._init_events, self._run, self._repredict = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
+        self.tree_off, self._tree_size = K.tree_layout(self.N)
+        self.P = int(self.tree_off[0])
+        self._set_parameters(grid_y0)
+        self._frame_collisions = 0  # pair collisions at the last setting of the frame velocity
+        restored, self._restored = self._restored, None
+        if restored is not None:
+            self._restore(restored)
+        else:
+            self._start(pos, vel)
+
+    def _checked_input(self):
+        """Positions and velocities as contiguous float arrays, after every check of the parameters
+        that needs no grid; a bad one raises ValueError naming it."""
         pos = np.ascontiguousarray(self.positions, dtype=np.float64)
         vel = np.ascontiguousarray(self.velocities, dtype=np.float64)
         if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
             raise ValueError("positions and velocities must both have shape (N, 2)")
-        n = pos.shape[0]
-        if n < 1:
+        if pos.shape[0] < 1:
             raise ValueError("N must be at least 1")
         if not (0.0 < self.r <= 1.0):
             raise ValueError(f"r={self.r}: the restitution coefficient must lie in (0, 1]")
@@ -328,8 +327,6 @@ class HardDiskSystem:
             raise ValueError(f"g={self.g}: gravity must be finite and >= 0 (it points along -y)")
         if not (np.isfinite(self.tc) and self.tc >= 0.0):
             raise ValueError(f"tc={self.tc}: the TC-model time must be >= 0")
-        if not (np.isfinite(self.sort_every) and self.sort_every >= 0.0):
-            raise ValueError(f"sort_every={self.sort_every}: collisions per particle between renumberings, >= 0")
         b = self.boundaries
         if self.moments and self.g > 0:
             raise ValueError("moments=True needs g = 0 (the Helfand moment assumes straight flights)")
@@ -339,11 +336,16 @@ class HardDiskSystem:
             raise ValueError("comoving_shells=True needs g > 0 (the shells that move along y are the square ones of gravity)")
         if not np.all(np.isfinite(pos)) or not np.all(np.isfinite(vel)):
             raise ValueError("positions and velocities must be finite")
-        self.N = n
         _check_box(self.Lx, b.periodic_x, "Lx")
         _check_box(self.Ly, b.periodic_y, "Ly")
-        self.gravity_on = self.g > 0.0
-        self.shell_k = shell_factor(self.round_shell, self.gravity_on)
+        return pos, vel
+
+    def _lay_out_grid(self):
+        """The shell (shrunk for a short periodic box) and the grid of cells over the list centres,
+        with spare rows beyond the walls for a moving shell frame. Returns the base list radius and
+        the y of the grid's lower edge."""
+        b = self.boundaries
+        self.shell_k = shell_factor(self.gravity_on)
         self.shell = _shell_for_box(float(self.shell), self.Lx, self.Ly, b.periodic_x, b.periodic_y, self.shell_k)
         if not self.shell > 0:
             raise ValueError(f"shell={self.shell}: the neighbour-list shell must be positive")
@@ -355,71 +357,77 @@ class HardDiskSystem:
         # a moving shell frame keeps list centres that may lie beyond the walls: rows of cells there
         frame_rows = FRAME_ROWS if self.comoving_shells else 0
         self.ncy += 2 * frame_rows
-        grid_y0 = -frame_rows * self.wy
-        if self._restored is None:
-            self._check_inside(pos)  # a restored state may sit past a periodic edge until its next rebuild
-        self.tc_on = self.tc > 0.0
-        self._init_events, self._run, self._repredict = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
-        self.tree_off, self._tree_size = K.tree_layout(n)
-        self.P = int(self.tree_off[0])
+        return rnl, -frame_rows * self.wy
+
+    def _set_parameters(self, grid_y0):
+        """The kernels' parameter array ``prm`` (kernels.P_*): box, cells, collision rules, walls, shells."""
+        b = self.boundaries
         self.prm = np.zeros(K.N_PRM)
         self.prm[K.P_LX], self.prm[K.P_LY] = self.Lx, self.Ly
         self.prm[K.P_WX], self.prm[K.P_WY] = self.wx, self.wy
         self.prm[K.P_G], self.prm[K.P_R], self.prm[K.P_TC] = self.g, self.r, self.tc
         self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
-        self.prm[K.P_SHELL], self.prm[K.P_RNL2] = self.shell, rnl * rnl
+        self.prm[K.P_SHELL] = self.shell
         self.prm[K.P_SHELL_K] = self.shell_k
-        self.prm[K.P_SQUARE_EXACT] = 1.0 if (self.exact_square_lists and self.shell_k != 1.0) else 0.0
         self.prm[K.P_GRID_Y0] = grid_y0
-        self._frame_collisions = 0  # pair collisions at the last setting of the frame velocity
-        self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.adaptive_shell,
-                                                self.shell_k)
+        self.prm[K.P_SHELL_MAX] = _widest_shell(self.shell, self.wx, self.wy, self.ncx, self.ncy, b, self.shell_k)
         self.prm[K.P_LIST_TARGET] = SHELL_LIST_TARGET
-        self.prm[K.P_HIST_SHELL_MAX] = _widest_history_shell(self.shell, self.prm[K.P_SHELL_MAX], self.history_shell,
-                                                             self.shell_k)
+        self.prm[K.P_HIST_SHELL_MAX] = _widest_history_shell(self.shell, self.prm[K.P_SHELL_MAX], self.shell_k)
         self.prm[K.P_HIST_FEW], self.prm[K.P_HIST_MANY] = SHELL_HISTORY_FEW, SHELL_HISTORY_MANY
-        if self._restored is not None:
-            if self.comoving_shells:
-                self.prm[K.P_FRAME_D] = float(self._restored["frame_d"])
-                self.prm[K.P_FRAME_W] = float(self._restored["frame_w"])
-            self._load_arrays(self._restored)
-            self._frame_collisions = int(self._restored.get("frame_collisions", self.ctr[K.C_PAIR]))
-            self._restored = None
-            self._pack()
-            self.prm[K.P_SHELL_INUSE] = max(self.shell, float(np.max(self.sh)), float(np.max(self.cell_smax)))
-            return
-        order = spatial_order(pos[:, 0], pos[:, 1], self.Lx, self.Ly)
-        self.kin = aligned_full((n, K.N_KIN), 0.0)
+
+    def _array_lengths(self):
+        """Entries of each length kind of ``kernels.STATE_ARRAYS`` in this system."""
+        return dict(disk=self.N, cell=self.ncx * self.ncy, tc=self.N if self.tc_on else 1,
+                    moments=self.N if self.moments else 1)
+
+    def _start(self, pos, vel):
+        """A fresh state: the disks in spatial order at local time 0, every list and event built;
+        overlapping disks raise ValueError."""
+        lengths = self._array_lengths()
         # clocks, list centres, counters and list lengths start at 0 (the lists are built below)
-        self.evr = aligned_full((n, K.N_EVR), 0, dtype=np.int32)
+        for name, length, entry, dtype in K.STATE_ARRAYS:
+            setattr(self, name, aligned_full((lengths.get(length, length),) + entry, 0, dtype=dtype))
+        order = spatial_order(pos[:, 0], pos[:, 1], self.Lx, self.Ly)
         self.x = pos[order, 0].copy()
         self.y = pos[order, 1].copy()
         self.vx = vel[order, 0].copy()
         self.vy = vel[order, 1].copy()
-        # last-collision times are needed only by the TC model
-        self.tlast = np.full(n if self.tc_on else 1, -1e300)
-        # start of each particle's current flight, needed only for the Helfand moment
-        self.tv = np.zeros(n if self.moments else 1)
-        self.sh = np.full(n, self.shell)
-        self.nl = np.zeros((n, LIST_CAPACITY), dtype=np.int32)
+        self.tlast[:] = -1e300  # no collision yet (the TC model's last-collision times)
+        self.sh = self.shell
         self.ev_p = -1
+        self.rng[:] = seed_state(self.seed)
         self.tree_t = aligned_full(self._tree_size, np.inf)
-        self.cell_of = np.zeros(n, dtype=np.int32)
-        self.slot = np.zeros(n, dtype=np.int32)
-        self.cell_n = np.zeros(self.ncx * self.ncy, dtype=np.int32)
-        self.cell_list = np.zeros((self.ncx * self.ncy, CELL_CAPACITY), dtype=np.int32)
-        self.cell_smax = np.zeros(self.ncx * self.ncy)
-        self.acc = np.zeros(K.N_ACC)
-        self.ctr = np.zeros(K.N_CTR, dtype=np.int64)
-        self.rng = seed_state(self.seed)
         self.time_offset = 0.0
         dmin = min_pair_distance(self)
         if dmin < 1.0 - 1e-9:
             raise ValueError(f"initial positions overlap: closest pair at distance {dmin:.6g} < 1")
         self._pack()
-        err = self._init_all_events()
-        if err != 0:
+        if self._init_all_events() != 0:
             raise ValueError("initial positions are too crowded for the neighbour lists (overlapping disks?)")
+
+    def _restore(self, d):
+        """The state of a checkpoint (``state_dict``, checked by ``check_state_dict``); an array of
+        another shape or dtype than this system's raises ValueError naming it."""
+        lengths = self._array_lengths()
+        for name, length, entry, dtype in K.STATE_ARRAYS:
+            a = np.asarray(d[name])
+            shape = (lengths.get(length, length),) + entry
+            if a.shape != shape or a.dtype != dtype:
+                raise ValueError(f"checkpoint array {name}: {a.dtype}{list(a.shape)}, this system needs "
+                                 f"{np.dtype(dtype)}{list(shape)}")
+            setattr(self, name, aligned_full(shape, a, dtype=dtype))
+        leaves = np.asarray(d["ev_time"], dtype=np.float64)
+        if leaves.shape != (self.N,):
+            raise ValueError(f"checkpoint array ev_time: {list(leaves.shape)} entries, this system needs [{self.N}]")
+        self.tree_t = aligned_full(self._tree_size, np.inf)
+        self.tree_t[self.P:self.P + self.N] = leaves
+        K.tree_fill(self.tree_t, self.tree_off, self.N)
+        self.time_offset = float(d["time_offset"])
+        self.prm[K.P_FRAME_D] = float(d["frame_d"])
+        self.prm[K.P_FRAME_W] = float(d["frame_w"])
+        self._frame_collisions = int(d["frame_collisions"])
+        self._pack()
+        self.prm[K.P_SHELL_INUSE] = max(self.shell, float(np.max(self.sh)), float(np.max(self.cell_smax)))
 
     def _check_inside(self, pos):
         b = self.boundaries
@@ -485,7 +493,7 @@ class HardDiskSystem:
         K.sync_all(t_local, st, self.gravity_on)
         K.rebase(t_local, st)
         self.time_offset += t_local
-        if self.sort_every > 0 and self.ctr[K.C_PAIR] - self.ctr[K.C_LAST_REORDER] >= self.sort_every * self.N:
+        if self.ctr[K.C_PAIR] - self.ctr[K.C_LAST_REORDER] >= REORDER_EVERY * self.N:
             self._reorder()
 
     def _reorder(self):
@@ -683,64 +691,47 @@ class HardDiskSystem:
 
     # -- checkpoints -----------------------------------------------------------
     def state_dict(self):
-        d = {k: getattr(self, k).copy() for k in _ARRAYS}
-        d["ev_time"] = self.ev_t.copy()  # the tree above the leaves is rebuilt on loading
+        """A checkpoint: the state's arrays (``kernels.STATE_ARRAYS``) and what else a resumed run
+        needs to go on bit for bit (``CHECKPOINT_KEYS``); the event tree is kept as its leaves."""
+        d = {name: getattr(self, name).copy() for name, *_ in K.STATE_ARRAYS}
+        d["ev_time"] = self.ev_t.copy()
         d["time_offset"] = np.array(self.time_offset)
         d["shell"] = np.array(self.shell)
-        # options that decide the event order: a resumed run must go on with the same ones
-        d["sort_every"] = np.array(float(self.sort_every))
-        d["adaptive_shell"] = np.array(bool(self.adaptive_shell))
-        d["history_shell"] = np.array(bool(self.history_shell))
-        d["round_shell"] = np.array(bool(self.round_shell))
-        d["exact_square_lists"] = np.array(bool(self.exact_square_lists))
-        d["comoving_shells"] = np.array(bool(self.comoving_shells))
+        d["comoving_shells"] = np.array(bool(self.comoving_shells))  # it decides the grid and the event order
         d["frame_d"] = np.array(float(self.prm[K.P_FRAME_D]))
         d["frame_w"] = np.array(float(self.prm[K.P_FRAME_W]))
         d["frame_collisions"] = np.array(int(self._frame_collisions))
         return d
 
-    def _load_arrays(self, d):
-        if "sh" not in d:  # a checkpoint from before per-particle shells: every list was built with the base shell
-            d = dict(d, sh=np.full(len(d["x"]), float(d["shell"])),
-                     cell_smax=np.full(len(d["cell_n"]), float(d["shell"])))
-        if "cnt_rb" not in d:  # a checkpoint from before the rebuild-history shells
-            d = dict(d, cnt_rb=np.array(d["cnt"]).copy())
-        self.kin = aligned_full((len(d["x"]), K.N_KIN), 0.0)
-        self.evr = aligned_full((len(d["x"]), K.N_EVR), 0, dtype=np.int32)
-        for k in _ARRAYS:
-            setattr(self, k, np.array(d[k]).copy())
-        n = len(self.x)
-        if "ev_time" in d:
-            leaves = np.asarray(d["ev_time"], dtype=np.float64)
-        else:  # a checkpoint with the binary tree of 2P nodes, its leaves at P
-            old_tree = np.asarray(d["tree_t"], dtype=np.float64)
-            leaves = old_tree[len(old_tree) // 2:len(old_tree) // 2 + n]
-        self.tree_t = aligned_full(self._tree_size, np.inf)
-        self.tree_t[self.P:self.P + n] = leaves
-        K.tree_fill(self.tree_t, self.tree_off, n)
-        self.time_offset = float(d["time_offset"])
-
     @classmethod
     def from_state_dict(cls, d, Lx, Ly, boundaries, g, r, tc, seed, moments=False):
-        """The system a ``state_dict`` was taken from; its renumbering interval and shell choice
-        come from the dict (a checkpoint written before they were stored: the defaults)."""
-        pos = np.column_stack((d["x"], d["y"]))
-        vel = np.column_stack((d["vx"], d["vy"]))
-        # an option missing from an old checkpoint keeps the class default, except the history
-        # shells: a checkpoint without them was written by an engine without them, and goes on so
-        options = {k: cast(d[k]) for k, cast in (("sort_every", float), ("adaptive_shell", bool)) if k in d}
-        options["history_shell"] = bool(d["history_shell"]) if "history_shell" in d else False
-        # likewise the round shells: the cell grid and the lists of an older checkpoint are the square's
-        options["round_shell"] = bool(d["round_shell"]) if "round_shell" in d else False
-        # and the square shells' lists: an older checkpoint listed the pairs within the circumscribed circle
-        options["exact_square_lists"] = bool(d["exact_square_lists"]) if "exact_square_lists" in d else False
-        options["comoving_shells"] = bool(d["comoving_shells"]) if "comoving_shells" in d else False
-        return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), moments, **options, _restored=d)
+        """The system a ``state_dict`` was taken from (its base shell and comoving shells come from
+        the dict). A dict of another layout, or whose arrays do not fit the box and parameters given,
+        raises ValueError."""
+        check_state_dict(d)
+        kin = np.asarray(d["kin"])
+        if kin.ndim != 2 or kin.shape[1] != K.N_KIN:
+            raise ValueError(f"checkpoint array kin: shape {list(kin.shape)}, not (N, {K.N_KIN})")
+        pos = kin[:, [K.K_X, K.K_Y]]
+        vel = kin[:, [K.K_VX, K.K_VY]]
+        return cls(pos, vel, Lx, Ly, boundaries, g, r, tc, seed, float(d["shell"]), moments,
+                   comoving_shells=bool(d["comoving_shells"]), _restored=d)
 
 
-_ARRAYS = ("x", "y", "vx", "vy", "tl", "tlast", "tv", "cnt", "cx0", "cy0", "sh", "cnt_rb", "nl", "nl_n", "ev_p", "ev_kind",
-           "ev_dir", "ev_pc", "cell_of", "slot", "cell_n", "cell_list", "cell_smax", "acc",
-           "ctr", "rng")
+#: what a checkpoint (``HardDiskSystem.state_dict``) holds: the state's arrays, the event times
+#: (the tree's leaves), the time origin, the base shell and the shell frame
+CHECKPOINT_KEYS = tuple(name for name, *_ in K.STATE_ARRAYS) + (
+    "ev_time", "time_offset", "shell", "comoving_shells", "frame_d", "frame_w", "frame_collisions")
+
+
+def check_state_dict(d):
+    """Raise ValueError unless ``d`` has exactly the keys of this engine's checkpoints
+    (``CHECKPOINT_KEYS``): one of another layout cannot resume bit for bit, and is refused whole."""
+    missing = [k for k in CHECKPOINT_KEYS if k not in d]
+    unknown = sorted(k for k in d if k not in CHECKPOINT_KEYS)
+    if missing or unknown:
+        parts = [f"{what} {', '.join(keys)}" for what, keys in (("no", missing), ("unknown", unknown)) if keys]
+        raise ValueError(f"not a checkpoint of this engine's layout ({'; '.join(parts)})")
 
 
 def spatial_order(x, y, Lx, Ly):

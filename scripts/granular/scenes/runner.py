@@ -19,15 +19,13 @@ import numpy as np
 
 from .. import __version__
 from ..engine import HardDiskSystem
-from ..engine.system import _ARRAYS
+from ..engine.system import check_state_dict
 from ..io import write_netcdf_atomic, write_npz_atomic
 
 EQUILIBRATION_CHUNKS = 10
 #: when no equilibration is asked for, this many collisions per particle still
 #: measure the collision rate that sets the sampling interval
 PILOT_COLLISIONS = 2.0
-#: what a checkpoint's engine state must hold
-STATE_KEYS = _ARRAYS + ("time_offset", "shell")
 
 
 def _collisions_done(step, n_equil, equil_per_chunk, p, system):
@@ -124,9 +122,9 @@ def load_checkpoint(path, scene):
                 return None
             sysd = {k[5:]: z[k] for k in z.files if k.startswith("sys__")}
             m = {k[3:]: z[k].copy() for k in z.files if k.startswith("m__")}
-            missing = [k for k in STATE_KEYS if k not in sysd]
-            if missing or "step" not in meta or "geometry" not in meta:
-                raise KeyError(f"no {', '.join(missing) or 'step or geometry'}")
+            check_state_dict(sysd)
+            if "step" not in meta or "geometry" not in meta:
+                raise KeyError("no step or geometry")
     except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError, TypeError) as e:
         detail = str(e).split(". ")[0][:100]
         set_aside(path, "corrupt", scene, f"cannot be read ({type(e).__name__}: {detail})")
