@@ -1,24 +1,26 @@
 #!/usr/bin/env python
 """The speed of an engine option, its values timed from the same states in one process.
 
-    python benchmarks/engine_option_speed.py --option exact_square_lists --values 0,1
-                                             [--scene "leidenfrost fig7"] [--size default|paper]
-                                             [--N 10000 --nu 0.70] [--states 16] [--span 30]
+    python benchmarks/engine_option_speed.py --option comoving_shells --values 0,1
+                                             --scene "leidenfrost fig7" [--size default|paper]
+                                             [--states 16] [--span 30]
 
-An option that is a run-time parameter of the kernels and keeps the cell grid
-(``exact_square_lists``, ``history_shell``, ``adaptive_shell``) runs the same compiled code
-whatever its value, so the values can be compared in one process without the build-order effect
-that ``engine_ab.py`` has to average out. A state-dependent rate (a Leidenfrost cluster bobs, and
-the speed with it: 0.45 to 0.70 M coll/CPU-s within one run of the Fig. 7 box) needs more: one
-base system runs on, and every ``--gap`` collisions per particle its checkpoint starts one copy
-per value (alternating which goes first) with that value, every list and event rebuilt from the
-checkpoint's list centres and shells, so that the copies start from the same state, adapted
-shells included; each is timed over ``--span``. The ratio to the first value is taken state by
-state; the table gives its median, geometric mean and 10-90 % range, with the rebuilds, events
-and list length per collision of each value.
+The engine's one option, ``comoving_shells`` (shells that move along y with the dense regions,
+under gravity; on in the Leidenfrost scene), runs the same compiled code whatever its value, so
+the values can be compared in one process without the build-order effect that ``engine_ab.py``
+has to average out. A state-dependent rate (a Leidenfrost cluster bobs, and the speed with it:
+0.45 to 0.70 M coll/CPU-s within one run of the Fig. 7 box) needs more: one base system runs on,
+and every ``--gap`` collisions per particle its checkpoint starts one copy per value (alternating
+which goes first) with that value, every list and event rebuilt from the checkpoint's list
+centres and shells, so that the copies start from the same state, adapted shells included; each
+is timed over ``--span``. The ratio to the first value is taken state by state; the table gives
+its median, geometric mean and 10-90 % range, with the rebuilds, events and list length per
+collision of each value. (The options this script compared before, since removed from the
+engine, and what it measured: studies/engine-options.md.)
 
 ``--scene`` takes a scene point of ``benchmarks/engine_speed.py`` (with the arguments the
-workflow passes at ``--size``); without it, periodic elastic disks at ``--N`` and ``--nu``.
+workflow passes at ``--size``); without it, periodic elastic disks at ``--N`` and ``--nu``
+(for an option of straight flights).
 """
 import argparse
 import os
@@ -32,8 +34,7 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 sys.path.insert(0, HERE)
 
-OPTIONS = dict(exact_square_lists=lambda v: bool(int(v)), history_shell=lambda v: bool(int(v)),
-               adaptive_shell=lambda v: bool(int(v)), comoving_shells=lambda v: bool(int(v)))
+OPTIONS = dict(comoving_shells=lambda v: bool(int(v)))
 
 
 def base_system(args):
@@ -62,21 +63,22 @@ def copy_with(base, option, value):
     rebuilt under that value."""
     from granular.engine import HardDiskSystem
     from granular.engine import kernels as K
+    from granular.engine.system import FRAME_ROWS
 
     d = base.state_dict()
     d[option] = np.array(value)
+    # comoving shells have rows of cells beyond the walls: empty cells of the copy's grid (filled
+    # when its lists are rebuilt below), and without them the frame at rest in the box
+    cells = base.ncx * (base.ncy + 2 * FRAME_ROWS * (int(bool(d["comoving_shells"])) - int(base.comoving_shells)))
+    d.update(cell_n=np.zeros(cells, np.int32), cell_list=np.zeros((cells, K.CELL_CAPACITY), np.int32),
+             cell_smax=np.zeros(cells))
+    if not d["comoving_shells"]:
+        d.update(frame_d=np.array(0.0), frame_w=np.array(0.0))
     s = HardDiskSystem.from_state_dict(d, base.Lx, base.Ly, base.boundaries, base.g, base.r, base.tc, base.seed)
-    if s.cell_n.shape[0] != s.ncx * s.ncy:  # an option with another cell grid (comoving_shells)
-        from granular.engine.system import CELL_CAPACITY
-
-        s.cell_n = np.zeros(s.ncx * s.ncy, dtype=np.int32)
-        s.cell_list = np.zeros((s.ncx * s.ncy, CELL_CAPACITY), dtype=np.int32)
-        s.cell_smax = np.zeros(s.ncx * s.ncy)
-        s._pack()
     s._settle(K.latest_clock(s.tl))
     if s._init_all_events() != 0:
         raise RuntimeError("rebuilding the lists failed")
-    if getattr(s, "comoving_shells", False):
+    if s.comoving_shells:
         s._move_frame(0.0)  # the frame's velocity now, not after its first interval
     return s
 

@@ -18,9 +18,7 @@
 * Two processes of each default-size scene side by side (the workflow runs two).
 * ``--baseline PATH/scripts``: every periodic case is also timed on another checkout (its
   ``scripts`` folder, e.g. the commit before a change), alternating fresh processes of the two,
-  and the table gains the baseline's rate and the ratio; ``--sort-every K`` passes the engine's
-  cell-sorting interval to this checkout's periodic systems (collisions per particle; 0 = off;
-  a checkout without the option ignores it).
+  and the table gains the baseline's rate and the ratio.
 * ``--before``: the periodic rate at N = 1e4, nu = 0.80 of another checkout (its
   ``scripts`` folder), measured alternately with this one in fresh processes.
 
@@ -49,19 +47,14 @@ SWEEP_NAMES = ("F", "R")
 
 
 # -- workers: run in a subprocess, use only the engine's public interface (works on older checkouts) --
-def periodic(N, nu, seed=1, options=None):
-    """Periodic elastic disks; ``options``: engine options (HardDiskSystem keywords) this
-    checkout may not know (an older checkout is timed without them)."""
-    import inspect
-
+def periodic(N, nu, seed=1):
+    """Periodic elastic disks."""
     from granular.engine import HardDiskSystem
     from granular.engine.initial import thermal_velocities, triangular
 
     lat = triangular(N, nu)
     v = thermal_velocities(lat.N, 1.0, np.random.default_rng(seed))
-    known = inspect.signature(HardDiskSystem).parameters
-    kw = {k: v for k, v in (options or {}).items() if k in known}
-    return HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=seed, **kw)
+    return HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=seed)
 
 
 def scene_system(scene, params):
@@ -116,7 +109,7 @@ def worker(spec):
     kind = spec["kind"]
     reps, n_coll = spec["repeats"], spec["collisions"]
     if kind == "periodic":
-        s = periodic(spec["N"], spec["nu"], options=spec.get("options"))
+        s = periodic(spec["N"], spec["nu"])
         # melt the lattice, settle the event calendar and let the shells adapt to the state
         s.advance_collisions(int(spec.get("equilibrate", 5.0) * s.N))
         rates, prof = [], None
@@ -231,8 +224,6 @@ def main():
     ap.add_argument("--baseline", help="scripts folder of another checkout: every periodic case timed on it too")
     ap.add_argument("--nus", default="0.70,0.80,0.90", help="periodic area fractions (comma-separated)")
     ap.add_argument("--Ns", help="periodic sizes (comma-separated; default 1e3,1e4,4e4,1.6e5, --quick 1e3,1e4)")
-    ap.add_argument("--sort-every", dest="sort_every", type=float,
-                    help="engine option for this checkout's periodic systems: cell sort every K collisions per particle")
     ap.add_argument("--no-scenes", action="store_true", help="no scene measurements")
     ap.add_argument("--sizes", default="default,paper", help="scene sizes: default, paper or both (comma-separated)")
     ap.add_argument("--scenes", default="eos,cooling,conduction,leidenfrost,helfand,leidenfrost_sweep",
@@ -254,7 +245,6 @@ def main():
         Ns = [int(float(n)) for n in args.Ns.split(",")] if args.Ns else (
             [1000, 10000] if args.quick else [1000, 10000, 40000, 160000])
         nus = [float(v) for v in args.nus.split(",")]
-        options = {} if args.sort_every is None else dict(sort_every=args.sort_every)
         per = []
         for nu in nus:
             for N in Ns:
@@ -262,7 +252,7 @@ def main():
                 # alternating (which goes first alternates too), the median over --repeats processes each
                 reps = 1 if args.baseline else args.repeats
                 spec = dict(kind="periodic", N=N, nu=nu, repeats=reps, collisions=int(args.collisions),
-                            options=options, equilibrate=args.periodic_equilibrate)
+                            equilibrate=args.periodic_equilibrate)
                 now, base = [], []
                 runs = [(now, None), (base, args.baseline)] if args.baseline else [(now, None)]
                 for k in range(args.repeats if args.baseline else 1):
