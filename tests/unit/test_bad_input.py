@@ -180,44 +180,22 @@ def _checkpoint(tmp_path, **params):
         return fh.read()
 
 
-@pytest.mark.parametrize("damage", ["truncated", "empty", "text"])
-def test_corrupt_checkpoint_is_set_aside_and_the_run_starts_afresh(tmp_path, capsys, damage):
-    params = dict(nu=0.7, N=100, **SHORT)
-    good = _checkpoint(tmp_path, **params)
-    content = {"truncated": good[: len(good) // 2], "empty": b"", "text": b"hello\n"}[damage]
-    out = str(tmp_path / "run.nc")
-    ckpt = out + ".ckpt.npz"
-    with open(ckpt, "wb") as fh:
-        fh.write(content)
-    capsys.readouterr()
-    ds = runner.run_scene(make_scene("eos", **params), out=out, progress=False)
-    err = capsys.readouterr().err
-    assert f"checkpoint {ckpt} cannot be read" in err and f"moved it to {ckpt}.corrupt" in err
-    with open(ckpt + ".corrupt", "rb") as fh:
-        assert fh.read() == content  # kept as it was
-    ref = runner.run_scene(make_scene("eos", **params), progress=False)
-    np.testing.assert_array_equal(ds["pressure"].values, ref["pressure"].values)
-    # a second corrupt checkpoint does not overwrite the first one set aside
-    with open(ckpt, "wb") as fh:
-        fh.write(b"")
-    runner.run_scene(make_scene("eos", **params), out=out, progress=False)
-    assert os.path.exists(ckpt + ".corrupt.1")
-
-
-def _relaid(checkpoint, layout):
-    """A checkpoint's bytes with its engine state in another layout: an older engine's (the kinematics as
-    one array per column, its options stored), one with a key this engine does not know, or one whose
-    grid of cells is not that of the scene's box."""
+def _damaged(good, damage):
+    """A checkpoint's bytes cut short, emptied or replaced by text, or with its engine state in another
+    layout: an older engine's (the kinematics as one array per column, its options stored), one with a
+    key this engine does not know, or one whose grid of cells is not that of the scene's box."""
     import io
 
-    with np.load(io.BytesIO(checkpoint)) as z:
+    if damage in ("truncated", "empty", "text"):
+        return {"truncated": good[: len(good) // 2], "empty": b"", "text": b"hello\n"}[damage]
+    with np.load(io.BytesIO(good)) as z:
         arrays = {k: z[k] for k in z.files}
-    if layout == "columns":
+    if damage == "columns":
         kin = arrays.pop("sys__kin")
         for c, name in enumerate(("x", "y", "vx", "vy", "tl", "cx0", "cy0", "sh")):
             arrays["sys__" + name] = kin[:, c].copy()
         arrays["sys__sort_every"] = np.array(200.0)
-    elif layout == "unknown key":
+    elif damage == "unknown key":
         arrays["sys__round_shell"] = np.array(True)
     else:
         arrays["sys__cell_n"] = arrays["sys__cell_n"][:-1]
@@ -229,11 +207,13 @@ def _relaid(checkpoint, layout):
 LAYOUT = "cannot be read (ValueError: not a checkpoint of this engine's layout"
 
 
-@pytest.mark.parametrize("layout, why", [("columns", LAYOUT), ("unknown key", LAYOUT),
-                                         ("grid", "cannot be restored (ValueError: checkpoint array cell_n")])
-def test_checkpoint_of_another_layout_is_set_aside_and_the_run_starts_afresh(tmp_path, capsys, layout, why):
+@pytest.mark.parametrize("damage, why", [
+    ("truncated", "cannot be read"), ("empty", "cannot be read"), ("text", "cannot be read"),
+    ("columns", LAYOUT), ("unknown key", LAYOUT), ("grid", "cannot be restored (ValueError: checkpoint array cell_n"),
+])
+def test_corrupt_checkpoint_is_set_aside_and_the_run_starts_afresh(tmp_path, capsys, damage, why):
     params = dict(nu=0.7, N=100, **SHORT)
-    content = _relaid(_checkpoint(tmp_path, **params), layout)
+    content = _damaged(_checkpoint(tmp_path, **params), damage)
     out = str(tmp_path / "run.nc")
     ckpt = out + ".ckpt.npz"
     with open(ckpt, "wb") as fh:
@@ -243,9 +223,14 @@ def test_checkpoint_of_another_layout_is_set_aside_and_the_run_starts_afresh(tmp
     err = capsys.readouterr().err
     assert f"checkpoint {ckpt} {why}" in err and f"moved it to {ckpt}.corrupt" in err
     with open(ckpt + ".corrupt", "rb") as fh:
-        assert fh.read() == content
+        assert fh.read() == content  # kept as it was
     ref = runner.run_scene(make_scene("eos", **params), progress=False)
     np.testing.assert_array_equal(ds["pressure"].values, ref["pressure"].values)
+    # a second corrupt checkpoint does not overwrite the first one set aside
+    with open(ckpt, "wb") as fh:
+        fh.write(b"")
+    runner.run_scene(make_scene("eos", **params), out=out, progress=False)
+    assert os.path.exists(ckpt + ".corrupt.1")
 
 
 def test_checkpoint_of_other_parameters_is_named_and_kept(tmp_path, capsys):

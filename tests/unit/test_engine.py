@@ -359,11 +359,15 @@ def test_round_shells_keep_exact_lists(nu):
     assert min_pair_distance(s) > 1.0 - 1e-9
 
 
-def _without_history_shells(monkeypatch):
-    """The widest history shell at the base width: the rebuild history then never widens a shell."""
+def _history_system(monkeypatch, history, nu, N, seed):
+    """``periodic_system`` with the rebuild-history shells, or without them (the widest history shell
+    at the base width: the history then never widens a shell)."""
     from granular.engine import system as S
 
-    monkeypatch.setattr(S, "SHELL_HISTORY_MAX", 0.0)
+    with monkeypatch.context() as m:
+        if not history:
+            m.setattr(S, "SHELL_HISTORY_MAX", 0.0)
+        return periodic_system(nu, N, seed=seed)
 
 
 def test_history_shells_widen_in_a_fluid_and_keep_lists_exact(monkeypatch):
@@ -373,12 +377,7 @@ def test_history_shells_widen_in_a_fluid_and_keep_lists_exact(monkeypatch):
     # this fluid the base shell, or one a few per cent wider where it fluctuates
     rebuilds, widths = {}, {}
     for on in (False, True):
-        with monkeypatch.context() as m:
-            if not on:
-                _without_history_shells(m)
-            lat = triangular(400, 0.70)
-            v = thermal_velocities(lat.N, 1.0, np.random.default_rng(3))
-            s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=3)
+        s = _history_system(monkeypatch, on, 0.70, 400, 3)
         s.advance_collisions(40 * s.N)
         k0 = s.counters()["list_rebuilds"]
         c0 = s.pair_collisions
@@ -400,12 +399,7 @@ def test_history_shells_leave_a_solid_at_the_base_shell(monkeypatch):
     # nu = 0.90 solid: a particle rattles in its cage and never leaves its shell, so the history
     # gives it no reason to widen, and the trajectory is the one without history shells, bit for bit
     def run(on):
-        with monkeypatch.context() as m:
-            if not on:
-                _without_history_shells(m)
-            lat = triangular(600, 0.90)
-            v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
-            s = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, seed=4)
+        s = _history_system(monkeypatch, on, 0.90, 600, 4)
         s.advance_collisions(250 * s.N)
         return s
     a, b = run(False), run(True)
