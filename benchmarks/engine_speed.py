@@ -194,7 +194,11 @@ def scene_specs(config_path, args):
         scene = sweep.SCENE_OF.get(kind, kind)
         opts = sweep.cli_options(config, kind, wc).split()
         params = scene_params(build_parser().parse_args([scene, "--out", "x"] + opts))
-        per_sample = float(params["collisions"]) / (params["blocks"] * params["samples"])
+        # a run measured to a target error samples at the spacing of its minimum length
+        shortest = params.get("collisions", params.get("min_collisions"))
+        if shortest is None:
+            shortest = 0.02 * float(params["max_collisions"])
+        per_sample = float(shortest) / (params["blocks"] * params["samples"])
         specs.append(dict(kind="scene", scene=scene, run_kind=kind, label=label, params=params, per_sample=per_sample,
                           equilibrate=float(params["equilibrate"]) if args.equilibrate is None else args.equilibrate,
                           repeats=args.repeats, collisions=int(args.collisions)))

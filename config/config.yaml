@@ -24,6 +24,13 @@ budget:
     leidenfrost: 5.0e+5
     helfand: 5.8e+5
     leidenfrost_sweep: 2.9e+5   # N = 800 in a tall box: mostly gas
+  # what precision costs, relative error = A (N x collisions per particle)^-alpha at each scene's
+  # representative point (tables/error_vs_time.csv, columns A_collisions and alpha_collisions):
+  # prices the runs measured to a target error (estimate_budget.py, the SLURM runtime requests)
+  precision_laws:
+    eos: {A: 50.0, alpha: 1.0}
+    cooling: {A: 6.8, alpha: 0.67}
+    conduction: {A: 164.0, alpha: 0.5}
   job_startup_seconds: 4.2          # median job wall time minus engine CPU time, same run
   postprocessing_cpu_seconds: 200   # collect, fit, table and plot jobs, same run
 
@@ -38,7 +45,11 @@ eos:                        # Fig. 1: elastic disks; Z from the collisional viri
   aspect: "1"
   boundary: periodic        # periodic box, virial pressure; walls: two elastic walls (validation.eos_walls)
   equilibrate: 100          # collisions per particle, not measured
-  collisions: 1000          # measured collisions per particle
+  # each run measures until Z's validated relative error is 1e-4 (the worst point of a fixed
+  # 1000 collisions per particle had 2e-4), between 200 and 8000 collisions per particle
+  target_error: 1.0e-4
+  min_collisions: 200
+  max_collisions: 8000
   seeds: [1]
   # 0.700 and 0.710 lie in the liquid-hexatic coexistence of hard disks (0.700-0.716)
   nu: ["0.700", "0.710", "0.720", "0.750", "0.780", "0.810", "0.840", "0.860", "0.875",
@@ -46,7 +57,8 @@ eos:                        # Fig. 1: elastic disks; Z from the collisional viri
   start: triangular         # square: a square lattice in the same box (melts at once), the other side
   # the melting region relaxes slowly: both starts forget their start within ~2000 collisions per
   # particle, but Z then wanders by ~1% over 1e4 (the coexisting phases' share), so one run's error
-  # is ~3x too small: 4 seeds each, the error from their scatter (docs/validation.md); ~10 CPU min
+  # is ~3x too small: 4 seeds each, the error from their scatter (docs/validation.md); ~10 CPU min.
+  # A point's own length wins over the section's target: these are fixed-length runs
   by_nu:
     "0.700": {equilibrate: 2500, collisions: 10000, seeds: [1, 2, 3, 4]}
     "0.710": {equilibrate: 2500, collisions: 10000, seeds: [1, 2, 3, 4]}
@@ -74,7 +86,9 @@ cooling:                    # Fig. 2: homogeneous cooling, Haff's law
   r: "0.99999"
   T0: "1"
   equilibrate: 100
-  collisions: 2000
+  target_error: 5.0e-4      # I's relative error (a fixed 2000 collisions per particle gave 2e-4 to 7e-4)
+  min_collisions: 400
+  max_collisions: 8000
   seeds: [1]
   nu: ["0.720", "0.750", "0.780", "0.810", "0.840", "0.860", "0.875", "0.890", "0.900"]
 
@@ -84,8 +98,11 @@ conduction:                 # Figs. 3-4: two thermal walls under gravity
   T_hot: "3"
   T_cold: "1"
   aspect: "1"
-  equilibrate: 2000         # ~ H^2 collisions per particle relax the temperature profile
-  collisions: 8000
+  equilibrate: 2000         # the cap: ~ H^2 collisions per particle relax the temperature profile, and
+  equilibration: detect     # it ends once both walls' fluxes are drift-free and balance the bulk loss
+  target_error: 0.04        # kappa's relative error (a fixed 8000 collisions per particle gave 2.4% to 5%)
+  min_collisions: 2000
+  max_collisions: 16000
   bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   seeds: [1]
   nu: ["0.750", "0.800", "0.820", "0.840", "0.860", "0.870", "0.880", "0.890", "0.898", "0.904"]
@@ -94,7 +111,7 @@ conduction:                 # Figs. 3-4: two thermal walls under gravity
   g: {}
   fig3_nu: "0.870"          # the point whose T^1.5(y) Fig. 3 shows
   lengths_by_N:             # bigger boxes relax more slowly (~H^2): finite-size runs (validation)
-    "10000": {equilibrate: 3000, collisions: 8000}
+    "10000": {equilibrate: 3000, collisions: 8000}   # a size's own length wins over the target
     "40000": {equilibrate: 6000, collisions: 10000}
 
 helfand:                    # Fig. 4, second method: equilibrium kappa from the energy's Einstein-Helfand
@@ -175,19 +192,20 @@ leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravit
       seeds: [1]
       hydro_points: 16
 
-error_vs_time:              # standard error against CPU time (one figure, one table)
-  blocks: 10                # blocks per prefix
-  fractions: [0.1, 0.15, 0.2, 0.3, 0.5, 0.7, 1.0]
-  replicas:                 # independent seeds of each representative point (1 = block averages only)
+error_vs_time:              # what precision costs (one figure, one table; docs/precision.md)
+  fractions: [0.05, 0.08, 0.12, 0.2, 0.3, 0.5, 0.7, 1.0]   # prefixes of each run's measurement
+  replicas:                 # independent seeds of each representative point: the true error along the curve
     eos: 3
     cooling: 3
     conduction: 3
-    leidenfrost: 1          # its replica check (4 replicas, ~8 CPU min each) is in the validation target
+    leidenfrost: 3          # at the F sweep's point below (N = 800, ~40 CPU s a run)
   points:                   # the representative point of each scene
     eos: "0.885"
     cooling: "0.875"
     conduction: "0.870"
-    leidenfrost: fig7
+    helfand: "0.850"        # its sweep's three seeds
+    ecmc: "0.750"           # its four seeds
+    leidenfrost: "F=0.4"    # a point of the F sweep (a case name, e.g. fig7, works too)
   solver_levels: 5          # solver accuracy levels for the solver's error against solve time
 
 validation:                 # the validation report: `snakemake --cores 2 validation` (docs/validation.md)

@@ -1,8 +1,13 @@
 # The paper's sizes: N = 40000 for Figs. 3-4 and the paper's N for Figs. 5-7
 # (10000 and 7500, with the paper's H/L = 1.5625 and 3). The paper does not give
-# N for Figs. 1-2; 10000 disks are used. Far beyond a 2-core laptop: see
-# docs/workflow.md (budget) for the estimated cost; run it on a cluster, e.g.
-#   snakemake --configfile config/paper.yaml --executor slurm --jobs 40
+# N for Figs. 1-2; 10000 disks are used. Run lengths follow from the precision each
+# figure needs (docs/precision.md, "The paper's precision"): Z to 1e-4, I to 1e-3 and kappa
+# to 2% per point, each run measuring until it gets there; equilibration ends when the
+# scene's stationarity test passes. Estimate the cost first:
+#   python scripts/estimate_budget.py config/paper.yaml
+# then run it on 2 cores, figure by figure (`snakemake --cores 2 --configfile
+# config/paper.yaml fig4`), or on a cluster:
+#   snakemake --configfile config/paper.yaml --profile profiles/slurm
 # Results go to results/paper/ so they do not overwrite the default run.
 #
 # Only what differs from config/config.yaml is written here (sizes, lengths, sweep
@@ -29,10 +34,12 @@ budget:
 md:
   checkpoint_every: 600
 
-eos:
+eos:                        # Fig. 1: Z to 1e-4 resolves the 0.01% agreement with the hard-disk references
   N: 10000
   equilibrate: 200
-  collisions: 2000
+  target_error: 1.0e-4
+  min_collisions: 200
+  max_collisions: 4000
   by_nu: null               # the default's melting-region points (N = 2016) are not in this sweep
   nu: ["0.720", "0.740", "0.760", "0.780", "0.800", "0.820", "0.840", "0.850", "0.860", "0.870",
        "0.875", "0.880", "0.885", "0.890", "0.893", "0.896", "0.898", "0.900", "0.902", "0.903",
@@ -44,17 +51,21 @@ eos:
     seeds: [1, 2]
     by_nu: {"0.700": null, "0.710": null, "0.720": {sweeps: 150, equilibrate: 100}, "0.885": {sweeps: 20, equilibrate: 10}}
 
-cooling:
+cooling:                    # Fig. 2: I to 1e-3 resolves Eq. 4's 0.3% agreement with the MD
   N: 10000
   equilibrate: 200
-  collisions: 4000
+  target_error: 1.0e-3
+  min_collisions: 200
+  max_collisions: 4000
   nu: ["0.720", "0.750", "0.780", "0.810", "0.840", "0.860", "0.870", "0.880", "0.890", "0.895",
        "0.900", "0.903"]
 
-conduction:
+conduction:                 # Figs. 3-4: kappa to 2% per point (Eq. 5's deviations from the MD are 5-10%)
   N: 40000
-  equilibrate: 20000
-  collisions: 40000
+  equilibrate: 20000          # the cap; equilibration: detect (inherited) ends it when the fluxes settle
+  target_error: 0.02
+  min_collisions: 2000
+  max_collisions: 40000
   nu: ["0.750", "0.780", "0.800", "0.820", "0.840", "0.850", "0.860", "0.870", "0.880", "0.890",
        "0.895", "0.898", "0.900", "0.902", "0.904"]
   # the paper's quoted g (the rule gives 0.114, 0.52, 6.71 at these nu)
@@ -79,26 +90,28 @@ leidenfrost:
     fig5: {N: 10000}
     fig7: {N: 7500}
   sweeps:
-    F:                        # at the Fig. 7 case's (R, f) and box (H/L = 3 at N = 7500)
+    F:                        # at the Fig. 7 case's (R, f), in a box of 3000 disks (H/L = 7.5)
       R: "360"
-      N: 7500
+      N: 3000
       values: ["0.06", "0.08", "0.1", "0.1414", "0.2", "0.3", "0.5", "0.8"]
-      equilibrate: 20000
-      collisions: 40000
+      equilibrate: 15000
+      collisions: 20000
       samples: 1000
     R:
       F: "0.1414"
       N: 3000
       values: ["100", "150", "200", "250", "300", "360", "500"]
-      equilibrate: 20000
-      collisions: 40000
+      equilibrate: 15000
+      collisions: 20000
       samples: 1000
 
 error_vs_time:
-  fractions: [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
   replicas: 3
   points:
     cooling: "0.870"
+    helfand: "0.870"
+    ecmc: "0.800"
+    leidenfrost: "F=0.1414"   # the Fig. 7 state in the sweep's box: three seeds for the replica check
   solver_levels: 7
 
 validation: null              # the default's validation sizes refer to the default sweeps

@@ -30,7 +30,9 @@ cooling:
   r: "0.99999"
   T0: "1"
   equilibrate: 20
-  collisions: 200
+  target_error: 1.0e-3      # measured to a precision: the target-error path runs end to end
+  min_collisions: 100
+  max_collisions: 400
   seeds: [1]
   nu: ["0.750", "0.880"]
 
@@ -41,6 +43,7 @@ conduction:
   T_cold: "1"
   aspect: "1"
   equilibrate: 200
+  equilibration: detect     # the detected equilibration runs end to end
   collisions: 400
   bin_width: 1.0           # profile bins of 1 d (the engine's --bin-width)
   seeds: [1]
@@ -116,7 +119,6 @@ leidenfrost:
       hydro_points: 4
 
 error_vs_time:
-  blocks: 5
   fractions: [0.3, 0.5, 1.0]
   replicas: 2
   points:

@@ -25,14 +25,16 @@ TITLES = {"eos": "Fig. 1 - equation of state: Z = P/(nT) against Eqs. (1)-(2)",
           "cooling": "Fig. 2 - rescaled heat loss I/((1-r)T^1.5) against Eq. (4)",
           "conduction": "Figs. 3-4 - kappa(nu) from both walls against Eq. (5)",
           "leidenfrost": "Figs. 5-7 - measured (R, F, f) against the paper, profiles against hydrodynamics",
-          "error_vs_time": "Standard error against CPU time (MD) and solver error against solve time"}
+          "error_vs_time": "What precision costs: the cost law of each headline quantity, the CPU time per target, "
+                           "the replica checks; the solver error against solve time"}
 
 
 def parser():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scene", required=True, choices=sorted(TITLES))
     p.add_argument("--dataset", help="collected dataset (wall fits for conduction)")
-    p.add_argument("--md-csv", help="error_vs_time: output of scripts/error_vs_time.py")
+    p.add_argument("--laws-csv", help="error_vs_time: the cost laws of scripts/error_vs_time.py")
+    p.add_argument("--replicas-csv", help="error_vs_time: the replica checks of scripts/error_vs_time.py")
     p.add_argument("--solver-csv", help="error_vs_time: output of scripts/solver_convergence.py")
     p.add_argument("--hydro", nargs="*", default=[], help="leidenfrost: solver file per run")
     p.add_argument("--runs", nargs="*", default=[], help="eos_ecmc: the event-chain Monte Carlo files")
@@ -48,7 +50,7 @@ def main(argv=None):
     from granular.analysis import tables
 
     if args.scene == "error_vs_time":
-        df = tables.error_vs_time_table(args.md_csv, args.solver_csv)
+        df = tables.error_vs_time_table(args.laws_csv, args.replicas_csv, args.solver_csv)
         tables.write_table(df, args.csv, args.html, TITLES[args.scene])
         print(df.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         return
@@ -86,7 +88,8 @@ def main(argv=None):
 def from_snakemake(smk):
     argv = ["--scene", smk.params.scene, "--csv", smk.output.csv, "--html", smk.output.html]
     if smk.params.scene == "error_vs_time":
-        return argv + ["--md-csv", smk.input.md_csv, "--solver-csv", smk.input.solver_csv]
+        return argv + ["--laws-csv", smk.input.laws, "--replicas-csv", smk.input.replicas,
+                       "--solver-csv", smk.input.solver_csv]
     argv += ["--dataset", smk.input.dataset]
     if smk.params.scene == "leidenfrost":
         argv += ["--targets", json.dumps(smk.params.targets), "--hydro", *smk.input.hydro]

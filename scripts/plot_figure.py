@@ -6,7 +6,9 @@
     python scripts/plot_figure.py fig4 --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc [--helfand results/datasets/helfand.nc] --out ...
     python scripts/plot_figure.py fig5 --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case fig5 --targets '{"R": .., "F": .., "f": ..}' --out ...
     python scripts/plot_figure.py fig6 --runs RUN.nc --out ...
-    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv --solver-csv results/error_vs_time/solver.csv --out ...
+    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv \
+        --replicas-csv results/error_vs_time/replicas.csv --laws-csv results/error_vs_time/laws.csv \
+        --solver-csv results/error_vs_time/solver.csv --out ...
     python scripts/plot_figure.py leidenfrost_sweep --dataset results/sweeps/leidenfrost_F.nc --out ...
     python scripts/plot_figure.py oscillation --runs RUN5.nc RUN7.nc --hydro HYD5.nc HYD7.nc --cases fig5 fig7 --out ...
 
@@ -14,6 +16,7 @@
 """
 import argparse
 import json
+import os
 
 import pandas as pd
 import xarray as xr
@@ -42,7 +45,9 @@ def parser():
     p.add_argument("--cases", nargs="*", default=[], help="oscillation: case label per run")
     p.add_argument("--segments", type=int, default=6, help="oscillation: segments of the centre-of-mass series")
     p.add_argument("--targets", default="{}", help="figs 5, 7: JSON of the paper's R, F, f")
-    p.add_argument("--md-csv")
+    p.add_argument("--md-csv", help="error_vs_time: the prefix curves of scripts/error_vs_time.py")
+    p.add_argument("--replicas-csv", help="error_vs_time: the replica checks along the curves")
+    p.add_argument("--laws-csv", help="error_vs_time: the fitted cost laws")
     p.add_argument("--solver-csv")
     return p
 
@@ -110,9 +115,10 @@ def main(argv=None):
                                      args.cases or args.runs, args.segments, opts, args.out, dpi)
     else:
         from granular.plotting import error_time
-        md = pd.read_csv(args.md_csv)
+        frames = {k: pd.read_csv(v) if v and os.path.getsize(v) > 1 else pd.DataFrame()
+                  for k, v in (("md", args.md_csv), ("replicas", args.replicas_csv), ("laws", args.laws_csv))}
         solver = pd.read_csv(args.solver_csv) if args.solver_csv else None
-        error_time.plot_error_vs_time(md, solver, opts, args.out, dpi)
+        error_time.plot_error_vs_time(frames["md"], frames["replicas"], frames["laws"], solver, opts, args.out, dpi)
     print(f"{fig} -> {', '.join(args.out)}")
 
 
@@ -122,7 +128,8 @@ def from_snakemake(smk):
     inp = smk.input
     for key, flag in (("dataset", "--dataset"), ("walls", "--walls"), ("fit", "--fit"), ("helfand", "--helfand"),
                       ("ecmc", "--ecmc"),
-                      ("md_csv", "--md-csv"), ("solver_csv", "--solver-csv")):
+                      ("md_csv", "--md-csv"), ("replicas", "--replicas-csv"), ("laws", "--laws-csv"),
+                      ("solver_csv", "--solver-csv")):
         val = getattr(inp, key, None) if hasattr(inp, key) else None
         if val is not None and not isinstance(val, str):  # an optional input given as a (possibly empty) list
             val = val[0] if len(val) else None

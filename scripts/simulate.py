@@ -46,7 +46,30 @@ def main(argv=None):
         return 2
     if "F_target" in ds.attrs:
         print(leidenfrost_summary(ds), file=sys.stderr)
+    for line in precision_summary(ds):
+        print(line, file=sys.stderr)
     return 0
+
+
+def precision_summary(ds):
+    """Lines on how the equilibration ended (detected) and why the measurement stopped (a target)."""
+    from granular.estimators.measures import HEADLINE
+
+    a, name, lines = ds.attrs, ds.attrs["scene"], []
+    if a.get("equilibration") == "detect":
+        eq = float(a["equilibration_collisions_per_particle"])
+        cap = float(a["equilibration_cap_collisions_per_particle"])
+        lines.append(f"[{name}] equilibration: " + (f"stationary after {eq:.4g} collisions per particle (cap {cap:.4g}; "
+                     f"drift t-statistics {a['equilibration_test']})" if int(a["equilibration_detected"]) else
+                     f"NOT stationary within its cap of {cap:.4g} collisions per particle"))
+    if "target_error" in a:
+        q = HEADLINE[name][0]
+        rel = float(ds[f"{q}_err"]) / abs(float(ds[q]))
+        lines.append(f"[{name}] stopped: {a['stop_reason']}: relative error of {q} {rel:.3g} "
+                     f"{'<=' if rel <= float(a['target_error']) else '>'} target {float(a['target_error']):.3g} after "
+                     f"{float(a['collisions_per_particle_measured']):.4g} collisions per particle "
+                     f"({q} = {float(ds[q]):.6g} +- {float(ds[q + '_err']):.2g})")
+    return lines
 
 
 def leidenfrost_summary(ds):

@@ -226,27 +226,47 @@ def test_dense_prefactor_fit_recovers_prefactor_and_calibrated_error():
 
 
 # ---------------------------------------------------------------- error vs time
-def test_block_error_falls_like_inverse_sqrt_time():
-    rng = np.random.default_rng(11)
-    n = 20000
-    t = np.arange(1, n + 1, dtype=float)
-    x = np.cumsum(2.0 + rng.normal(size=n))  # cumulative series with rate 2 and white increments
-    res = error_time.error_vs_length(t, x, 100.0, "increment", fractions=(0.01, 0.03, 0.1, 0.3, 1.0), blocks=20)
-    assert res[-1]["value"] == pytest.approx(2.0, abs=5 * res[-1]["stderr"])
-    # exact standard error of the mean rate over n samples of unit variance: 1/sqrt(n)
-    assert res[-1]["stderr"] == pytest.approx(1 / np.sqrt(n), rel=0.4)
-    slope = error_time.loglog_slope([r["cpu_seconds"] for r in res], [r["stderr"] for r in res])
-    assert slope == pytest.approx(-0.5, abs=0.12)
-    assert res[-1]["cpu_seconds"] == pytest.approx(100.0)
+def test_error_curves_end_at_the_runs_own_errors(tmp_path):
+    """The error-against-time curves use the tables' estimators: at the full length each equals the
+    error the run file reports (eos Z from the virial's increment variance, cooling's Haff I and t0,
+    conduction's wall kappa), and shorter prefixes have larger errors on the whole."""
+    from granular.scenes import make_scene
+    from granular.scenes.runner import run_scene
+
+    runs = {"eos": make_scene("eos", nu=0.85, N=200, equilibrate=10, collisions=100, seed=2),
+            "cooling": make_scene("cooling", nu=0.8, N=200, equilibrate=10, collisions=100, seed=2),
+            "conduction": make_scene("conduction", nu=0.85, N=400, equilibrate=20, collisions=60, seed=2)}
+    for scene, sc in runs.items():
+        ds = run_scene(sc, out=str(tmp_path / f"{scene}.nc"), progress=False)
+        rows = error_time.run_curves(scene, ds, (0.2, 0.5, 1.0), "p", "f")
+        for q in {r["quantity"] for r in rows}:
+            mine = [r for r in rows if r["quantity"] == q]
+            last = max(mine, key=lambda r: r["fraction"])
+            assert last["fraction"] == 1.0 and last["value"] == float(ds[q])
+            assert last["stderr"] == pytest.approx(float(ds[f"{q}_err"]), rel=1e-12), (scene, q)
+            assert last["cpu_seconds"] == pytest.approx(runio.measurement_cpu_seconds(ds))
+        head = [r for r in rows if r["headline"]]
+        assert head and {r["quantity"] for r in head} == {error_time.measures.HEADLINE[scene][0]}
 
 
-def test_block_slope_estimator_gives_haff_time():
-    t = np.linspace(0, 50, 2001)
-    t0, T0 = 200.0, 1.0
-    T = T0 * (1 + t / t0) ** -2
-    res = error_time.error_vs_length(t, T ** -0.5, 1.0, "slope", fractions=(1.0,), blocks=10,
-                                     scale=lambda s: 1.0 / (s * np.sqrt(T0)))
-    assert res[0]["value"] == pytest.approx(t0, rel=1e-9)
+def test_replica_points_check_the_claimed_errors_along_the_curve():
+    """Seeds whose claimed errors are right: the ratio lies in its interval at every length; claimed
+    errors four times too small: outside."""
+    rng = np.random.default_rng(3)
+    rows = []
+    for seed in range(12):
+        for frac, sigma in ((0.25, 0.04), (0.5, 0.02), (1.0, 0.01)):
+            for q, claim in (("good", sigma), ("bad", sigma / 4)):
+                rows.append(dict(scene="eos", point="p", seed=seed, quantity=q, headline=q == "good", fraction=frac,
+                                 samples=int(frac * 100), cpu_seconds=frac * 10, value=1 + sigma * rng.normal(),
+                                 stderr=claim, rel_err=claim))
+    rep = error_time.replica_points(rows)
+    good, bad = rep[rep["quantity"] == "good"], rep[rep["quantity"] == "bad"]
+    assert len(good) == 3 and good["inside"].all() and (good["n"] == 12).all()
+    assert not bad["inside"].any()
+    laws = error_time.cost_laws([r for r in rows if r["quantity"] == "good"], targets={"eos": 1e-3})
+    row = laws.iloc[0]
+    assert row["cpu_to_own"] > row["cpu_seconds_run"] and row["seeds"] == 12
 
 
 # ---------------------------------------------------------------- replicas
@@ -390,7 +410,7 @@ def test_leidenfrost_sweep_runs_and_options():
     c = _config()
     runs = sweep.runs(c, "leidenfrost_sweep")
     sw = c["leidenfrost"]["sweeps"]["F"]
-    assert [w["value"] for w in runs] == sw["values"] and {w["sweep"] for w in runs} == {"F"}
+    assert list(dict.fromkeys(w["value"] for w in runs)) == sw["values"] and {w["sweep"] for w in runs} == {"F"}
     opts = sweep.cli_options(c, "leidenfrost_sweep", runs[0])
     assert f"--R {sw['R']} --F {sw['values'][0]} --f {sw['f']}" in opts and f"--N {sw['N']}" in opts
     assert f"--collisions {sw['collisions']} --equilibrate {sw['equilibrate']}" in opts
@@ -399,6 +419,8 @@ def test_leidenfrost_sweep_runs_and_options():
     r_runs = [w for w in sweep.runs(c, "leidenfrost_sweep") if w["sweep"] == "R"]
     assert "--R 50 --F 0.4" in sweep.cli_options(c, "leidenfrost_sweep", r_runs[0])
     assert sweep.budget(c)["leidenfrost_sweep"]["runs"] == len(runs) + 2
+    # the representative point of the error-against-time study (F=0.4) has the replicas' seeds
+    assert [w["seed"] for w in runs if w["value"] == "0.4"] == ["1", "2", "3"]
 
 
 def test_run_lengths_by_size_and_validation_runs():
@@ -409,7 +431,17 @@ def test_run_lengths_by_size_and_validation_runs():
     assert "--collisions 10000 --equilibrate 6000" in sweep.cli_options(c, "conduction", big)
     assert sweep.collisions(c, "conduction", big) == 40000 * 16000
     small = dict(big, N=str(c["conduction"]["N"]))
-    assert sweep.run_lengths(c["conduction"], small["N"]) == (c["conduction"]["equilibrate"], c["conduction"]["collisions"])
+    # the default box is measured to a precision: a target, its bounds, and the detected equilibration
+    assert sweep.run_lengths(c["conduction"], small["N"]) == (c["conduction"]["equilibrate"], None)
+    s = c["conduction"]
+    assert (f"--target-error {s['target_error']} --max-collisions {s['max_collisions']} --min-collisions "
+            f"{s['min_collisions']} --equilibrate {s['equilibrate']} --equilibration detect") in sweep.cli_options(c, "conduction", small)
+    # priced by the cost law (budget.precision_laws), within the run's bounds; the cap without a law
+    law = c["budget"]["precision_laws"]["conduction"]
+    need = min(s["max_collisions"], max(s["min_collisions"], (law["A"] / s["target_error"]) ** (1 / law["alpha"]) / int(small["N"])))
+    assert sweep.collisions(c, "conduction", small) == pytest.approx(int(small["N"]) * (s["equilibrate"] + need))
+    del c["budget"]["precision_laws"]["conduction"]
+    assert sweep.collisions(c, "conduction", small) == int(small["N"]) * (s["equilibrate"] + s["max_collisions"])
     c["validation"] = {"finite_size": {"conduction": {"nu": ["0.870"], "N": [40000]}},
                        "restitution": {"r": ["0.9999"], "cooling": "0.875", "conduction": "0.870"},
                        "equilibrium_r": "0.999999999", "tc": {"case": "fig7", "tc": ["0.001"]}}
@@ -424,14 +456,15 @@ def test_run_lengths_by_size_and_validation_runs():
 
 def test_eos_start_and_by_nu():
     c = _config()
-    c["eos"]["by_nu"] = {"0.710": {"equilibrate": 20000}}
+    c["eos"]["by_nu"] = {"0.710": {"equilibrate": 20000, "collisions": 900}}
     wc = {"nu": "0.710", "N": "2000", "seed": "1"}
     opts = sweep.cli_options(c, "eos", wc)
-    assert f"--start triangular --collisions {c['eos']['collisions']} --equilibrate 20000" in opts
+    assert "--start triangular --collisions 900 --equilibrate 20000" in opts  # the point's own length wins
     other = sweep.cli_options(c, "eos", dict(wc, nu="0.810"))
     assert f"--equilibrate {c['eos']['equilibrate']}" in other
     assert "--start" not in sweep.cli_options(c, "eos_walls", dict(wc, nu="0.810"))  # walls start from the crystal
-    assert sweep.collisions(c, "eos", wc) == 2000 * (20000 + c["eos"]["collisions"])
+    assert sweep.collisions(c, "eos", wc) == 2000 * (20000 + 900)
+    assert "--target-error" in other and "--collisions" not in other
     c["eos"]["by_nu"]["0.710"]["seeds"] = [4, 7]
     assert [w["seed"] for w in sweep.runs(c, "eos") if w["nu"] == "0.710"] == ["4", "7"]
     assert [w["seed"] for w in sweep.runs(c, "eos") if w["nu"] == "0.810"] == [str(s) for s in c["eos"]["seeds"]]
@@ -496,8 +529,8 @@ def test_engine_benchmark_times_every_run_kind_of_the_paper_config():
         f"leidenfrost sweep {v}" for v in ("F=0.06", "F=0.2", "F=0.8", "R=100", "R=250", "R=500")]
     point = next(s for s in plan if s["label"] == "leidenfrost sweep F=0.8")
     assert point["scene"] == "leidenfrost"
-    assert (point["params"]["F"], point["params"]["R"], point["params"]["N"]) == (0.8, 360.0, 7500)
-    assert point["equilibrate"] == 20000.0  # the sweep's own equilibration, as the workflow runs it
+    assert (point["params"]["F"], point["params"]["R"], point["params"]["N"]) == (0.8, 360.0, 3000)
+    assert point["equilibrate"] == 15000.0  # the sweep's own equilibration, as the workflow runs it
 
 
 def test_budget_from_several_benchmarks_names_each_rate(tmp_path, capsys):

@@ -135,4 +135,5 @@ def test_config_check_names_a_misplaced_ecmc_point():
     ok = copy.deepcopy(cfg)
     ok["eos"]["ecmc"]["nu"] = ["0.777"]
     ok["eos"]["ecmc"]["by_nu"] = {}
+    ok["error_vs_time"]["points"]["ecmc"] = "0.777"  # the error-against-time point follows the sweep
     assert any("eos.ecmc" in w for w in config_check.check(ok))

@@ -16,7 +16,7 @@ ALLOWED = {
     "closures": set(),
     "io": set(),
     "cluster": set(),
-    "estimators": {"closures"},
+    "estimators": {"closures", "cluster"},
     "engine": {"closures"},
     "scenes": BOTTOM | {"estimators", "engine"},
     "ecmc": BOTTOM | {"estimators", "engine"},

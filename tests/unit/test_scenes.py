@@ -210,6 +210,7 @@ def test_cli_writes_netcdf_with_units_and_provenance(tmp_path):
 def test_bin_temperature_is_unbiased_with_few_disks_per_bin():
     """T from pooled bin sums removes the bin's mean velocity; with c disk-samples per block the plain
     mean is low by T/c (3% at c = 30): the estimator must not be."""
+    from granular.estimators.profiles import block_profiles
     from granular.scenes import profiles
 
     rng = np.random.default_rng(5)
@@ -220,7 +221,7 @@ def test_bin_temperature_is_unbiased_with_few_disks_per_bin():
         y = rng.uniform(0.0, n_bins, size=5 * n_bins)  # ~5 disks per bin per sample
         v = rng.normal(scale=np.sqrt(T_true), size=(y.size, 2)) + 0.3  # a drift the estimator removes
         profiles.record(m, k, y, v[:, 0], v[:, 1], edges)
-    _, T_blk = profiles.block_profiles(m, [(0, n_samples)], bin_area=1.0)
+    _, T_blk = block_profiles({f: m[f][1:] for f in profiles.FIELDS}, [(0, n_samples)], bin_area=1.0)
     T_mean = np.nanmean(T_blk)
     assert T_mean == pytest.approx(T_true, rel=0.01)  # plain mean: 2.0 * (1 - 1/30) = 1.93
 
@@ -274,7 +275,7 @@ def test_smooth_window_removes_layer_aliasing():
 
 
 def test_jackknife_error_of_a_mean_is_the_standard_error():
-    from granular.estimators.wallfit import jackknife_error
+    from granular.estimators.blocks import jackknife_error
 
     x = np.random.default_rng(4).normal(size=20)
     loo = [(x.sum() - xi) / 19 for xi in x]

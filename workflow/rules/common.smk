@@ -173,13 +173,14 @@ def oscillation_hydro():
 
 
 def representative_runs(scene):
-    """The representative point's runs (main seed first, then the replicas)."""
-    point = config["error_vs_time"]["points"][scene]
-    key = "case" if scene == "leidenfrost" else "nu"
-    sel = {key: point}
-    if scene == "leidenfrost":
-        sel["tc"] = config["leidenfrost"]["cases"][point]["tc"][0]
-    return runs_of(scene, **sel)
+    """The representative point's runs (main seed first, then the replicas): workflow.sweep.representative_records."""
+    return [out(r["path"] if isinstance(r, dict) else r.path) for r in sweep.representative_records(config, scene)]
+
+
+def precision_targets():
+    """{scene: target_error} of the scenes measured to a precision (their cost is priced in the laws table)."""
+    return {s: config[s]["target_error"] for s in ("eos", "cooling", "conduction", "helfand")
+            if config.get(s) and config[s].get("target_error") is not None}
 
 
 def ecmc_runs():

@@ -1,6 +1,7 @@
-# Error against run time: the block-average standard error of each scene's
-# representative point at growing CPU time (and over replicas), and the
-# hydrodynamic solver's error against solve time. Its table and figure: tables.smk, figures.smk.
+# Error against run time: each scene's headline quantities at its representative point, from the tables'
+# own estimators on growing prefixes of the runs (scripts/error_vs_time.py), with replica checks along
+# the curves and the cost law per quantity; and the hydrodynamic solver's error against solve time.
+# Their table and figure: tables.smk, figures.smk.
 
 
 rule error_vs_time_md:
@@ -8,16 +9,20 @@ rule error_vs_time_md:
         eos=representative_runs("eos"),
         cooling=representative_runs("cooling"),
         conduction=representative_runs("conduction"),
+        helfand=representative_runs("helfand"),
         leidenfrost=representative_runs("leidenfrost"),
+        ecmc=representative_runs("ecmc"),
     output:
-        out("error_vs_time/md.csv"),
+        md=out("error_vs_time/md.csv"),
+        replicas=out("error_vs_time/replicas.csv"),
+        laws=out("error_vs_time/laws.csv"),
     log:
         logfile("error_vs_time_md", "md"),
     benchmark:
         benchfile("error_vs_time_md", "md")
     params:
-        blocks=config["error_vs_time"]["blocks"],
         fractions=config["error_vs_time"]["fractions"],
+        targets=precision_targets(),
     threads: 1
     resources:
         **SMALL_JOB,
@@ -27,7 +32,7 @@ rule error_vs_time_md:
 
 rule solver_convergence:
     input:
-        run=representative_runs("leidenfrost")[0],
+        run=runs_of("leidenfrost", case=config["leidenfrost"]["snapshot_case"])[0],
     output:
         out("error_vs_time/solver.csv"),
     log:
@@ -36,7 +41,7 @@ rule solver_convergence:
         benchfile("solver_convergence", "solver")
     params:
         levels=config["error_vs_time"]["solver_levels"],
-        case=config["error_vs_time"]["points"]["leidenfrost"],
+        case=config["leidenfrost"]["snapshot_case"],
     threads: 1
     resources:
         runtime=30,

@@ -18,7 +18,8 @@ FIGURE_RULES = {
                  label="Fig. 6"),
     "fig7": dict(input={"runs": runs_of("leidenfrost", case="fig7"), "hydro": leidenfrost_hydro_of("fig7")},
                  label="Fig. 7", params={"case": "fig7", "targets": paper_targets("fig7")}),
-    "error_vs_time": dict(input={"md_csv": out("error_vs_time/md.csv"), "solver_csv": out("error_vs_time/solver.csv")},
+    "error_vs_time": dict(input={"md_csv": out("error_vs_time/md.csv"), "replicas": out("error_vs_time/replicas.csv"),
+                                 "laws": out("error_vs_time/laws.csv"), "solver_csv": out("error_vs_time/solver.csv")},
                           label="Error vs run time", log="plot", target="fig_error_vs_time"),
     # the cluster's oscillation: the main run of Fig. 5 and Fig. 7 against their hydrodynamic solutions
     "oscillation": dict(input={"runs": oscillation_runs(), "hydro": oscillation_hydro()},

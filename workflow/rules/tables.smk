@@ -10,7 +10,8 @@ TABLE_RULES = {
     "conduction": dict(input={"dataset": out("fits/kappa_walls.nc")}),
     "leidenfrost": dict(input={"dataset": dataset("leidenfrost"), "hydro": leidenfrost_hydro_of()},
                         params={"targets": paper_targets()}),
-    "error_vs_time": dict(input={"md_csv": out("error_vs_time/md.csv"), "solver_csv": out("error_vs_time/solver.csv")},
+    "error_vs_time": dict(input={"laws": out("error_vs_time/laws.csv"), "replicas": out("error_vs_time/replicas.csv"),
+                                 "solver_csv": out("error_vs_time/solver.csv")},
                           label="error vs time", log="table"),
 }
 

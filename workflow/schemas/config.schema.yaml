@@ -29,6 +29,22 @@ $defs:
     description: collisions per particle
     type: number
     exclusiveMinimum: 0
+  target_error:
+    description: "measure each run until the headline's relative standard error is at most this, instead of a fixed length (collisions); max_collisions is then required (docs/precision.md)"
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+  cost_law:
+    type: object
+    additionalProperties: false
+    required: [A, alpha]
+    properties:
+      A: {type: number, exclusiveMinimum: 0}
+      alpha: {type: number, exclusiveMinimum: 0}
+  equilibration:
+    description: "fixed: equilibrate for `equilibrate`; detect: until the scene's stationarity test passes, at most `equilibrate` (docs/precision.md)"
+    enum: [fixed, detect]
+    default: fixed
   seeds:
     type: array
     items: {type: integer, minimum: 0}
@@ -71,6 +87,7 @@ $defs:
         items: {$ref: "#/$defs/decimal"}
         uniqueItems: true
       equilibrate: {type: number, minimum: 0, description: "collisions per particle (default: leidenfrost.equilibrate)"}
+      equilibration: {enum: [fixed, detect], description: "default: leidenfrost.equilibration"}
       collisions: {$ref: "#/$defs/length"}
       samples: {type: integer, minimum: 1, description: "samples per block (default: leidenfrost.samples, else md.samples)"}
       seeds: {$ref: "#/$defs/seeds", default: [1]}
@@ -124,6 +141,15 @@ properties:
           leidenfrost: {type: number, exclusiveMinimum: 0}
           helfand: {type: number, exclusiveMinimum: 0}
           leidenfrost_sweep: {type: number, exclusiveMinimum: 0}
+      precision_laws:
+        description: "each scene's measured cost law, relative error = A (N x collisions per particle)^-alpha at its representative point (scripts/error_vs_time.py's laws table, column A_collisions / alpha_collisions): prices the runs measured to a target error (estimate_budget.py, SLURM runtime requests)"
+        type: object
+        additionalProperties: false
+        properties:
+          eos: {$ref: "#/$defs/cost_law"}
+          cooling: {$ref: "#/$defs/cost_law"}
+          conduction: {$ref: "#/$defs/cost_law"}
+          helfand: {$ref: "#/$defs/cost_law"}
       ecmc_lifts_per_cpu_second:
         description: speed of the event-chain Monte Carlo runs (eos.ecmc) for estimate_budget.py (measured 3.5e6-3.9e6 at N = 2016)
         type: number
@@ -150,7 +176,7 @@ properties:
   eos:
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds]
+    required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
       aspect: {$ref: "#/$defs/decimal", default: "1"}
@@ -164,6 +190,10 @@ properties:
         default: triangular
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
       by_nu:
@@ -204,19 +234,23 @@ properties:
   cooling:
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds]
+    required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
       r: {$ref: "#/$defs/decimal", default: "0.99999"}
       T0: {$ref: "#/$defs/decimal", default: "1"}
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
   conduction:
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds, fig3_nu]
+    required: [N, nu, seeds, fig3_nu]
     properties:
       N: {$ref: "#/$defs/count"}
       r: {$ref: "#/$defs/decimal", default: "0.99999"}
@@ -225,6 +259,10 @@ properties:
       aspect: {$ref: "#/$defs/decimal", default: "1"}
       equilibrate: {type: number, minimum: 0, default: 2000}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
       bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
       seeds: {$ref: "#/$defs/seeds"}
@@ -250,12 +288,16 @@ properties:
     description: "Fig. 4, second method: equilibrium kappa from the energy's Einstein-Helfand moment (elastic periodic box)"
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds]
+    required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
       aspect: {$ref: "#/$defs/decimal", default: "1"}
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       blocks: {type: integer, minimum: 2, description: "pieces of a run for its own (block) error; each must exceed lag_max"}
       samples: {type: integer, minimum: 1, description: "samples of G per block"}
       lag_min: {type: number, exclusiveMinimum: 0, default: 10, description: "start of the lag window, collisions per particle"}
@@ -274,6 +316,7 @@ properties:
     required: [cases, collisions, snapshot_case]
     properties:
       equilibrate: {type: number, minimum: 0, default: 5000}
+      equilibration: {$ref: "#/$defs/equilibration"}
       collisions: {$ref: "#/$defs/length"}
       samples: {type: integer, minimum: 1, description: "samples per block (overrides md.samples): T_b is a few particles per sample"}
       bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
@@ -310,18 +353,19 @@ properties:
           F: {$ref: "#/$defs/leidenfrost_sweep_F"}
           R: {$ref: "#/$defs/leidenfrost_sweep_R"}
   error_vs_time:
+    description: "the standard error of each scene's headline quantities against CPU time at one representative point, from the tables' own estimators on growing prefixes of its runs; replica checks along the curves; the cost law err = A t^-alpha and the CPU time per target (docs/precision.md)"
     type: object
     additionalProperties: false
     required: [points]
     properties:
-      blocks: {type: integer, minimum: 3, default: 10}
       fractions:
+        description: prefix lengths (fractions of each run's measurement)
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1}
-        minItems: 2
-        default: [0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
+        minItems: 3
+        default: [0.05, 0.08, 0.12, 0.2, 0.3, 0.5, 0.7, 1.0]
       replicas:
-        description: independent seeds at each representative point (one number, or per scene)
+        description: independent seeds at each representative point (one number, or per scene); the helfand and ecmc points use their sweep's seeds
         default: 1
         oneOf:
           - {type: integer, minimum: 1}
@@ -340,7 +384,11 @@ properties:
           eos: {$ref: "#/$defs/decimal"}
           cooling: {$ref: "#/$defs/decimal"}
           conduction: {$ref: "#/$defs/decimal"}
-          leidenfrost: {type: string}
+          helfand: {$ref: "#/$defs/decimal", description: "a point of helfand.nu (none: no helfand curve)"}
+          ecmc: {$ref: "#/$defs/decimal", description: "a point of eos.ecmc.nu (none: no ECMC curve)"}
+          leidenfrost:
+            description: "a case of leidenfrost.cases, or a point of a Leidenfrost sweep written SWEEP=VALUE (e.g. F=0.4: cheap replicas)"
+            type: string
       solver_levels: {type: integer, minimum: 2, default: 6}
   validation:
     description: the validation report (`snakemake validation`, docs/validation.md); its extra MD runs
@@ -385,6 +433,7 @@ properties:
         required: [nu]
         properties:
           nu: {$ref: "#/$defs/decimal_list"}
+          collisions: {$ref: "#/$defs/length", default: 1000, description: "measured collisions per particle (the wall measurement has a fixed length even where eos is measured to a precision)"}
       replicas:
         description: "independent replicas (seeds) at one point per scene: replica scatter against the claimed standard errors"
         type: object

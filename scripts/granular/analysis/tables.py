@@ -9,6 +9,7 @@ diagnostics (density contrast, wall spread, ...).
 from __future__ import annotations
 
 import html
+import os
 
 import numpy as np
 import pandas as pd
@@ -126,20 +127,28 @@ def _converged(h):
     return int(bool(int(h.attrs["converged"])))
 
 
-def error_vs_time_table(md_csv, solver_csv=None):
-    """One table of the error-vs-time study: MD rows (scene, method, CPU s, value, stderr, rel_err)
-    followed by the solver's rows (level, tolerance, solve s, error against the finest level)."""
-    md = pd.read_csv(md_csv)
-    md = md.assign(kind="MD")
-    cols = ["kind", "scene", "point", "seed", "method", "quantity", "fraction", "cpu_seconds", "value", "stderr",
-            "rel_err", "n_replicas"]
-    frames = [md[[c for c in cols if c in md]]]
+def error_vs_time_table(laws_csv, replicas_csv=None, solver_csv=None):
+    """What precision costs: one row per (scene, quantity) at its representative point, with the run's
+    relative error and measurement CPU seconds, the cost law err = A t^-alpha (alpha with its error),
+    the measurement CPU seconds to reach 1%, 0.1% and the scene's own target (and with the run's
+    equilibration and start-up added), and the replica check along the curve (prefix lengths whose
+    scatter / claimed ratio lies in its chi-squared interval); then the solver's rows (level,
+    tolerance, solve seconds, error against the finest level)."""
+    laws = pd.read_csv(laws_csv).assign(kind="MD")
+    if replicas_csv:
+        rep = pd.read_csv(replicas_csv) if os.path.getsize(replicas_csv) > 1 else pd.DataFrame()
+        if len(rep):
+            summary = rep.groupby(["scene", "quantity"], sort=False).agg(
+                replica_lengths=("inside", "size"), replica_inside=("inside", "sum"),
+                replica_ratio_min=("ratio", "min"), replica_ratio_max=("ratio", "max"), replicas=("n", "max"))
+            laws = laws.merge(summary.reset_index(), on=["scene", "quantity"], how="left")
+    frames = [laws]
     if solver_csv:
         sv = pd.read_csv(solver_csv)
         frames.append(pd.DataFrame({"kind": "solver", "scene": "leidenfrost hydro", "point": sv["case"],
-                                    "method": "collocation", "quantity": "max(|d ln T|, L1(dn)/f, d q_wall/q_wall) vs finest",
-                                    "tol": sv["tol"], "nodes": sv["nodes"], "cpu_seconds": sv["solve_seconds"],
-                                    "rel_err": sv["error"]}))
+                                    "quantity": "max(|d ln T|, L1(dn)/f, d q_wall/q_wall) vs finest",
+                                    "tol": sv["tol"], "nodes": sv["nodes"], "cpu_seconds_run": sv["solve_seconds"],
+                                    "rel_err_run": sv["error"]}))
     return pd.concat(frames, ignore_index=True)
 
 

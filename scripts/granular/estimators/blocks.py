@@ -18,6 +18,13 @@ def block_mean(values):
     return mean, v.std(axis=0, ddof=1) / np.sqrt(nb)
 
 
+def jackknife_error(leave_one_out):
+    """Standard error from leave-one-out estimates: sqrt((n - 1)/n sum (x_j - mean)^2)."""
+    x = np.asarray(leave_one_out, float)
+    n = len(x)
+    return float(np.sqrt((n - 1) / n * np.sum((x - x.mean()) ** 2))) if n > 1 else float("nan")
+
+
 def split_blocks(n_samples, n_blocks):
     """Index ranges [start, stop) of n_blocks consecutive equal blocks of samples."""
     if n_blocks < 1 or n_samples < n_blocks:

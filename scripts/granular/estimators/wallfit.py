@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .blocks import jackknife_error
 from .linefit import FitWindowError, line_fit
 
 
@@ -136,13 +137,6 @@ def kappa_point(y, T15, flux_bottom, flux_top, height, loss_rate, window=0.25, s
 _WITH_ERRORS = ("kappa_bottom", "kappa_top", "kappa", "kappa_asymmetry", "slope_bottom", "slope_top",
                 "intercept_bottom", "intercept_top", "flux_bottom", "flux_top", "flux_centre_bottom",
                 "flux_centre_top", "energy_balance")
-
-
-def jackknife_error(leave_one_out):
-    """Standard error from leave-one-out estimates: sqrt((n - 1)/n sum (x_j - mean)^2)."""
-    x = np.asarray(leave_one_out, float)
-    n = len(x)
-    return float(np.sqrt((n - 1) / n * np.sum((x - x.mean()) ** 2))) if n > 1 else float("nan")
 
 
 def wall_kappa(y, block_T15, block_flux_bottom, block_flux_top, height, r, nu_bulk, window=0.25, skip=2.0,

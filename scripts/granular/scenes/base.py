@@ -10,7 +10,25 @@ from ..engine import Boundaries, footprint
 from ..engine.initial import NU_C, lattice_shape, triangular, validate_area_fraction
 
 COMMON_DEFAULTS = dict(N=2000, seed=1, collisions=200.0, equilibrate=50.0, blocks=20, samples=10,
-                       tc=0.0, bins=None)
+                       tc=0.0, bins=None, equilibration="fixed", target_error=None, min_collisions=None,
+                       max_collisions=None)
+#: how an equilibration ends: after its length, or when the scene's stationarity test passes (its length the cap)
+EQUILIBRATIONS = ("fixed", "detect")
+#: with a target error: the longest measurement when none is given (collisions per particle), and the
+#: fraction of the maximum measured at least when no minimum is given
+DEFAULT_MAX_COLLISIONS = 1.0e4
+MIN_FRACTION_OF_MAX = 0.02
+
+
+def measurement_samples_max(p):
+    """Samples a measurement may take: ``blocks x samples``, or with a target error as many as
+    ``max_collisions`` needs at the sampling interval that ``collisions`` (the minimum) sets."""
+    n = p["blocks"] * p["samples"]
+    if p.get("target_error") is None:
+        return n
+    return int(np.ceil(n * float(p["max_collisions"]) / float(p["collisions"])))
+
+
 
 
 MIN_N = 16
@@ -70,7 +88,7 @@ def estimate_memory(scene):
     area = _mean_area(p)
     if area is None:
         return None
-    n_samples = p["blocks"] * p["samples"]
+    n_samples = measurement_samples_max(p)
     per_sample = SERIES_BYTES_PER_SAMPLE
     if scene.records_profiles:
         try:
@@ -175,7 +193,7 @@ class Scene:
             raise ParameterError(f"N={p['N']}: the engine indexes disks with 32-bit integers (need N <= 2^30 = {MAX_N})")
         if p["blocks"] < 2:
             raise ParameterError(f"blocks={p['blocks']}: need at least 2 blocks for an error bar")
-        check_positive(p, "collisions")
+        self._check_lengths(params)
         check_positive(p, "equilibrate", allow_zero=True)
         check_positive(p, "tc", allow_zero=True)
         check_positive(p, "seed", integer=True, allow_zero=True)
@@ -192,6 +210,64 @@ class Scene:
         if check_memory_here:
             check_memory(self)
         self.lay_out()
+
+    def _check_lengths(self, given):
+        """A fixed measurement (``collisions``) or a target error with a maximum length (``max_collisions``;
+        ``collisions`` is then the minimum), not a fixed length and a target at once; how equilibration ends."""
+        p = self.p
+        if p["equilibration"] not in EQUILIBRATIONS:
+            raise ParameterError(f"equilibration={p['equilibration']!r}: choose one of {', '.join(EQUILIBRATIONS)}")
+        given = {k for k, v in given.items() if v is not None}
+        if p["target_error"] is None:
+            for k in ("min_collisions", "max_collisions"):
+                if p[k] is not None:
+                    raise ParameterError(f"{k}={p[k]}: a minimum or maximum length is for a run with a target "
+                                         "error (--target-error); a fixed run takes --collisions")
+            check_positive(p, "collisions")
+            return
+        check_positive(p, "target_error")
+        if not float(p["target_error"]) < 1.0:
+            raise ParameterError(f"target_error={p['target_error']}: a relative standard error below 1")
+        if "collisions" in given:
+            raise ParameterError(f"collisions={p['collisions']}: give a fixed length (--collisions) or a target "
+                                 "error (--target-error, with --max-collisions and optionally --min-collisions), not both")
+        if p["max_collisions"] is None:
+            p["max_collisions"] = DEFAULT_MAX_COLLISIONS
+        check_positive(p, "max_collisions")
+        if p["min_collisions"] is None:
+            p["min_collisions"] = MIN_FRACTION_OF_MAX * float(p["max_collisions"])
+        check_positive(p, "min_collisions")
+        if float(p["min_collisions"]) > float(p["max_collisions"]):
+            raise ParameterError(f"min_collisions={p['min_collisions']}: above max_collisions={p['max_collisions']}")
+        # the measurement's sampling interval and its first blocks are those of a run of the minimum length
+        p["collisions"] = float(p["min_collisions"])
+        if not self.has_headline():
+            raise ParameterError(f"target_error={p['target_error']}: the {self.name} scene has no headline "
+                                 "estimator to stop on (docs/precision.md)")
+
+    def has_headline(self):
+        """Whether this scene (with these parameters) can stop on its headline's error (``headline``)."""
+        return type(self).headline is not Scene.headline
+
+    def headline(self, m, n, blocks):
+        """(value, standard error) of the scene's headline quantity from the first ``n`` samples of
+        measurement ``m`` in ``blocks``: the estimator of its output (``estimators.measures``)."""
+        raise NotImplementedError
+
+    # -- detected equilibration (runner.Plan) ----------------------------------------------------
+    def stationarity_probe(self, system):
+        """A snapshot of the counters at the end of an equilibration chunk (a dict of floats, kept in
+        the checkpoint), or None for a scene without a stationarity test."""
+        return None
+
+    def stationarity_values(self, before, after):
+        """{name: value} for one chunk from the probes at its start and end: the series whose drift
+        the runner tests."""
+        return {}
+
+    def stationarity_ready(self, values):
+        """The scene's own condition besides the drift tests (``values``: every series so far)."""
+        return bool(values)
 
     @classmethod
     def allowed(cls):

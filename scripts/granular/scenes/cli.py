@@ -32,7 +32,18 @@ def build_parser(description=None, raising=False):
     ap.add_argument("--r", type=float, help="restitution coefficient in (0, 1]")
     ap.add_argument("--seed", type=int, help="random seed")
     ap.add_argument("--collisions", type=float, help="measurement length, collisions per particle")
-    ap.add_argument("--equilibrate", type=float, help="equilibration length, collisions per particle")
+    ap.add_argument("--equilibrate", type=float, help="equilibration length, collisions per particle (with "
+                    "--equilibration detect: the cap)")
+    ap.add_argument("--equilibration", choices=("fixed", "detect"),
+                    help="fixed: equilibrate for --equilibrate; detect: until the scene's stationarity test passes "
+                         "(at most --equilibrate; docs/precision.md)")
+    ap.add_argument("--target-error", dest="target_error", type=float,
+                    help="measure until the headline quantity's relative standard error is at most this "
+                         "(instead of --collisions; docs/precision.md)")
+    ap.add_argument("--min-collisions", dest="min_collisions", type=float,
+                    help="with --target-error: measure at least this long (collisions per particle; default 2%% of the maximum)")
+    ap.add_argument("--max-collisions", dest="max_collisions", type=float,
+                    help="with --target-error: measure at most this long (collisions per particle; default 10000)")
     ap.add_argument("--blocks", type=int, help="number of blocks for standard errors")
     ap.add_argument("--samples", type=int, help="samples per block")
     ap.add_argument("--bins", type=int, help="number of profile bins")

@@ -17,8 +17,9 @@ import numpy as np
 from .. import closures
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import triangular
-from ..estimators import wallfit
-from ..estimators.blocks import block_mean, rate_per_block
+from ..estimators import measures
+from ..estimators.blocks import block_mean
+from ..estimators.profiles import nan_block_mean
 from ..estimators.linefit import line
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
@@ -92,6 +93,36 @@ class HeatConduction(Scene):
         return HardDiskSystem(pos, v, self.Lx, self.Ly, self.boundaries, g=self.g, r=float(p["r"]),
                               tc=p["tc"], seed=p["seed"])
 
+    def headline(self, m, n, blocks):
+        y = 0.5 * (self.edges[1:] + self.edges[:-1])
+        bin_area = (self.edges[1] - self.edges[0]) * self.Lx
+        r = measures.conduction_kappa(y, {f: m[f] for f in profiles.FIELDS}, m["time"], m["energy_bottom"],
+                                      m["energy_top"], blocks, self.Ly, self.Lx, bin_area, float(self.p["r"]),
+                                      float(self.p["nu"]), self.p["fit_window"], self.p["fit_skip"])
+        return r["kappa"], r["kappa_err"]
+
+    def stationarity_probe(self, system):
+        return dict(t=float(system.time), bottom=float(system.wall_energy(2)), top=float(system.wall_energy(3)),
+                    lost=float(system.dissipated_energy))
+
+    def stationarity_values(self, before, after):
+        """Each wall's heat flux per unit length over the chunk, and the energy balance: what the walls
+        gave minus what collisions dissipated, over the bottom wall's input (0 in a steady state)."""
+        dt = (after["t"] - before["t"]) * self.Lx
+        qb, qt = (after["bottom"] - before["bottom"]) / dt, (after["top"] - before["top"]) / dt
+        loss = (after["lost"] - before["lost"]) / dt
+        return {"flux_bottom": qb, "flux_top": qt, "balance": (qb + qt - loss) / qb if qb else np.nan}
+
+    def stationarity_ready(self, values):
+        """Both walls' fluxes balance the bulk loss within their errors (last half of the chunks)."""
+        from ..estimators.precision import PrecisionError, balance_test
+
+        b = values.get("balance", [])
+        try:
+            return balance_test(b[len(b) // 2:])["balanced"]
+        except PrecisionError:
+            return False
+
     def start_measurement(self, system, n):
         m = profiles.allocate(n, len(self.edges) - 1)
         m.update(time=np.zeros(n + 1), energy_bottom=np.zeros(n + 1), energy_top=np.zeros(n + 1),
@@ -127,17 +158,15 @@ class HeatConduction(Scene):
         p = self.p
         t = m["time"]
         H, L = self.Ly, self.Lx
-        qb = rate_per_block(t, m["energy_bottom"], blocks, per=L)
-        qt = rate_per_block(t, m["energy_top"], blocks, per=L)
         bin_area = (self.edges[1] - self.edges[0]) * L
-        n_blk, T_blk = profiles.block_profiles(m, blocks, bin_area)
-        T15_blk = T_blk ** 1.5
         y = 0.5 * (self.edges[1:] + self.edges[:-1])
         nu_b_blk, nu_t_blk, nu_bulk_blk, smooth_blk, y_fine, interior = self._smooth_densities(m, blocks)
-        T15, T15_err = profiles._nanblock(T15_blk)
+        kap = measures.conduction_kappa(y, {f: m[f] for f in profiles.FIELDS}, t, m["energy_bottom"], m["energy_top"],
+                                        blocks, H, L, bin_area, float(p["r"]), float(nu_bulk_blk.mean()),
+                                        p["fit_window"], p["fit_skip"])
+        qb, qt, n_blk, T_blk, T15_blk = (kap[k] for k in ("flux_bottom_blk", "flux_top_blk", "n_blk", "T_blk", "T15_blk"))
+        T15, T15_err = nan_block_mean(T15_blk)
         n_mean, _ = block_mean(n_blk)
-        kap = wallfit.wall_kappa(y, T15_blk, qb, qt, H, float(p["r"]), float(nu_bulk_blk.mean()),
-                                 window=p["fit_window"], skip=p["fit_skip"])
         fit_b = (kap["intercept_bottom"], kap["slope_bottom"])
         fit_t = (kap["intercept_top"], kap["slope_top"])
         # the linear trend of n(y) misses the U shape that constant g and a linear T^1.5 give
@@ -186,6 +215,11 @@ class HeatConduction(Scene):
         v["fit_top"] = (("coef",), np.array(fit_t), dict(units="T^1.5, T^1.5/d", long_name="intercept and slope of the T^1.5 fit at the top wall"))
         v["time"] = (("time",), t, dict(units="tau", long_name="time since the start of measurement"))
         v["energy_bottom"] = (("time",), m["energy_bottom"], dict(units="m d^2 / tau^2", long_name="cumulative energy given to the gas by the bottom wall"))
+        # per-sample profile sums: the estimator refits any prefix of the run (error against run time)
+        for f in profiles.FIELDS:
+            v[f"sample_{f}"] = (("time", "y"), m[f].astype(np.float64), dict(
+                units="1" if f == "count" else "d / tau" if f != "sum_v2" else "d^2 / tau^2",
+                long_name=f"{f.replace('_', ' of ')} of the disks in each bin at each sample"))
         v["energy_top"] = (("time",), m["energy_top"], dict(units="m d^2 / tau^2", long_name="cumulative energy given to the gas by the top wall"))
         attrs = dict(nu=float(p["nu"]), nu_nominal=system.N * np.pi / 4 / (L * H), H=H, L=L,
                      g_from_rule=int(self.g_from_rule), T_hot=float(p["T_hot"]), T_cold=float(p["T_cold"]),

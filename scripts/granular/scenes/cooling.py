@@ -12,7 +12,7 @@ import numpy as np
 from ..engine import HardDiskSystem
 from ..engine.initial import thermal_velocities
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from ..estimators.blocks import block_mean
+from ..estimators import measures
 from .variables import add_scalar
 
 T_UNIT = "m d^2 / tau^2"
@@ -45,6 +45,18 @@ class FreeCooling(Scene):
         return HardDiskSystem(self.lattice.positions, v, self.Lx, self.Ly, self.boundaries,
                               r=float(self.p["r"]), tc=self.p["tc"], seed=self.p["seed"])
 
+    def headline(self, m, n, blocks):
+        nd = self.lattice.N / (self.Lx * self.Ly)
+        r = measures.haff_cooling(m["time"], m["temperature"], m["dissipated"], nd, float(self.p["r"]), blocks)
+        return r["I_haff"], r["I_haff_err"]
+
+    def stationarity_probe(self, system):
+        # the equilibration is elastic: the homogeneous state's density fluctuations at their level
+        return dict(density_fluctuation=self._density_fluctuation(system))
+
+    def stationarity_values(self, before, after):
+        return {"density_fluctuation": after["density_fluctuation"]}
+
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), temperature=np.zeros(n + 1), dissipated=np.zeros(n + 1),
                  density_fluctuation=np.zeros(n + 1))
@@ -65,23 +77,14 @@ class FreeCooling(Scene):
         t, T, D = m["time"], m["temperature"], m["dissipated"]
         r = float(self.p["r"])
         n = system.N / (self.Lx * self.Ly)
-        s_blk = np.array([(T[b] ** -0.5 - T[a] ** -0.5) / (t[b] - t[a]) for a, b in blocks])
-        I_haff_blk = 2.0 * n * s_blk / (1.0 - r)
-        I_dir_blk = []
-        for a, b in blocks:
-            T15 = np.trapezoid(T[a:b + 1] ** 1.5, t[a:b + 1]) / (t[b] - t[a])
-            I_dir_blk.append(n * (D[b] - D[a]) / (t[b] - t[a]) / ((1.0 - r) * T15))
-        I_dir_blk = np.array(I_dir_blk)
+        est = measures.haff_cooling(t, T, D, n, r, blocks)
         T0 = T[0]
         v = {}
-
-        s, s_err = block_mean(s_blk)
-        t0 = 1.0 / (s * np.sqrt(T0))
-        v["t0"] = ((), float(t0), dict(units="tau", long_name="Haff cooling time t0"))
-        v["t0_err"] = ((), float(t0 * s_err / s), dict(units="tau", long_name="standard error of t0"))
+        v["t0"] = ((), est["t0"], dict(units="tau", long_name="Haff cooling time t0"))
+        v["t0_err"] = ((), est["t0_err"], dict(units="tau", long_name="standard error of t0"))
         v["T0"] = ((), float(T0), dict(units=T_UNIT, long_name="temperature at the start of measurement"))
-        add_scalar(v, "I_haff", I_haff_blk, "1", "rescaled heat loss I / ((1 - r) T^1.5) from Haff's law")
-        add_scalar(v, "I_direct", I_dir_blk, "1", "rescaled heat loss I / ((1 - r) T^1.5) from the energy dissipated in collisions")
+        add_scalar(v, "I_haff", est["I_haff_blk"], "1", "rescaled heat loss I / ((1 - r) T^1.5) from Haff's law")
+        add_scalar(v, "I_direct", est["I_direct_blk"], "1", "rescaled heat loss I / ((1 - r) T^1.5) from the energy dissipated in collisions")
         v["time"] = (("time",), t, dict(units="tau", long_name="time since the start of measurement"))
         v["temperature"] = (("time",), T, dict(units=T_UNIT, long_name="granular temperature"))
         v["dissipated_energy"] = (("time",), D, dict(units="m d^2 / tau^2", long_name="cumulative energy dissipated in collisions per particle"))

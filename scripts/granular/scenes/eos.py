@@ -40,7 +40,8 @@ import numpy as np
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import square_in_box, thermal_velocities, triangular
 from .base import Scene, check_area_fraction, check_positive, ParameterError
-from ..estimators.blocks import block_mean, blocking_analysis, plateau_test, rate_error, rate_per_block
+from ..estimators import measures
+from ..estimators.blocks import blocking_analysis, plateau_test, rate_error, rate_per_block
 from .variables import add_scalar
 
 T_UNIT = "m d^2 / tau^2"
@@ -175,6 +176,23 @@ class EquationOfState(Scene):
         xs = np.partition(system.x, (lo, hi))
         return (hi - lo) * (np.pi / 4) / ((xs[hi] - xs[lo]) * self.Ly)
 
+    def has_headline(self):
+        return self.p.get("boundary", "periodic") == "periodic"
+
+    def headline(self, m, n, blocks):
+        r = measures.eos_virial(m["time"], m["virial_xx"], m["virial_yy"], m["temperature"], self.lattice.N,
+                                self.Lx * self.Ly, blocks)
+        return r["Z"], r["Z_err"]
+
+    def stationarity_probe(self, system):
+        wxx, wyy = system.virial()
+        return dict(t=float(system.time), W=0.5 * float(wxx + wyy), T=float(system.temperature()))
+
+    def stationarity_values(self, before, after):
+        """Z of the chunk from the virial's increment: 1 + dW / (N T dt)."""
+        N = self.lattice.N
+        return {"Z": 1.0 + (after["W"] - before["W"]) / ((after["t"] - before["t"]) * N * after["T"])}
+
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), impulse_left=np.zeros(n + 1), impulse_right=np.zeros(n + 1),
                  nu_bulk=np.zeros(n + 1), temperature=np.zeros(n + 1), T_xx=np.zeros(n + 1),
@@ -220,28 +238,24 @@ class EquationOfState(Scene):
         A = self.Lx * self.Ly
         n = N / A
         nu = N * (np.pi / 4) / A
-        P_blk = (N * T_blk + 0.5 * (dWxx + dWyy) / dt) / A
+        est = measures.eos_virial(m["time"], m["virial_xx"], m["virial_yy"], m["temperature"], N, A, blocks)
+        P_blk, Z_blk, Z, Z_err, Z_err_blocks = est["P_blk"], est["Z_blk"], est["Z"], est["Z_err"], est["Z_err_blocks"]
+        T_mean, two_d, two_s2 = est["T_mean"], est["two_d"], est["two_s2"]
         Pxx_blk = (N * Txx_blk + dWxx / dt) / A
         Pyy_blk = (N * (2 * T_blk - Txx_blk) + dWyy / dt) / A
-        Z_blk = P_blk / (n * T_blk)
         add_scalar(v, "pressure", P_blk, "m / tau^2", "pressure from the collisional virial")
         add_scalar(v, "pressure_xx", Pxx_blk, "m / tau^2", "xx component of the pressure tensor (virial)")
         add_scalar(v, "pressure_yy", Pyy_blk, "m / tau^2", "yy component of the pressure tensor (virial)")
         add_scalar(v, "pressure_anisotropy", Pxx_blk / Pyy_blk - 1.0, "1",
                    "P_xx / P_yy - 1 (0 in a strain-free crystal or a fluid)")
-        Z, Z_err_blocks = block_mean(Z_blk)
-        # the error: the virial is a random walk plus the crystal's bounded collective vibration,
-        # which anticorrelates consecutive blocks; fit both (stats.rate_error)
         t, W = m["time"], 0.5 * (m["virial_xx"] + m["virial_yy"])
-        T_mean = float(np.mean(m["temperature"][1:]))
-        w_err, two_d, two_s2 = rate_error(t, W)
-        Z_err = w_err / (N * T_mean)
         # blocking analysis on the per-sample series (the block estimate is the mean of its samples:
         # equal sample spacing, constant T in an elastic periodic box)
         z_s = 1.0 + np.diff(W) / np.diff(t) / (N * m["temperature"][1:])
         blk = blocking_analysis(z_s)
         per_block = int(round(len(z_s) / len(blocks)))
         on_plateau, err_plateau = plateau_test(blk, per_block, Z_err_blocks)
+        v["temperature_series"] = (("time",), m["temperature"], dict(units=T_UNIT, long_name="granular temperature per sample"))
         v["pressure_err"] = ((), float(Z_err * n * T_mean), dict(units="m / tau^2", long_name="standard error of the pressure (as Z_err)"))
         v["Z_err_blocks"] = ((), float(Z_err_blocks), dict(units="1", long_name="standard error of Z from the block means alone (too large when the vibration dominates)"))
         v["Z"] = ((), float(Z), dict(units="1", long_name="compressibility factor P / (n T) from the collisional virial"))

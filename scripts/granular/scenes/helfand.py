@@ -56,9 +56,29 @@ class EquilibriumConduction(Scene):
         return HardDiskSystem(self.lattice.positions, v, self.Lx, self.Ly, self.boundaries,
                               r=1.0, tc=self.p["tc"], seed=self.p["seed"], moments=True)
 
+    def headline(self, m, n, blocks):
+        t = m["time"]
+        coll = float(m["collisions"][n] - m["collisions"][0])
+        if coll <= 0:
+            return np.nan, np.nan
+        t_coll = t[n] * self.lattice.N / coll
+        a = H.analyse(m["kinetic"][:n + 1], m["collisional"][:n + 1], float(t[1] - t[0]), self.Lx * self.Ly,
+                      float(m["temperature"][:n + 1].mean()), t_coll, float(self.p["lag_min"]),
+                      float(self.p["lag_max"]), blocks=len(blocks))
+        return a["kappa_total"], a["kappa_total_err"]
+
+    def stationarity_probe(self, system):
+        wxx, wyy = system.virial()
+        return dict(t=float(system.time), W=0.5 * float(wxx + wyy), T=float(system.temperature()))
+
+    def stationarity_values(self, before, after):
+        """Z of the chunk from the virial's increment (the equilibrium state's pressure)."""
+        N = self.lattice.N
+        return {"Z": 1.0 + (after["W"] - before["W"]) / ((after["t"] - before["t"]) * N * after["T"])}
+
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), temperature=np.zeros(n + 1), kinetic=np.zeros((n + 1, 2)),
-                 collisional=np.zeros((n + 1, 2)))
+                 collisional=np.zeros((n + 1, 2)), collisions=np.zeros(n + 1))
         return self.first_sample(system, m, c_start=float(system.pair_collisions))
 
     def sample(self, system, m, k):
@@ -67,6 +87,7 @@ class EquilibriumConduction(Scene):
         m["temperature"][k] = system.temperature()
         m["kinetic"][k] = kx, ky
         m["collisional"][k] = cx, cy
+        m["collisions"][k] = system.pair_collisions
 
     def finish(self, system, m, blocks):
         p = self.p

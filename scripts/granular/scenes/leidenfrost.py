@@ -34,8 +34,10 @@ from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import NU_C, fill_box, thermal_velocities
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
+from ..estimators import measures
 from ..estimators.blocks import block_mean, split_blocks
-from .runner import EQUILIBRATION_CHUNKS
+from ..estimators.profiles import block_profiles, nan_block_mean
+from .runner import DETECT_CHUNKS, EQUILIBRATION_CHUNKS
 from .wall_feedback import INITIAL_RATIO, WallFeedback
 
 #: fraction of an equilibration chunk run before the feedback's samples start (the gas next to
@@ -43,6 +45,8 @@ from .wall_feedback import INITIAL_RATIO, WallFeedback
 PROBE_START = 0.05
 #: sub-blocks per chunk for the feedback's error of T_b
 PROBE_BLOCKS = 10
+#: sub-blocks per measurement block at most (see Leidenfrost.sub_blocks_per_block)
+SUB_BLOCKS = 10
 #: the co-moving profiles extend this far (in H) below 0 and above H: the shifted positions
 COMOVING_MARGIN = 0.25
 
@@ -102,8 +106,11 @@ class Leidenfrost(Scene):
             if p["T_wall_start"] is not None:  # a warm start, e.g. the value a previous run found
                 check_positive(p, "T_wall_start")
                 T0 = float(p["T_wall_start"])
-            self.feedback = WallFeedback(self.T_b_target, T0, tol=float(p["F_tol"]),
-                                         n_chunks=EQUILIBRATION_CHUNKS)
+            chunks = DETECT_CHUNKS if p["equilibration"] == "detect" else EQUILIBRATION_CHUNKS
+            # the transient (the lattice's melt and the cluster's first rise) is the first fifth of the
+            # equilibration however it is chunked: 2 of 10 chunks, 8 of 40
+            self.feedback = WallFeedback(self.T_b_target, T0, tol=float(p["F_tol"]), n_chunks=chunks,
+                                         skip=max(2, chunks // 5))
         else:
             raise ParameterError("T_wall: the leidenfrost scene needs --T-wall, or --F to find it by feedback")
         if p["T_wall_start"] is not None and self.feedback is None:
@@ -221,9 +228,27 @@ class Leidenfrost(Scene):
             system.set_wall_temperature(FEEDBACK_SIDE, T_new)
             self._set_wall(T_new)
 
+    def sub_blocks_per_block(self):
+        """Sub-blocks of each block whose laboratory-frame profile sums are kept apart: the largest
+        divisor of the samples per block up to SUB_BLOCKS, so that prefixes of the run (its error
+        against run time) have profiles and blocks nest exactly."""
+        s = int(self.p["samples"])
+        return max(d for d in range(1, min(SUB_BLOCKS, s) + 1) if s % d == 0)
+
+    def stationarity_probe(self, system):
+        return dict(com=float(system.y.mean()))
+
+    def stationarity_values(self, before, after):
+        return {"com_height": after["com"]}
+
+    def stationarity_ready(self, values):
+        """The wall-temperature feedback has settled (``WallFeedback.settled``: no change in its last
+        chunks, F within its tolerance and known to it); a fixed wall: the drift test alone."""
+        return bool(values) and (self.feedback is None or self.feedback.settled)
+
     def start_measurement(self, system, n):
         nb, nc, nblk = len(self.edges) - 1, len(self.edges_co) - 1, self.p["blocks"]
-        m = {f: np.zeros((nblk, nb)) for f in profiles.FIELDS}
+        m = {f: np.zeros((nblk * self.sub_blocks_per_block(), nb)) for f in profiles.FIELDS}
         m.update({"co_" + f: np.zeros((nblk, nc)) for f in profiles.FIELDS})
         m.update(time=np.zeros(n + 1), com_height=np.zeros(n + 1), com_velocity=np.zeros(n + 1))
         m["t_start"] = np.array(system.time)
@@ -236,17 +261,16 @@ class Leidenfrost(Scene):
         m["com_height"][k] = system.y.mean()
         m["com_velocity"][k] = system.vy.mean()
 
-    def _block(self, m, k):
-        """Block of sample k (1..n), the runner's layout (also after a resume)."""
-        if getattr(self, "_block_of", None) is None or len(self._block_of) != len(m["time"]) - 1:
-            blocks = split_blocks(len(m["time"]) - 1, self.p["blocks"])
-            self._block_of = np.repeat(np.arange(len(blocks)), [b - a for a, b in blocks])
-        return int(self._block_of[k - 1])
+    def _block(self, k):
+        """(sub-block, block) of sample k (1..n): blocks of ``samples`` samples, the runner's layout."""
+        s = int(self.p["samples"])
+        block = (k - 1) // s
+        return block * self.sub_blocks_per_block() + ((k - 1) % s) // (s // self.sub_blocks_per_block()), block
 
     def sample(self, system, m, k):
         self._record_com(system, m, k)
-        b = self._block(m, k)
-        profiles.add_to_block(m, b, system.y, system.vx, system.vy, self.edges)
+        sub, b = self._block(k)
+        profiles.add_to_block(m, sub, system.y, system.vx, system.vy, self.edges)
         # co-moving frame: positions relative to the centre of mass's excursion from where it was at the
         # start of the measurement, velocities relative to its velocity (the horizontal one is zero)
         shift = m["com_height"][k] - float(m["com_ref"])
@@ -258,26 +282,45 @@ class Leidenfrost(Scene):
         H, L = self.Ly, self.Lx
         per_block = np.array([b - a for a, b in blocks], float)
         bin_area = (self.edges[1] - self.edges[0]) * L
-        n_blk, T_blk = profiles.profiles_from_block_sums(m, per_block, bin_area)
+        sub = self.sub_blocks_per_block()
+        groups = [(j * sub, (j + 1) * sub) for j in range(len(blocks))]
+        sub_samples = np.repeat(per_block / sub, sub)
+        lab = {f: m[f] for f in profiles.FIELDS}
+        st = measures.leidenfrost_state(lab, sub_samples, groups, self.edges, L, self.g, m["com_height"], blocks)
+        n_blk, T_blk = st["n_blk"], st["T_blk"]
         v = profiles.profile_vars(self.edges, n_blk, T_blk)
-        Tb_blk = T_blk[:, 0]
-        # a block whose first bin saw at most one disk has no temperature there: leave it out
-        Tb, Tb_err = block_mean(Tb_blk[np.isfinite(Tb_blk)]) if np.isfinite(Tb_blk).sum() >= 2 else (np.nan, np.nan)
+        Tb, Tb_err, F, F_err = st["T_b"], st["T_b_err"], st["F"], st["F_err"]
         nu_mean = p["N"] * np.pi / 4 / (L * H)
         R = (1 - float(p["r"])) * H * H
-        F = self.g * H / Tb
-        F_err = F * Tb_err / Tb
         com = m["com_height"]
-        com_blk = np.array([com[a + 1:b + 1].mean() for a, b in blocks])
-        com_mean, com_err = block_mean(com_blk)
+        com_mean, com_err = st["com_mean"], st["com_mean_err"]
         v.update(self._comoving_vars(m, per_block, bin_area, float(com_mean)))
+        for f in profiles.FIELDS:
+            v[f"sub_block_{f}"] = (("sub_block", "y"), m[f], dict(
+                units="1", long_name=f"{f.replace('_', ' of ')} of the disks in each bin, summed over the sub-block's samples"))
+        v["sub_block_samples"] = (("sub_block",), sub_samples, dict(units="1", long_name="samples per sub-block"))
+        v["y_top"] = ((), st["y_top"], dict(units="d", long_name="cluster top: upper half-maximum height of the mean area-fraction profile"))
+        v["y_top_err"] = ((), st["y_top_err"], dict(units="d", long_name="jackknife standard error of y_top over blocks"))
+        v["nu_peak"] = ((), st["nu_peak"], dict(units="1", long_name="peak of the mean area-fraction profile"))
+        v["nu_peak_err"] = ((), st["nu_peak_err"], dict(units="1", long_name="block standard error of the peak bin's area fraction"))
         v["n_block"] = (("block", "y"), n_blk, dict(units="d^-2", long_name="number density per block"))
         v["T_block"] = (("block", "y"), T_blk, dict(units="m d^2 / tau^2", long_name="temperature per block"))
+        # the feedback froze the wall where its model, from noisy chunks, put the request: a replica's wall,
+        # hence its state, differs by the model's error at the frozen wall; a run's T_b and F carry it
+        fb_rel = 0.0
+        if self.feedback is not None:
+            F_eq, F_eq_err = self.feedback.F_reached(self.F_target)
+            fb_rel = float(F_eq_err / F_eq) if np.isfinite(F_eq_err) and F_eq else 0.0
         v["T_b"] = ((), float(Tb), dict(units="m d^2 / tau^2", long_name="gas temperature in the first bin above the thermal wall"))
-        v["T_b_err"] = ((), float(Tb_err), dict(units="m d^2 / tau^2", long_name="standard error of T_b"))
+        v["T_b_err"] = ((), float(Tb * np.hypot(Tb_err / Tb, fb_rel)), dict(
+            units="m d^2 / tau^2", long_name="standard error of T_b: the measurement's and the wall feedback's (a replica's spread)"))
+        v["T_b_err_measurement"] = ((), float(Tb_err), dict(units="m d^2 / tau^2", long_name="standard error of T_b from the measurement's blocks alone"))
         v["R"] = ((), float(R), dict(units="1", long_name="heat-loss parameter (1 - r) H^2 / d^2"))
         v["F"] = ((), float(F), dict(units="1", long_name="m g H / T_b"))
-        v["F_err"] = ((), float(F_err), dict(units="1", long_name="standard error of F (from T_b)"))
+        v["F_err"] = ((), float(F * np.hypot(F_err / F, fb_rel)), dict(
+            units="1", long_name="standard error of F: the measurement's and the wall feedback's (a replica's spread)"))
+        v["F_err_measurement"] = ((), float(F_err), dict(units="1", long_name="standard error of F from the measurement's blocks alone (T_b)"))
+        v["feedback_relative_error"] = ((), fb_rel, dict(units="1", long_name="relative error of the feedback's F at the frozen wall (0 without feedback)"))
         v["f"] = ((), float(nu_mean / NU_C), dict(units="1", long_name="mean area fraction over nu_c"))
         v["com_mean"] = ((), float(com_mean), dict(units="d", long_name="mean centre-of-mass height"))
         v["com_mean_err"] = ((), float(com_err), dict(units="d", long_name="standard error of the mean centre-of-mass height"))
@@ -306,9 +349,9 @@ class Leidenfrost(Scene):
 
     def _comoving_vars(self, m, per_block, bin_area, com_mean):
         co = {f: m["co_" + f] for f in profiles.FIELDS}
-        n_blk, T_blk = profiles.profiles_from_block_sums(co, per_block, bin_area)
+        n_blk, T_blk = block_profiles(co, [(j, j + 1) for j in range(len(per_block))], bin_area, per_block)
         n, n_err = block_mean(n_blk)
-        T, T_err = profiles._nanblock(T_blk)
+        T, T_err = nan_block_mean(T_blk)
         # back to laboratory heights: the frame's origin sits at the mean centre of mass
         centres = 0.5 * (self.edges_co[1:] + self.edges_co[:-1]) + com_mean - float(m["com_ref"])
         a = dict(frame="co-moving with the centre of mass; heights shifted to the mean centre of mass")

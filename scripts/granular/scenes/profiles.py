@@ -1,17 +1,10 @@
-"""Height profiles n(y), T(y) from binned sums over samples, with block errors.
-
-Per sample and bin we keep the count and the sums of vx, vy and |v|^2; a block's
-temperature is T = (1/2) (sum |v|^2 - |sum v|^2 / c) / (c - 1) from the block's pooled
-sums over its c disk-samples, so the local mean velocity u is removed as the 2D
-definition T = (m/2)<|v - u|^2> asks, without the 1/c bias of the plain mean.
-"""
+"""Height profiles n(y), T(y) recorded by the scenes: one sample's binned sums (compiled), and the
+output variables of block profiles (the block profiles themselves: ``granular.estimators.profiles``)."""
 import numba as nb
 import numpy as np
 
 from ..estimators.blocks import block_mean
-
-FIELDS = ("count", "sum_vx", "sum_vy", "sum_v2")
-
+from ..estimators.profiles import FIELDS, nan_block_mean
 
 def allocate(n_samples, n_bins):
     return {f: np.zeros((n_samples + 1, n_bins)) for f in FIELDS}
@@ -62,36 +55,11 @@ def add_to_block(m, b, y, vx, vy, edges, prefix=""):
         m[prefix + f][b] += row
 
 
-def profiles_from_block_sums(m, samples_per_block, bin_area, prefix=""):
-    """Per-block n and T of shape (n_blocks, n_bins) from sums kept per block (see add_to_block)."""
-    c = m[prefix + "count"]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        T = 0.5 * (m[prefix + "sum_v2"] - (m[prefix + "sum_vx"] ** 2 + m[prefix + "sum_vy"] ** 2) / c) / (c - 1)
-    n = c / (np.asarray(samples_per_block, float)[:, None] * bin_area)
-    return n, np.where(c > 1, T, np.nan)
-
-
-def block_profiles(m, blocks, bin_area):
-    """Per-block n (number density) and T arrays of shape (n_blocks, n_bins)."""
-    n_blk, T_blk = [], []
-    for a, b in blocks:
-        s = {f: m[f][a + 1:b + 1].sum(axis=0) for f in FIELDS}
-        c = s["count"]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            # Bessel's c - 1: subtracting the bin's own mean velocity removes one degree of freedom
-            # per component, which biases T low by T/c, i.e. by 3% for the ~30 gas disk-samples a
-            # block sees in the Leidenfrost state's first bin (T_b), at a few samples per block
-            T = 0.5 * (s["sum_v2"] - (s["sum_vx"] ** 2 + s["sum_vy"] ** 2) / c) / (c - 1)
-        n_blk.append(c / ((b - a) * bin_area))
-        T_blk.append(np.where(c > 1, T, np.nan))
-    return np.array(n_blk), np.array(T_blk)
-
-
 def profile_vars(edges, n_blk, T_blk, extra=None):
     """netCDF variables for binned profiles with block standard errors."""
     centres = 0.5 * (edges[1:] + edges[:-1])
     n, n_err = block_mean(n_blk)
-    T, T_err = _nanblock(T_blk)
+    T, T_err = nan_block_mean(T_blk)
     nu = n * np.pi / 4
     v = {
         "y": (("y",), centres, dict(units="d", long_name="height of the bin centre")),
@@ -105,19 +73,6 @@ def profile_vars(edges, n_blk, T_blk, extra=None):
     if extra:
         v.update(extra)
     return v
-
-
-def _nanblock(blk):
-    blk = np.asarray(blk)
-    good = np.isfinite(blk)
-    cnt = good.sum(axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean = np.nansum(blk, axis=0) / cnt
-        var = np.nansum((blk - mean) ** 2, axis=0) / (cnt - 1)
-        err = np.sqrt(var / cnt)
-    mean = np.where(cnt > 0, mean, np.nan)
-    err = np.where(cnt > 1, err, np.nan)
-    return mean, err
 
 
 # ----------------------------------------------------------------------------- smooth densities

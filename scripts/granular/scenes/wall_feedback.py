@@ -43,6 +43,8 @@ BETA_PRIOR, BETA_PRIOR_SD = 1.2, 0.5
 #: bounds of the fitted slope and of one change of T_wall (factor): no wild extrapolation
 BETA_RANGE = (0.3, 3.0)
 MAX_STEP = 1.4
+#: chunks without a change of the wall before a detected equilibration may end
+SETTLED_CHUNKS = 3
 
 
 def bin_temperature(count, sum_vx, sum_vy, sum_v2):
@@ -156,6 +158,18 @@ class WallFeedback:
         ln_pred = a + beta * xw
         var = cov[0, 0] + xw * xw * cov[1, 1] + 2 * xw * cov[0, 1]
         return math.expm1(ln_pred), math.exp(ln_pred) * math.sqrt(max(var, 0.0)), beta
+
+    @property
+    def settled(self):
+        """Settled enough to end a detected equilibration: the wall unchanged after the last
+        ``SETTLED_CHUNKS`` chunks and the prediction at it within the tolerance, with an error no larger
+        than the tolerance (the precision target on F: its error falls as 1/sqrt(equilibration))."""
+        h = self.history[-SETTLED_CHUNKS:]
+        if len(h) < SETTLED_CHUNKS or any(x["changed"] for x in h) or not all(x["pooled"] for x in h):
+            return False
+        last = h[-1]
+        return bool(np.isfinite(last["deviation"]) and abs(last["deviation"]) <= self.tol
+                    and np.isfinite(last["sigma"]) and last["sigma"] <= self.tol)
 
     @property
     def converged(self):

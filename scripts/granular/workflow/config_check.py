@@ -61,9 +61,61 @@ def _positive(value, where):
     return x
 
 
+def check_lengths(section, name):
+    """A scene section measures for a fixed length (``collisions``) or to a precision (``target_error``
+    with ``max_collisions``), never both; a minimum no larger than the maximum."""
+    has_len, has_target = section.get("collisions") is not None, section.get("target_error") is not None
+    if has_len and has_target:
+        raise ConfigError(f"config error: {name} has both collisions = {section['collisions']} (a fixed length) and "
+                          f"target_error = {section['target_error']} (a precision): give one (docs/precision.md)")
+    if not has_len and not has_target:
+        raise ConfigError(f"config error: {name} needs collisions (a fixed length) or target_error with "
+                          "max_collisions (a precision)")
+    if has_target:
+        if section.get("max_collisions") is None:
+            raise ConfigError(f"config error: {name}.target_error needs {name}.max_collisions (the longest "
+                              "measurement, where a run stops if the target is not reached)")
+        lo, hi = section.get("min_collisions"), float(section["max_collisions"])
+        if lo is not None and float(lo) > hi:
+            raise ConfigError(f"config error: {name}.min_collisions = {lo} exceeds {name}.max_collisions = {hi:g}")
+    else:
+        for key in ("min_collisions", "max_collisions"):
+            if section.get(key) is not None:
+                raise ConfigError(f"config error: {name}.{key} is for a section with target_error; "
+                                  f"{name} has a fixed length (collisions)")
+
+
+def _check_representative_points(config, pts, lf):
+    """The Leidenfrost point is a case or SWEEP=VALUE of a sweep with that value; the helfand and ecmc
+    points are points of their sweeps."""
+    lp = str(pts["leidenfrost"])
+    if "=" in lp:
+        name, _, value = (x.strip() for x in lp.partition("="))
+        sw = (lf.get("sweeps") or {}).get(name) or {}
+        if value not in (sw.get("values") or []):
+            raise ConfigError(f"config error: error_vs_time.points.leidenfrost = {lp!r}: {value!r} is not in "
+                              f"leidenfrost.sweeps.{name}.values {sw.get('values') or []}")
+    elif lp not in lf["cases"]:
+        raise ConfigError(f"config error: error_vs_time.points.leidenfrost = {lp!r} is not one of the cases "
+                          f"{sorted(lf['cases'])} (or SWEEP=VALUE, a point of a Leidenfrost sweep)")
+    if pts.get("helfand") is not None:
+        h = config.get("helfand") or {}
+        if pts["helfand"] not in (h.get("nu") or []):
+            raise ConfigError(f"config error: error_vs_time.points.helfand = {pts['helfand']!r} is not in helfand.nu "
+                              f"{h.get('nu') or []}")
+    if pts.get("ecmc") is not None:
+        mc = config["eos"].get("ecmc") or {}
+        if pts["ecmc"] not in (mc.get("nu") or []):
+            raise ConfigError(f"config error: error_vs_time.points.ecmc = {pts['ecmc']!r} is not in eos.ecmc.nu "
+                              f"{mc.get('nu') or []}")
+
+
 def check(config):
     """Raise ConfigError for the first out-of-range entry; return the list of warnings."""
     warnings = []
+    for scene in ("eos", "cooling", "conduction", "helfand"):
+        if config.get(scene):
+            check_lengths(config[scene], scene)
     for scene in ("eos", "cooling", "conduction"):
         for i, nu in enumerate(config[scene]["nu"]):
             _area_fraction(nu, f"{scene}.nu[{i}]")
@@ -78,9 +130,11 @@ def check(config):
         if not hi >= 1.5 * lo:
             raise ConfigError(f"config error: helfand.lag_max = {hi:g} must be at least 1.5 x helfand.lag_min = {lo:g}")
         blocks = int(h.get("blocks", config["md"]["blocks"]))  # the scene's own blocks override md's
-        if float(h["collisions"]) / blocks <= hi:
-            raise ConfigError(f"config error: helfand.collisions = {h['collisions']} gives blocks of "
-                              f"{float(h['collisions']) / blocks:g} collisions per particle, not longer than "
+        key = "collisions" if h.get("target_error") is None else "min_collisions"
+        shortest = h.get(key) or 0.02 * float(h.get("max_collisions") or 0)
+        if float(shortest) / blocks <= hi:
+            raise ConfigError(f"config error: helfand.{key} = {shortest} gives blocks of "
+                              f"{float(shortest) / blocks:g} collisions per particle, not longer than "
                               f"helfand.lag_max = {hi:g}")
     _positive(config["eos"]["aspect"], "eos.aspect")
     for nu in config["eos"].get("by_nu") or {}:
@@ -143,9 +197,7 @@ def check(config):
         if pts[scene] not in config[scene]["nu"]:
             raise ConfigError(f"config error: error_vs_time.points.{scene} = {pts[scene]!r} is not in "
                               f"{scene}.nu {config[scene]['nu']}")
-    if pts["leidenfrost"] not in lf["cases"]:
-        raise ConfigError(f"config error: error_vs_time.points.leidenfrost = {pts['leidenfrost']!r} is not one "
-                          f"of the cases {sorted(lf['cases'])}")
+    _check_representative_points(config, pts, lf)
     fr = config["error_vs_time"]["fractions"]
     if max(fr) != 1.0:
         warnings.append("error_vs_time.fractions does not include 1.0: the full-length error is not shown")

@@ -83,6 +83,46 @@ def seeds_for(config, scene, point):
     return seeds
 
 
+def representative_sweep_point(config):
+    """(sweep, value) when the Leidenfrost representative point of the error-against-time study is a
+    sweep point (``error_vs_time.points.leidenfrost: F=0.4``), else None (a case)."""
+    point = str(config["error_vs_time"]["points"]["leidenfrost"])
+    if "=" not in point:
+        return None
+    name, _, value = point.partition("=")
+    return name.strip(), value.strip()
+
+
+def sweep_point_seeds(config, name, value):
+    """Seeds of one Leidenfrost sweep point: the sweep's, extended to ``error_vs_time.replicas`` at the
+    representative point."""
+    seeds = list(leidenfrost_sweep(config, name)["seeds"])
+    if representative_sweep_point(config) == (name, value):
+        want, nxt = replicas_for(config, "leidenfrost"), max(seeds) + 1
+        while len(seeds) < want:
+            seeds.append(nxt)
+            nxt += 1
+    return seeds
+
+
+def representative_records(config, scene):
+    """``Run`` records of a scene's representative point (main seed first, then the replicas); a
+    Leidenfrost sweep point's are ``leidenfrost_sweep`` runs; [] for a scene without a point."""
+    points = config["error_vs_time"]["points"]
+    if scene == "ecmc":
+        nu = points.get("ecmc")
+        return [r for r in ecmc_runs(config) if nu is not None and r["nu"] == nu]
+    point = points.get(scene)
+    if point is None:
+        return []
+    if scene == "leidenfrost":
+        sp = representative_sweep_point(config)
+        if sp is not None:
+            return run_records(config, "leidenfrost_sweep", sweep=sp[0], value=sp[1])
+        return run_records(config, "leidenfrost", case=point, tc=config["leidenfrost"]["cases"][point]["tc"][0])
+    return run_records(config, scene, nu=point)
+
+
 def replicas_for(config, scene):
     """Independent seeds wanted at ``scene``'s representative point (an int for every scene, or per scene)."""
     rep = config["error_vs_time"]["replicas"]
@@ -118,7 +158,7 @@ def runs(config, scene):
             if sw is None:
                 continue
             for value in sw["values"]:
-                for seed in sw["seeds"]:
+                for seed in sweep_point_seeds(config, name, value):
                     out.append({"sweep": name, "value": value, "N": str(sw["N"]), "seed": str(seed)})
     else:
         raise ValueError(f"unknown scene {scene!r}")
@@ -179,8 +219,16 @@ def cli_options(config, scene, wc, r=None):
         opts = _leidenfrost_options(config["leidenfrost"], case, "0")
     else:
         raise ValueError(f"unknown scene {scene!r}")
-    eq, coll = run_lengths(c, wc["N"], wc.get("nu"))
-    opts += ["--collisions", coll, "--equilibrate", eq]
+    eq, coll, target = lengths_of(config, scene, c, wc)
+    if target is None:
+        opts += ["--collisions", coll]
+    else:
+        opts += ["--target-error", target["target_error"], "--max-collisions", target["max_collisions"]]
+        if target.get("min_collisions") is not None:
+            opts += ["--min-collisions", target["min_collisions"]]
+    opts += ["--equilibrate", eq]
+    if c.get("equilibration", "fixed") != "fixed":
+        opts += ["--equilibration", c["equilibration"]]
     return " ".join(str(o) for o in common + opts)
 
 
@@ -207,7 +255,7 @@ def leidenfrost_sweep(config, name):
     if not sw or not sw.get("values"):
         return None
     lf = config["leidenfrost"]
-    out = {k: lf[k] for k in ("equilibrate", "samples", "bins", "bin_width") if lf.get(k) is not None}
+    out = {k: lf[k] for k in ("equilibrate", "equilibration", "samples", "bins", "bin_width") if lf.get(k) is not None}
     out.update(sw)
     return out
 
@@ -224,7 +272,7 @@ def run_lengths(c, N, nu=None):
     sweep's string) in scene section ``c``: ``lengths_by_N[N]`` when given (a bigger box relaxes more
     slowly), else ``by_nu[nu]`` (eos: a point that relaxes slowly, the melting region), else
     the section's own."""
-    own = (c["equilibrate"], c["collisions"])
+    own = (c["equilibrate"], c.get("collisions"))
     by_nu = (c.get("by_nu") or {}).get(nu) if nu is not None else None
     if by_nu is not None:
         own = (by_nu.get("equilibrate", own[0]), by_nu.get("collisions", own[1]))
@@ -232,6 +280,51 @@ def run_lengths(c, N, nu=None):
     if by_n is None:
         return own
     return by_n.get("equilibrate", own[0]), by_n["collisions"]
+
+
+#: the keys of a scene section that ask for a precision instead of a length (docs/precision.md)
+TARGET_KEYS = ("target_error", "min_collisions", "max_collisions")
+
+
+def run_target(c, N, nu=None):
+    """The precision a run is measured to, {target_error, max_collisions, min_collisions}, or None for a
+    fixed length: the section's ``target_error`` unless the point has a length of its own (``by_nu`` or
+    ``lengths_by_N`` with ``collisions``: a point's own setting wins over its section's)."""
+    if c.get("target_error") is None:
+        return None
+    by_nu = (c.get("by_nu") or {}).get(nu) if nu is not None else None
+    by_n = (c.get("lengths_by_N") or {}).get(str(N))
+    if (by_nu and "collisions" in by_nu) or (by_n and "collisions" in by_n):
+        return None
+    return {k: c.get(k) for k in TARGET_KEYS}
+
+
+def lengths_of(config, scene, c, wc):
+    """(equilibrate, collisions or None, target or None) of a run of kind ``scene`` in section ``c``. The
+    walls' cross-check of the eos (no target estimator) keeps a fixed length, ``validation.eos_walls``'s
+    where the eos section is measured to a precision."""
+    eq, coll = run_lengths(c, wc["N"], wc.get("nu"))
+    if scene == "eos_walls":
+        if coll is None:
+            coll = (config.get("validation") or {}).get("eos_walls", {}).get("collisions", 1000)
+        return eq, coll, None
+    return eq, coll, run_target(c, wc["N"], wc.get("nu"))
+
+
+def expected_collisions(config, scene, c, N, target):
+    """Measured collisions per particle a target run is expected to need: from the scene's cost law in
+    ``budget.precision_laws`` (rel_err = A (N x collisions per particle)^-alpha, fitted by
+    scripts/error_vs_time.py at the representative point), within [min_collisions, max_collisions];
+    the maximum without a law."""
+    from ..estimators.precision import length_for
+
+    cap = float(target["max_collisions"])
+    law = ((config["budget"].get("precision_laws") or {}).get(SCENE_OF.get(scene, scene)))
+    if not law:
+        return cap
+    total = (float(law["A"]) / float(target["target_error"])) ** (1.0 / float(law["alpha"]))
+    floor = float(target.get("min_collisions") or 0.02 * cap)
+    return min(cap, max(floor, total / float(N)))
 
 
 def _bin_options(c):
@@ -422,8 +515,12 @@ def all_run_options(config):
 
 
 def collisions(config, scene, wc):
-    """Total collisions of a run (equilibration + measurement)."""
-    eq, coll = run_lengths(scene_section(config, scene, wc), wc["N"], wc.get("nu"))
+    """Total collisions of a run (equilibration + measurement; a target run's measurement from its
+    scene's cost law, ``expected_collisions``)."""
+    c = scene_section(config, scene, wc)
+    eq, coll, target = lengths_of(config, scene, c, wc)
+    if target is not None:
+        coll = expected_collisions(config, scene, c, wc["N"], target)
     return int(wc["N"]) * (float(eq) + float(coll))
 
 
