@@ -4,7 +4,8 @@
     python scripts/plot_figure.py fig2 --dataset results/datasets/cooling.nc --out ...
     python scripts/plot_figure.py fig3 --runs results/runs/conduction/nu0.870_grule_N4000_s1.nc --nu 0.870 --window 0.2 --skip 1 --out ...
     python scripts/plot_figure.py fig4 --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc [--helfand results/datasets/helfand.nc] --out ...
-    python scripts/plot_figure.py fig5 --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case fig5 --targets '{"R": .., "F": .., "f": ..}' --out ...
+    python scripts/plot_figure.py leidenfrost --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case CASE --targets '{"R": .., "F": .., "f": ..}' [--label "Fig. 5"] --out ...
+    python scripts/plot_figure.py fig5 ...      (the same, labelled Fig. 5; fig7 likewise)
     python scripts/plot_figure.py fig6 --runs RUN.nc --out ...
     python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv --solver-csv results/error_vs_time/solver.csv --out ...
     python scripts/plot_figure.py leidenfrost_sweep --dataset results/sweeps/leidenfrost_F.nc --out ...
@@ -20,7 +21,8 @@ import xarray as xr
 
 from granular.analysis import entry
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_sweep", "oscillation")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "leidenfrost", "error_vs_time", "leidenfrost_sweep",
+           "oscillation")
 
 
 def parser():
@@ -39,9 +41,11 @@ def parser():
     p.add_argument("--runs", nargs="*", default=[])
     p.add_argument("--hydro", nargs="*", default=[])
     p.add_argument("--case", default="")
+    p.add_argument("--label", help="leidenfrost: the paper's figure this case is, e.g. 'Fig. 5' (default: none; "
+                                   "fig5, fig7: theirs)")
     p.add_argument("--cases", nargs="*", default=[], help="oscillation: case label per run")
     p.add_argument("--segments", type=int, default=6, help="oscillation: segments of the centre-of-mass series")
-    p.add_argument("--targets", default="{}", help="figs 5, 7: JSON of the paper's R, F, f")
+    p.add_argument("--targets", default="{}", help="leidenfrost: JSON of the case's requested R, F, f")
     p.add_argument("--md-csv")
     p.add_argument("--solver-csv")
     return p
@@ -86,14 +90,15 @@ def main(argv=None):
         for _, p in pts.iterrows():
             print(f"fig4: nu = {p['nu']:g}: " + ", ".join(f"{q} = {p[q]:.10g} +- {p[q + '_err']:.3g}"
                                                       for q in ("kappa_bottom", "kappa_top", "kappa")))
-    elif fig in ("fig5", "fig7"):
+    elif fig in ("fig5", "fig7", "leidenfrost"):
         from granular.plotting import leidenfrost
         if not args.runs or len(args.runs) != len(args.hydro):
             raise SystemExit(f"{fig} needs --runs and one --hydro file per run")
         runs = [_load(p, "runs") for p in args.runs]
         hydros = [_load(p, "hydro") for p in args.hydro]
+        label = args.label if args.label is not None else ("" if fig == "leidenfrost" else f"Fig. {fig[-1]}")
         leidenfrost.plot_profiles(runs, hydros, args.case, json.loads(args.targets), opts, args.out, dpi,
-                                  fig_label=f"Fig. {fig[-1]}:")
+                                  fig_label=label)
     elif fig == "fig6":
         from granular.plotting import leidenfrost
         if not args.runs:
@@ -132,7 +137,7 @@ def from_snakemake(smk):
         if hasattr(inp, key):
             vals = getattr(inp, key)
             argv += [f"--{key}", *([vals] if isinstance(vals, str) else vals)]
-    for key in ("nu", "case", "window", "skip", "segments"):
+    for key in ("nu", "case", "label", "window", "skip", "segments"):
         if hasattr(smk.params, key):
             argv += [f"--{key}", str(getattr(smk.params, key))]
     if hasattr(smk.params, "cases"):

@@ -91,3 +91,41 @@ def test_finite_size_figure_has_two_labelled_log_panels_and_copes_with_no_runs(t
         assert ax.get_xscale() == "log"
     assert [int(t) for t in left.get_xticks()] == [200, 800]
     assert "no finite-size runs" in [t.get_text() for t in right.texts]
+
+
+def _leidenfrost_run(seed=1):
+    """A Leidenfrost run's profiles: a dense layer at mid-height in a gas (y in d, H = 40)."""
+    y = np.arange(0.5, 40.0, 1.0)
+    n = 0.05 + 1.0 * np.exp(-((y - 20.0) / 3.0) ** 2)
+    T = 1.0 / (1.0 + 10.0 * np.exp(-((y - 20.0) / 3.0) ** 2))
+    return xr.Dataset({"y": ("bin", y), "n": ("bin", n), "n_err": ("bin", 0.02 * n), "T": ("bin", T),
+                       "T_err": ("bin", 0.02 * T), "T_b": 1.0, "T_b_err": 0.01, "R": 20.0, "F": 0.3, "f": 0.5},
+                      attrs={"Ly": 40.0, "Lx": 10.0, "N": 300, "r": 0.99, "g": 0.0075, "seed": seed, "tc": 0.0})
+
+
+def test_profiles_of_any_case_name_the_case_and_the_paper_figure_only_when_it_is_one(tmp_path, drawn):
+    from granular.plotting import leidenfrost
+
+    hyd = xr.Dataset({"y": ("grid", np.linspace(0, 1, 50)), "T": ("grid", np.linspace(1, 0.1, 50)),
+                      "n": ("grid", np.linspace(0.1, 0.5, 50))}, attrs={"converged": 1})
+    targets = {"R": "20", "F": "0.3", "f": "0.5"}
+    paths = [tmp_path / "leidenfrost_dense.png", tmp_path / "leidenfrost_dense.pdf"]
+    leidenfrost.plot_profiles([_leidenfrost_run(1), _leidenfrost_run(2)], [hyd, hyd], "dense", targets, {},
+                              [str(p) for p in paths], dpi=40)
+    leidenfrost.plot_profiles([_leidenfrost_run()], [hyd], "fig5", targets, {"inset": True},
+                              [str(tmp_path / "fig5.png")], dpi=40, fig_label="Fig. 5")
+    _written(paths + [tmp_path / "fig5.png"])
+    case, paper = drawn
+    (inset,) = paper.axes[0].child_axes  # the paper's layout: n(y) inside the T(y) axes
+    for ax in case.axes + paper.axes + [inset]:
+        _labelled(ax)
+    assert len(case.axes) == 2  # T(y) and n(y) side by side
+
+    def box(fig):
+        from matplotlib.offsetbox import AnchoredText
+        return next(a for a in fig.axes[0].artists if isinstance(a, AnchoredText)).txt.get_text()
+
+    assert box(case).startswith("case 'dense': N = 300") and "requested: $R = 20$" in box(case)
+    assert box(paper).startswith("Fig. 5: case 'fig5'")
+    # the main run and the further seed, each in the legend
+    assert sum("seed" in t.get_text() for t in case.axes[0].get_legend().get_texts()) == 2

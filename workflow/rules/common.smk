@@ -28,9 +28,6 @@ try:
         print(f"config warning: {_warning}", file=sys.stderr)
 except config_check.ConfigError as _exc:
     raise WorkflowError(str(_exc)) from None
-for _fig in ("fig5", "fig7"):
-    if _fig not in config["leidenfrost"]["cases"]:
-        raise WorkflowError(f"config error: leidenfrost.cases must define '{_fig}' (the case of Fig. {_fig[-1]})")
 
 OUT = config["results"]
 PYTHON = sys.executable
@@ -158,10 +155,28 @@ def sweep_params(name, key):
     return sw[key]
 
 
+#: the Leidenfrost cases, in the config's order; each draws a profile figure and a row of the oscillation's
+LEIDENFROST_CASES = list(config["leidenfrost"]["cases"])
+#: cases named after a figure of the paper keep its file and target (figures/fig5.png, `snakemake fig5`)
+PAPER_CASE_FIGURES = {"fig5": "Fig. 5", "fig7": "Fig. 7"}
+
+
+def case_figure(case):
+    """The profile figure of a Leidenfrost case: the paper's name (fig5, fig7) or leidenfrost_<case>."""
+    return case if case in PAPER_CASE_FIGURES else f"leidenfrost_{case}"
+
+
+for _case in LEIDENFROST_CASES:
+    # leidenfrost_sweep is a rule, leidenfrost_oscillation a figure: a case of that name would take them
+    if case_figure(_case) in ("leidenfrost_sweep", "leidenfrost_oscillation"):
+        raise WorkflowError(f"config error: leidenfrost.cases.{_case}: the case's figure would be named "
+                            f"{case_figure(_case)}, which the workflow uses for another; rename the case")
+
+
 def _oscillation_records():
-    """The main run of Fig. 5 and of Fig. 7 (first t_c, first seed)."""
+    """The main run of every Leidenfrost case (first t_c, first seed)."""
     return [sweep.run_records(config, "leidenfrost", case=c, tc=config["leidenfrost"]["cases"][c]["tc"][0])[0]
-            for c in ("fig5", "fig7")]
+            for c in LEIDENFROST_CASES]
 
 
 def oscillation_runs():

@@ -1,7 +1,17 @@
-# The figures (scripts/plot_figure.py <name>): one rule plot_<name> and one target rule per entry,
-# with its inputs, extra params and, where they differ from the name, its file (figures/<file>.png,
-# .pdf), caption (../report/<caption>.rst), report label, log name and target rule.
+# The figures (scripts/plot_figure.py <kind>): one rule plot_<name> and one target rule per entry,
+# with its inputs, extra params and, where they differ from the name, its kind of figure, file
+# (figures/<file>.png, .pdf), caption (../report/<caption>.rst), report label, log name and target rule.
 # Options: plot_options(<name>), i.e. plots.common merged with plots.<name> of the config.
+
+
+def _case_profiles(case):
+    """The profile figure of one Leidenfrost case (Figs. 5 and 7 are two of them): its runs and solutions."""
+    paper = PAPER_CASE_FIGURES.get(case)
+    return dict(input={"runs": runs_of("leidenfrost", case=case), "hydro": leidenfrost_hydro_of(case)},
+                kind="leidenfrost", label=paper or f"Leidenfrost case {case}",
+                caption=case if paper else "leidenfrost_case",
+                params={"case": case, "targets": paper_targets(case), "label": paper or ""})
+
 
 FIGURE_RULES = {
     "fig1": dict(input={"dataset": dataset("eos"), "ecmc": ECMC_TABLE}, label="Fig. 1"),
@@ -12,17 +22,15 @@ FIGURE_RULES = {
                          "skip": config["kappa_fit"]["skip"]}),
     "fig4": dict(input={"walls": out("fits/kappa_walls.nc"), "fit": out("fits/kappa_fit.nc"), "helfand": HELFAND},
                  label="Fig. 4"),
-    "fig5": dict(input={"runs": runs_of("leidenfrost", case="fig5"), "hydro": leidenfrost_hydro_of("fig5")},
-                 label="Fig. 5", params={"case": "fig5", "targets": paper_targets("fig5")}),
     "fig6": dict(input={"runs": runs_of("leidenfrost", case=config["leidenfrost"]["snapshot_case"])[0]},
                  label="Fig. 6"),
-    "fig7": dict(input={"runs": runs_of("leidenfrost", case="fig7"), "hydro": leidenfrost_hydro_of("fig7")},
-                 label="Fig. 7", params={"case": "fig7", "targets": paper_targets("fig7")}),
+    # one profile figure per Leidenfrost case: figures/fig5.png, fig7.png (the paper's) and leidenfrost_<case>.png
+    **{case_figure(case): _case_profiles(case) for case in LEIDENFROST_CASES},
     "error_vs_time": dict(input={"md_csv": out("error_vs_time/md.csv"), "solver_csv": out("error_vs_time/solver.csv")},
                           label="Error vs run time", log="plot", target="fig_error_vs_time"),
-    # the cluster's oscillation: the main run of Fig. 5 and Fig. 7 against their hydrodynamic solutions
+    # the cluster's oscillation: the main run of every case against its hydrodynamic solution
     "oscillation": dict(input={"runs": oscillation_runs(), "hydro": oscillation_hydro()},
-                        params={"cases": ["fig5", "fig7"], "segments": config["leidenfrost"]["oscillation_segments"]},
+                        params={"cases": LEIDENFROST_CASES, "segments": config["leidenfrost"]["oscillation_segments"]},
                         file="leidenfrost_oscillation", label="Leidenfrost oscillation", log="leidenfrost",
                         target="fig_oscillation"),
     # one figure per Leidenfrost sweep that has values (the sweep's rule: leidenfrost.smk)
@@ -52,7 +60,7 @@ for _name, _spec in FIGURE_RULES.items():
         benchmark:
             benchfile(f"plot_{_name}", _spec.get("log", _name))
         params:
-            figure=_name,
+            figure=_spec.get("kind", _name),
             **_spec.get("params", {}),
             options=plot_options(_name),
         threads: 1

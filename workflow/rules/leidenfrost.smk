@@ -50,7 +50,7 @@ rule leidenfrost_sweep:
 
 
 # The cluster's oscillation: spectrum of the centre-of-mass height and the co-moving profiles of the
-# main run of Fig. 5 and Fig. 7 (first t_c, first seed) against their hydrodynamic solutions.
+# main run of every case (first t_c, first seed) against their hydrodynamic solutions.
 rule table_oscillation:
     input:
         runs=oscillation_runs(),
@@ -64,7 +64,7 @@ rule table_oscillation:
     benchmark:
         benchfile("table_oscillation", "leidenfrost")
     params:
-        cases=["fig5", "fig7"],
+        cases=LEIDENFROST_CASES,
         segments=config["leidenfrost"]["oscillation_segments"],
     threads: 1
     resources:

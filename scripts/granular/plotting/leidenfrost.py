@@ -1,6 +1,7 @@
 """Figs. 5-7: the granular Leidenfrost state.
 
-Figs. 5 and 7: temperature T(y)/T_b and (inset) density n(y)/n_c from MD
+The profiles of a Leidenfrost case (Figs. 5 and 7 are the paper's two; every case of the
+config gets one): temperature T(y)/T_b and (inset) density n(y)/n_c from MD
 (squares with error bars) against the static hydrodynamic solution (dashed)
 computed with the (R, F, f) measured in that run, printed on the figure.
 Further runs of the same case (other t_c or seeds) are drawn with small
@@ -51,7 +52,8 @@ def _label(run):
 
 
 def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_label=""):
-    """Fig. 5 or 7: ``runs`` are the case's MD datasets (first = main), ``hydros`` their solutions.
+    """The profiles of one case: ``runs`` are its MD datasets (first = main), ``hydros`` their solutions,
+    ``targets`` the case's requested R, F, f, ``fig_label`` the paper's figure it is ("Fig. 5"; "" for none).
 
     With ``inset`` (the paper's layout) n(y) is an inset of the T(y) axes; without it (default,
     easier to read when T spans decades) T(y) and n(y) are side by side.
@@ -79,11 +81,11 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
     ax.set_ylabel(r"temperature $T/T_b$")
     converged = bool(int(hyd.attrs.get("converged", 0))) if "converged" in hyd.attrs else None
     meas = {q: float(main[q]) for q in ("R", "F", "f")}
-    lines = [f"{fig_label} case '{case}': N = {int(main.attrs['N'])}, r = {float(main.attrs['r']):g}, "
+    lines = [f"{fig_label + ': ' if fig_label else ''}case '{case}': N = {int(main.attrs['N'])}, r = {float(main.attrs['r']):g}, "
              f"g = {float(main.attrs['g']):g}",
              rf"solved with measured $R = {meas['R']:.4g}$, $F = {meas['F']:.4g}$, $f = {meas['f']:.4g}$"]
     if targets:
-        lines.append(rf"paper: $R = {targets['R']}$, $F = {targets['F']}$, $f = {targets['f']}$")
+        lines.append(rf"requested: $R = {targets['R']}$, $F = {targets['F']}$, $f = {targets['f']}$")
     lines.append(rf"$T_b = {float(main['T_b']):.4g} \pm {float(main['T_b_err']):.2g}$, "
                  rf"$H = {float(main.attrs['Ly']):.2f}$, $L = {float(main.attrs['Lx']):.2f}$")
     if converged is False:
