@@ -6,6 +6,7 @@
 #   snakemake --cores 2 fig4                         # one figure and only what it needs
 #   snakemake --cores 2 --configfile config/paper.yaml   # the paper's sizes
 #   snakemake --cores 2 validation                   # the validation report (docs/validation.md)
+#   snakemake --cores 2 engine_speed                 # the engine's rates on this machine
 #   snakemake --report results/report.html           # figures, captions, tables
 #
 # See docs/workflow.md.
@@ -28,6 +29,8 @@ include: "workflow/rules/conduction.smk"
 include: "workflow/rules/leidenfrost.smk"
 include: "workflow/rules/error_vs_time.smk"
 include: "workflow/rules/validation.smk"
+# what the run cost, the paper config's estimate and the engine's rates (results/report/)
+include: "workflow/rules/report.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -40,6 +43,7 @@ rule all:
         DATASETS,
         TABLES,
         FITS,
+        REPORTS,
 
 
 # not part of `all`: its extra runs (the paper's N = 40000 among them) are outside the default budget

@@ -3,6 +3,7 @@
     python scripts/estimate_budget.py config/config.yaml [--rate 6e5] [--cores 2]
     python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
     python scripts/estimate_budget.py config/paper.yaml --from-benchmark results/benchmarks/engine_speed.json [MORE.json]
+    python scripts/estimate_budget.py config/paper.yaml --out results/report/paper_estimate.md
 
 The rate (collisions per CPU second) of each scene is the config's
 ``budget.scene_collisions_per_cpu_second`` (measured by benchmarks/engine_speed.py or by a
@@ -15,7 +16,8 @@ The workflow's own cost comes on top: ``budget.job_startup_seconds`` per MD job 
 imports, numba cache, writing) and ``budget.postprocessing_cpu_seconds`` for the collect, fit,
 table and plot jobs (both measured from a default run's benchmark files; ``--from-runs`` measures
 the start-up too when the results folder holds the jobs' benchmarks/). Wall time assumes the jobs
-spread evenly over ``--cores`` (no run is split, so one long run can set it instead).
+spread evenly over ``--cores`` (no run is split, so one long run can set it instead). ``--out``
+writes the same as a markdown page (the workflow's results/report/paper_estimate.md).
 """
 import argparse
 import glob
@@ -35,6 +37,7 @@ def parser():
     p.add_argument("--size", choices=("default", "paper"), default="paper",
                    help="which of the benchmark's sizes to take (with --from-benchmark)")
     p.add_argument("--cores", type=int, default=2)
+    p.add_argument("--out", help="write a markdown page with the command and its output instead of printing")
     return p
 
 
@@ -79,6 +82,31 @@ def benchmark_rates(path, size):
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    if not args.out:
+        return estimate(args)
+    import contextlib
+    import io
+    import shlex
+    import sys
+
+    from granular.io import write_text_atomic
+
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text):
+        estimate(args)
+    given = sys.argv[1:] if argv is None else list(argv)
+    i = given.index("--out") if "--out" in given else None
+    shown = given[:i] + given[i + 2:] if i is not None else given  # the command that prints the same
+    command = " ".join(shlex.quote(a) for a in ["python", "scripts/estimate_budget.py", *shown])
+    write_text_atomic(args.out, f"# Cost estimate of {args.config}\n\n    {command}\n\nEach row says where its rate "
+                      "came from: the config's `budget` section, finished runs (`--from-runs`) or "
+                      "`benchmarks/engine_speed.py` (`--from-benchmark`; the workflow's `engine_speed` target "
+                      f"writes one).\n\n```\n{text.getvalue()}```\n")
+    print(text.getvalue(), end="")
+
+
+def estimate(args):
+    """Print the estimate's table and totals for the parsed arguments."""
     from granular.analysis import sweep
 
     from granular.analysis import configs

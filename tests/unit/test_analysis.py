@@ -531,6 +531,31 @@ def test_rates_and_startup_measured_from_finished_runs(tmp_path):
     assert estimate_budget.measured_startup(str(runs)) == pytest.approx(6.0)  # median of 7, 6, 5
 
 
+def test_run_cost_page_lists_every_rule_with_its_engine_rate_and_the_paper_estimate_page_its_command(tmp_path):
+    import estimate_budget
+    import run_cost
+    results = tmp_path / "results"
+    (results / "runs" / "eos").mkdir(parents=True)
+    _fake_eos_run(results / "runs" / "eos" / "a.nc", 0.8, 1)
+    with netCDF4.Dataset(results / "runs" / "eos" / "a.nc", "a") as nc:
+        nc.cpu_seconds, nc.collisions = 4.0, 2.0e6
+    for rule, stem, wall in (("run_eos", "a", 9.0), ("plot_fig1", "fig1", 2.0)):
+        (results / "benchmarks" / rule).mkdir(parents=True)
+        (results / "benchmarks" / rule / f"{stem}.tsv").write_text(f"s\th:m:s\n{wall}\t0:00:{int(wall):02d}\n")
+    run_cost.main([str(results), "--out", str(results / "report" / "run_cost.md")])
+    rows = [line.split("|")[1:-1] for line in (results / "report" / "run_cost.md").read_text().splitlines()
+            if line.startswith("| ")]
+    assert [r[0].strip() for r in rows] == ["rule", "run_eos", "plot_fig1", "all"]
+    assert [c.strip() for c in rows[1]] == ["run_eos", "1", "9", "4", "2e+06", "0.500"]
+    assert [c.strip() for c in rows[3][:4]] == ["all", "2", "11", "4"]
+    with pytest.raises(SystemExit, match="no benchmark files"):
+        run_cost.main([str(tmp_path / "empty"), "--out", str(tmp_path / "x.md")])
+    page = tmp_path / "estimate.md"
+    estimate_budget.main(["config/paper.yaml", "--out", str(page)])
+    text = page.read_text()
+    assert "    python scripts/estimate_budget.py config/paper.yaml\n" in text and "total MD CPU" in text
+
+
 # ---------------------------------------------------------------- collection
 def _fake_eos_run(path, nu, seed):
     ds = xr.Dataset()

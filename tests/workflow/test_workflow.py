@@ -102,6 +102,8 @@ def test_lint_reports_only_missing_conda_environments(tmp_path):
     ({"leidenfrost.cases.fig7.f": "0.97"}, "leidenfrost.cases.fig7 (N = 300, tc = '0'): N=300: the disks do not fit"),
     ({"leidenfrost.cases.fig5.r": "1.5"}, "leidenfrost.cases.fig5.r = '1.5' must satisfy 0 < r < 1"),
     ({"conduction.nu": [0.87]}, "0.87 is not of type 'string'"),
+    ({"leidenfrost.cases.sweep": {"R": "20", "F": "0.3", "f": "0.5", "r": "0.99", "N": 300, "tc": ["0"], "seeds": [1]}},
+     "leidenfrost.cases.sweep: the case's figure would be named leidenfrost_sweep"),
 ])
 def test_bad_config_stops_with_a_message_naming_it(tmp_path, changes, message):
     cfg = write_config(tmp_path / "bad.yaml", **changes)
@@ -127,6 +129,29 @@ def test_figure_target_needs_only_its_scene(tmp_path):
                          "plot_fig4", "fig4"}, jobs
     res = snakemake(tmp_path, "fig3", "-n", "--configfile", CONFIGS["tiny"])
     assert job_counts(res.stdout) == {"run_conduction": 1, "plot_fig3": 1, "fig3": 1}
+
+
+def test_every_leidenfrost_case_draws_its_profile_figure(tmp_path):
+    third = {"R": "20", "F": "0.3", "f": "0.5", "r": "0.99", "N": 300, "tc": ["0"], "seeds": [1]}
+    cfg = write_config(tmp_path / "third.yaml", **{"leidenfrost.cases.dense": third})
+    res = snakemake(tmp_path, "leidenfrost_dense", "-n", "--configfile", cfg)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert job_counts(res.stdout) == {"run_leidenfrost": 1, "solve_leidenfrost": 1, "plot_leidenfrost_dense": 1,
+                                      "leidenfrost_dense": 1}, res.stdout
+    assert "results/figures/leidenfrost_dense.png" in res.stdout
+    # `all` draws it beside the paper's two, which keep their names, and gives it a row of the oscillation
+    res = snakemake(tmp_path, "-n", "--configfile", cfg)
+    jobs = job_counts(res.stdout)
+    assert res.returncode == 0 and jobs["plot_leidenfrost_dense"] == jobs["plot_fig5"] == jobs["plot_fig7"] == 1
+    oscillation = res.stdout[res.stdout.index("rule plot_oscillation:"):]
+    assert "runs/leidenfrost/dense_N300_tc0_s1.nc" in oscillation.split("output:")[0]
+
+
+def test_all_writes_the_run_cost_and_the_paper_estimate(tmp_path):
+    res = snakemake(tmp_path, "-n", "--configfile", CONFIGS["tiny"])
+    jobs = job_counts(res.stdout)
+    assert jobs.get("run_cost") == 1 and jobs.get("paper_estimate") == 1, jobs
+    assert "engine_speed" not in jobs  # minutes of timing on a quiet machine: its own target
 
 
 # ------------------------------------------------------------------ tiny config end to end
@@ -255,6 +280,18 @@ def test_tiny_leidenfrost_feedback_override_sweep_and_oscillation(tiny_run):
 
 
 @pytest.mark.slow
+def test_tiny_report_pages_give_the_run_cost_and_the_paper_estimate(tiny_run):
+    report = tiny_run / "results" / "report"
+    cost = (report / "run_cost.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in cost.splitlines() if line.startswith("| ")}
+    assert {"run_eos", "run_leidenfrost", "plot_fig1", "all"} <= set(rows), cost
+    assert float(rows["run_eos"].split("|")[6]) > 0  # its rate, M collisions per engine CPU second
+    assert "Measured on " in cost
+    estimate = (report / "paper_estimate.md").read_text()
+    assert "config/paper.yaml" in estimate and "total MD CPU" in estimate and "conduction" in estimate
+
+
+@pytest.mark.slow
 def test_tiny_rerun_does_nothing_and_report_builds(tiny_run):
     res = snakemake(tiny_run, "-n", "--configfile", CONFIGS["tiny"])
     assert res.returncode == 0 and not job_counts(res.stdout), res.stdout
@@ -275,14 +312,14 @@ def test_sweep_extension_reruns_only_the_new_point(tiny_run):
     assert {r: n for r, n in jobs.items() if r.startswith(("run_", "solve_"))} == {"run_eos": 1}, jobs
     assert "nu0.820_N200_s1.nc" in res.stdout
     # the Monte Carlo table sets the eos dataset beside its own runs: it is redone, its runs are not
-    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "all"}, jobs
+    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "run_cost", "all"}, jobs
 
 
 @pytest.mark.slow
 def test_plot_option_change_reruns_only_the_plot(tiny_run):
     cfg = write_config(tiny_run / "plotopt.yaml", **{"plots.fig7": {"logT": False, "inset": True}})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
-    assert job_counts(res.stdout) == {"plot_fig7": 1, "all": 1}, res.stdout
+    assert job_counts(res.stdout) == {"plot_fig7": 1, "run_cost": 1, "all": 1}, res.stdout
     cfg = write_config(tiny_run / "fitopt.yaml", **{"kappa_fit.window": 0.35})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
     jobs = job_counts(res.stdout)
