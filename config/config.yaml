@@ -217,8 +217,8 @@ plots:                      # plotting options: a change reruns only that figure
   fig1: {}
   fig2: {}
   fig3: {}
-  fig4: {inset: false}     # inset: true = the paper's layout (zoom inside the main axes)
-  fig5: {logT: true, inset: false}   # inset: true = the paper's layout (n(y) inside the T(y) axes)
+  fig4: {inset: true}      # the paper's layout, the zoom inside the main axes (false: a panel beside them)
+  fig5: {logT: true, inset: true}   # the paper's layout, n(y) inside the T(y) axes (false: side by side)
   fig6: {max_height: null}  # crop the snapshot at this height (d); null = whole box
-  fig7: {logT: true, inset: false}
+  fig7: {logT: true, inset: true}
   error_vs_time: {}

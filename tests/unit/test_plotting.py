@@ -129,3 +129,32 @@ def test_profiles_of_any_case_name_the_case_and_the_paper_figure_only_when_it_is
     assert box(paper).startswith("Fig. 5: case 'fig5'")
     # the main run and the further seed, each in the legend
     assert sum("seed" in t.get_text() for t in case.axes[0].get_legend().get_texts()) == 2
+
+
+def test_fig3_draws_each_wall_fit_over_its_window_above_the_markers(tmp_path, drawn):
+    from granular.plotting import conduction
+
+    H = 20.0
+    y = np.arange(0.5, H, 1.0)
+    t15 = 5.0 - 0.15 * y
+    ds = xr.Dataset({"y": (("run", "bin"), y[None]), "T15": (("run", "bin"), t15[None]),
+                     "T15_err": (("run", "bin"), np.full((1, y.size), 0.05)), "Ly": ("run", [H]),
+                     "nu": ("run", [0.87]), "g": ("run", [1.0]), "r": ("run", [0.99999]), "N": ("run", [300]),
+                     "density_contrast": ("run", [0.001])})
+    windows = {"bottom": (1.0, 6.0), "top": (14.0, 19.0)}
+    walls = xr.Dataset({name.format(w): ("run", [v]) for w, (y0, y1) in windows.items()
+                        for name, v in (("slope_{}", -0.15), ("intercept_{}", 5.0), ("kappa_{}", 90.0),
+                                        ("kappa_{}_err", 3.0), ("y0_{}", y0), ("y1_{}", y1))},
+                       attrs={"fit_window_fraction_of_height": 0.25, "fit_skip_diameters": 1.0})
+    shown = conduction.plot_fig3(ds, walls, "0.87", {}, [str(tmp_path / "fig3.png")], dpi=40)
+    _written([tmp_path / "fig3.png"])
+    assert shown == {"bottom": (90.0, 3.0), "top": (90.0, 3.0)}
+    (ax,) = drawn[0].axes
+    _labelled(ax)
+    lines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) >= 2]
+    for y0, y1 in windows.values():
+        on = [ln for ln in lines if len(ln.get_xdata()) == 2 and np.allclose(ln.get_xdata(), [y0 / H, y1 / H])]
+        assert len(on) == 1 and on[0].get_zorder() > style.MD_STYLE["zorder"] and on[0].get_linestyle() == "-"
+    faint = [ln for ln in lines if ln.get_linestyle() == "--"]
+    assert len(faint) == 2 and all(ln.get_alpha() < 1 and ln.get_zorder() < style.MD_STYLE["zorder"] for ln in faint)
+    assert {t.get_text().split(":")[0] for t in ax.get_legend().get_texts()} >= {"fit at $y=0$", "fit at $y=1$"}

@@ -35,14 +35,15 @@ def job_costs(results):
 
 def rule_costs(results):
     """DataFrame indexed by rule, most expensive first: jobs, wall_s (summed job wall time), engine_cpu_s,
-    collisions, rate (collisions per engine CPU second; NaN for rules without MD runs). Raises
+    collisions, rate (collisions per engine CPU second; NaN for rules without collisions). Raises
     FileNotFoundError when ``results`` holds no benchmark files."""
     jobs = job_costs(results)
     if not len(jobs):
         raise FileNotFoundError(f"no benchmark files under {results}/benchmarks")
     df = jobs.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"),
                                   engine_cpu_s=("engine_cpu_s", "sum"), collisions=("collisions", "sum"))
-    df["rate"] = df["collisions"] / df["engine_cpu_s"].where(df["engine_cpu_s"] > 0)
+    # NaN for rules without MD runs and for Monte Carlo runs (lifts, not collisions)
+    df["rate"] = (df["collisions"] / df["engine_cpu_s"].where(df["engine_cpu_s"] > 0)).where(df["collisions"] > 0)
     return df.sort_values("wall_s", ascending=False)
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from matplotlib import patheffects
+from matplotlib.lines import Line2D
 
 from ..analysis.kappa_fit import eq5_form
 from ..analysis.replicas import combine_points
@@ -31,14 +33,19 @@ def plot_fig3(ds, walls, nu_point, options, paths, dpi=150):
     fig, ax = style.new_figure(options)
     ax.errorbar(y / H, t15, yerr=e15, label="MD", **style.MD_STYLE)
     shown = {}
+    # each fit drawn solid over its window, above the markers it is fitted to (a white edge keeps it
+    # readable on them), and faint and dashed where it is only extrapolated
+    edge = [patheffects.withStroke(linewidth=4, foreground="white")]
     for wall, color in (("bottom", "tab:red"), ("top", "tab:blue")):
         yy = np.linspace(0, 0.65, 30) if wall == "bottom" else np.linspace(0.35, 1, 30)
         s, a = float(w[f"slope_{wall}"]), float(w[f"intercept_{wall}"])
         k, ke = float(w[f"kappa_{wall}"]), float(w[f"kappa_{wall}_err"])
         shown[wall] = (k, ke)
-        ax.plot(yy, a + s * yy * H, color=color, ls="--", lw=1.3,
-                label=rf"fit at {'$y=0$' if wall == 'bottom' else '$y=1$'}: $\kappa = {k:.3g} \pm {ke:.2g}$")
         y0, y1 = float(w[f"y0_{wall}"]) / H, float(w[f"y1_{wall}"]) / H
+        ax.plot(yy, a + s * yy * H, color=color, ls="--", lw=1.0, alpha=0.45, zorder=3)
+        yw = np.array([y0, y1])
+        ax.plot(yw, a + s * yw * H, color=color, lw=2.2, zorder=7, path_effects=edge,
+                label=rf"fit at {'$y=0$' if wall == 'bottom' else '$y=1$'}: $\kappa = {k:.3g} \pm {ke:.2g}$")
         ax.axvspan(y0, y1, color=color, alpha=0.08, lw=0)
     ax.set_xlabel(r"rescaled height $y/H$")
     ax.set_ylabel(r"$T^{3/2}$   [$T_{\rm ref}^{3/2}$]")
@@ -118,13 +125,20 @@ def plot_fig4(walls, fit, closures, options, paths, dpi=150, helfand=None):
     ax.set_xlabel(r"$\ln(\nu_c - \nu)$")
     ax.set_ylabel(r"$\kappa\,(\nu_c - \nu)$,  $\kappa$ in units of $T^{1/2}/d$")
     style.apply_limits(ax, options)
-    ax.legend(loc=options.get("legend_loc", "center left" if not inset else "center left"))
+    # Between the curve of (A3) with alpha = 0.6 along the top and the others along the bottom the
+    # axes are empty from a third to three quarters of their height: the legend goes there at the left
+    # and, in the paper's layout, the zoom at the right; the MD points lie on Eq. (5), below both.
+    walls = [Line2D([], [], marker=mk, ms=4, color="0.5", ls="none", label=f"MD, {wall} wall (zoom)")
+             for wall, mk in (("bottom", "^"), ("top", "v"))] if len(pts) else []
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + walls, loc=options.get("legend_loc", "center left"), bbox_to_anchor=(0.0, 0.6),
+              fontsize=7.5)
     if len(pts) == 0:
         style.save(fig, paths, dpi)
         return pts
     if inset:
-        zoom = ax.inset_axes([0.58, 0.08, 0.38, 0.38])
-        zoom.set_zorder(10)  # above the main axes' MD markers (zorder 5)
+        zoom = ax.inset_axes([0.56, 0.33, 0.41, 0.36])
+        zoom.set_zorder(10)  # above the main axes' curves
         zoom.tick_params(labelsize=7)
     lo, hi = pts["x"].min(), pts["x"].max()
     pad = 0.1 * (hi - lo) + 0.1
@@ -142,13 +156,11 @@ def plot_fig4(walls, fit, closures, options, paths, dpi=150, helfand=None):
         zoom.plot(pts["x"], pts[f"y_kappa_{wall}"], mk, ms=3 if inset else 4, color="0.5", ls="none",
                   label=f"MD, {wall} wall")
     if inset:
-        zoom.set_title("MD vs Eq. (5)", fontsize=7.5)
-        zoom.legend(fontsize=6, loc="upper left")
+        zoom.set_title("zoom: MD against Eq. (5)", fontsize=7.5, pad=2)
     else:
-        zoom.set_title("MD against Eq. (5) (zoom)", fontsize=10)
+        zoom.set_title("MD against Eq. (5) (zoom; symbols as on the left)", fontsize=10)
         zoom.set_xlabel(r"$\ln(\nu_c - \nu)$")
-        zoom.set_ylabel(r"$\kappa\,(\nu_c - \nu)$")
-        zoom.legend(loc="lower left", fontsize=8)
+        zoom.set_ylabel(r"$\kappa\,(\nu_c - \nu)$,  $\kappa$ in units of $T^{1/2}/d$")
         fig.tight_layout()
     style.save(fig, paths, dpi)
     return pts

@@ -47,6 +47,7 @@ def plot_fig2(ds, closures, options, paths, dpi=150):
     ax.set_ylabel(r"$I\,(\nu_c - \nu)\,/\,[(1-r)\,T^{3/2}]$   [$d = m = 1$]")
     ax.set_title(f"Inelastic heat losses, r = {r:g}" if np.isfinite(r) else "Inelastic heat losses", fontsize=10)
     style.apply_limits(ax, options)
-    ax.legend(loc=options.get("legend_loc", "best"))
+    # Eq. (4) and the MD points run along the top, GZB along the bottom: no corner is free at every r
+    style.legend(ax, options)
     style.save(fig, paths, dpi)
     return haff, direct

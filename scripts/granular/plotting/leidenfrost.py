@@ -90,20 +90,22 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
                  rf"$H = {float(main.attrs['Ly']):.2f}$, $L = {float(main.attrs['Lx']):.2f}$")
     if converged is False:
         lines.append("SOLVER DID NOT CONVERGE")
-    style.param_box(ax, "\n".join(lines), loc="upper right")
+    # the paper's layout: n(y) inset at the upper right, where T(y) has fallen far below the wall's
+    # value; the parameters then go above the axes
+    style.param_box(ax, "\n".join(lines), loc="above" if inset else "upper right")
     style.apply_limits(ax, options)
     ax.legend(loc=options.get("legend_loc", "lower left"))
     if inset:
-        axn = ax.inset_axes([0.62, 0.3, 0.35, 0.33])
-        axn.tick_params(labelsize=6.5)
+        axn = ax.inset_axes([0.56, 0.5, 0.41, 0.46])
+        axn.tick_params(labelsize=7)
     axn.errorbar(y, n, yerr=ne, **{**style.MD_STYLE, "ms": 2.5 if inset else 3.5, "capsize": 1.5})
     if co is not None:
         axn.plot(co[0], co[2], **{**CO_STYLE, "ms": 2 if inset else 3})
     axn.plot(hyd["y"].values, hyd["n"].values, **style.CURVE["hydro"])
     for yy, nn, mk in extra:
         axn.plot(yy, nn, **mk)
-    axn.set_xlabel(r"height $y/H$", fontsize=7 if inset else None)
-    axn.set_ylabel(r"density $n/n_c$", fontsize=7 if inset else None)
+    axn.set_xlabel(r"height $y/H$", fontsize=7.5 if inset else None, labelpad=1 if inset else None)
+    axn.set_ylabel(r"density $n/n_c$", fontsize=7.5 if inset else None, labelpad=1 if inset else None)
     axn.set_ylim(bottom=0)
     if not inset:
         axn.set_title("density", fontsize=10)

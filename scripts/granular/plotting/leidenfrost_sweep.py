@@ -44,8 +44,12 @@ def plot_sweep(ds, options, paths, dpi=150):
                 if br and br[1] / br[0] > 1.02:  # solves failed next to it: the bracket is its uncertainty
                     ax.axvspan(br[0], br[1], color="0.85", zorder=0)
         ax.set_xscale("log")
+        style.plain_log_ticks(ax.xaxis)  # a sweep spans about a decade
         if logy:
             ax.set_yscale("log")
+        if q == "y_top":  # a height in the box: show at least its top tenth, up to the lid
+            lo, hi = ax.get_ylim()
+            ax.set_ylim(min(lo, 0.9), max(hi, 1.02))
         ax.set_ylabel(label)
     for ax in axes[1]:
         ax.set_xlabel(rf"${p}$" + (r" $= m g H / T_b$" if p == "F" else r" $= (1 - r) H^2 / d^2$"))

@@ -29,8 +29,7 @@ def plot_oscillation(runs, hydros, cases, segments, options, paths, dpi=150):
                        rf"rms amplitude ${spec['amplitude']:.3g} \pm {spec['amplitude_err']:.1g}\,d$"))
         ax.set_xscale("log")
         ax.set_yscale("log")
-        from matplotlib.ticker import NullFormatter
-        ax.xaxis.set_minor_formatter(NullFormatter())
+        style.plain_log_ticks(ax.xaxis)
         ax.set_xlabel(r"frequency $[\tau^{-1}]$")
         ax.set_ylabel(r"PSD of $y_{cm}$ $[d^2 \tau]$")
         ax.set_title(f"{case}: centre-of-mass height, {summary['periods_measured']:.0f} periods measured", fontsize=9)
@@ -48,18 +47,23 @@ def plot_oscillation(runs, hydros, cases, segments, options, paths, dpi=150):
         if hyd is not None and "y" in hyd:
             ax.plot(hyd["y"].values, hyd["n"].values, label="hydrodynamics", **style.CURVE["hydro"])
         top = summary["y_top_lab"]
-        if np.isfinite(top) and np.isfinite(summary["w_lab"]):
+        found = np.isfinite(top) and np.isfinite(summary["w_lab"])
+        if found:
             ax.set_xlim((top - 12 * max(summary["w_lab"], 1.0)) / H, min(top + 8 * max(summary["w_lab"], 1.0), H) / H)
         else:
             ax.set_xlim(0, 1)
         ax.set_xlabel(r"height $y/H$")
         ax.set_ylabel(r"density $n/n_c$")
         ax.set_ylim(bottom=0)
-        txt = (rf"top width: lab ${summary['w_lab']:.2f} \pm {summary['w_lab_err']:.2f}\,d$, "
-               rf"co-moving ${summary['w_co']:.2f} \pm {summary['w_co_err']:.2f}\,d$" "\n"
-               rf"oscillation explains ${100 * summary['explained_width']:.0f} \pm "
-               rf"{100 * summary['explained_width_err']:.0f}\%$ of $w^2$")
-        style.param_box(ax, txt, loc="upper right")
-        ax.legend(loc="lower left", fontsize=7)
+        if found:
+            txt = (rf"top width: lab ${summary['w_lab']:.2f} \pm {summary['w_lab_err']:.2f}\,d$, "
+                   rf"co-moving ${summary['w_co']:.2f} \pm {summary['w_co_err']:.2f}\,d$" "\n"
+                   rf"oscillation explains ${100 * summary['explained_width']:.0f} \pm "
+                   rf"{100 * summary['explained_width_err']:.0f}\%$ of $w^2$")
+        else:
+            txt = "no cluster top: the density does not fall\nto half its peak above the peak"
+        # a cluster's top: dense at the left, empty at the upper right; without one the profile rises
+        style.param_box(ax, txt, loc="upper right" if found else "lower right")
+        ax.legend(loc="lower left" if found else "upper left", fontsize=7)
     fig.tight_layout()
     style.save(fig, paths, dpi)

@@ -52,6 +52,25 @@ def apply_limits(ax, options):
         ax.set_ylim(*options["ylim"])
 
 
+def legend(ax, options, default="below", ncol=2):
+    """The legend at ``plots.<figure>.legend_loc`` if given, else at ``default``: "below" puts it under
+    the axes and their label, where it cannot hide data (the figure grows to hold it)."""
+    loc = options.get("legend_loc") or default
+    if loc == "below":
+        return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=ncol, fontsize=8)
+    return ax.legend(loc=loc)
+
+
+def plain_log_ticks(axis):
+    """Ticks of a log axis that spans a decade or two at 1, 2, 5 x 10^k, labelled as plain numbers
+    (matplotlib labels its minor ticks there too, and they collide)."""
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FormatStrFormatter("%g"))
+    axis.set_minor_formatter(NullFormatter())
+
+
 def save(fig, paths, dpi=150):
     """Save ``fig`` to every path (format from the extension) through temporary names."""
     for path in paths:
@@ -60,10 +79,15 @@ def save(fig, paths, dpi=150):
 
 
 def param_box(ax, text, loc="upper right"):
-    """Print run parameters on the axes (e.g. the (R, F, f) used by the solver)."""
+    """Print run parameters on the axes (e.g. the (R, F, f) used by the solver); ``loc="above"`` puts
+    the box over the axes, outside them, where no data can lie under it."""
     from matplotlib.offsetbox import AnchoredText
 
-    box = AnchoredText(text, loc=loc, prop=dict(size=8), frameon=True, borderpad=0.6)
+    if loc == "above":
+        box = AnchoredText(text, loc="lower left", prop=dict(size=8), frameon=True, borderpad=0.0,
+                           bbox_to_anchor=(0.0, 1.02), bbox_transform=ax.transAxes)
+    else:
+        box = AnchoredText(text, loc=loc, prop=dict(size=8), frameon=True, borderpad=0.6)
     box.patch.set_boxstyle("round,pad=0.3")
     box.patch.set_alpha(0.85)
     box.set_zorder(20)  # above the data markers, which would otherwise hide the text

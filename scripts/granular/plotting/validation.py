@@ -33,7 +33,8 @@ def plot_finite_size(eos_fs, kappa_fs, out, dpi=150):
             ax.set_xlim(ns[0] / 1.5, ns[-1] * 1.5)
         ax.set_xlabel("number of disks $N$")
         ax.set_ylabel(label)
-        ax.legend(loc="lower right")
+        if df is not None and len(df):
+            ax.legend(loc="best")  # the error bars of few points reach any fixed corner
     axes[0].set_title("equation of state (periodic box, virial)", fontsize=10)
     axes[1].set_title("thermal conductivity (mean of the walls, H/L = 1)", fontsize=10)
     save(fig, out, dpi)
