@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Two engine checkouts in one process, timed chunk by chunk in turn (periodic elastic disks).
 
-    python benchmarks/engine_ab.py BEFORE/scripts AFTER/scripts --N 1.6e5 --nu 0.80 [--rounds 8]
+    python studies/engine_ab.py BEFORE/scripts AFTER/scripts --N 1.6e5 --nu 0.80 [--rounds 8]
            [--chunk 2] [--equilibrate 30] [--seed 1] [--pairs K]
 
 Each checkout's ``granular`` package is copied under a private name (so both can be imported at

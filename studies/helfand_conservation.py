@@ -6,7 +6,7 @@ relative energy change, the total momentum, the smallest centre distance over al
 cell grid, independent of the engine's neighbour lists) and the Helfand moment. The same script runs
 with any engine version that has this API (point PYTHONPATH at that version's scripts/):
 
-    PYTHONPATH=$PWD/scripts nice -n 19 python benchmarks/helfand_conservation.py --N 4000 --nu 0.80 \
+    PYTHONPATH=$PWD/scripts nice -n 19 python studies/helfand_conservation.py --N 4000 --nu 0.80 \
         --collisions 2000 --snapshots 10
 
 Exits with status 1 if the energy drifts by more than 1e-9 relative, |P| exceeds 1e-9 N or two

@@ -10,7 +10,7 @@ Make replicas of one point (e.g. nu = 0.80, N = 4012, the validation's lengths; 
 
 then compare (files of one point only):
 
-    PYTHONPATH=$PWD/scripts python benchmarks/helfand_replicas.py replicas/*.nc [--csv out.csv]
+    PYTHONPATH=$PWD/scripts python studies/helfand_replicas.py replicas/*.nc [--csv out.csv]
 
 Re-analyses every run's stored moment series (no MD): kappa / Eq. 5 for several lag windows
 (collisions per particle), and for each window the replicas' standard deviation over the rms of

@@ -12,10 +12,10 @@ e.g. nu = 0.80 at N = 1000, 4000, 16000 (two at a time; run files stay out of gi
 (``--samples`` = collisions / (4 x 0.25)); the old engine's runs the same way from its own worktree
 with its own PYTHONPATH. Then
 
-    PYTHONPATH=$PWD/scripts python benchmarks/helfand_tail.py --set new 'runs/new/*.nc' --set old 'runs/old/*.nc' [--markdown]
+    PYTHONPATH=$PWD/scripts python studies/helfand_tail.py --set new 'runs/new/*.nc' --set old 'runs/old/*.nc' [--markdown]
 
 (a set may be given several times: its globs are pooled; ``--markdown`` prints the tables of
-docs/validation.md, "The lag-window tail, measured").
+studies/helfand_tail.md).
 
 Re-analyses every run's stored moment series (no MD). Runs are grouped by (set, N); per group:
 
@@ -170,7 +170,7 @@ def _pm(m, e, fmt="{:.3f}"):
 
 
 def markdown(df, pieces):
-    """The tables of docs/validation.md ("The lag-window tail, measured") as markdown rows."""
+    """The tables of studies/helfand_tail.md as markdown rows."""
     out = ["| set | N | runs | collisions per particle | collisions | CPU s | L (d) | t_coll | L/c (collisions per particle) |",
            "|---|---|---|---|---|---|---|---|---|"]
     for _, r in cost_table(df).iterrows():
@@ -209,7 +209,7 @@ def main(argv=None):
                     help="a named set of run files (glob, quoted); repeat for each engine")
     ap.add_argument("--piece", type=float, default=5000.0, help="replica piece length, collisions per particle")
     ap.add_argument("--csv", help="write the per-run table here")
-    ap.add_argument("--markdown", action="store_true", help="also print the tables as markdown (docs/validation.md)")
+    ap.add_argument("--markdown", action="store_true", help="also print the tables as markdown (studies/helfand_tail.md)")
     args = ap.parse_args(argv)
     rows, pieces = [], {}
     for name, pattern in args.set:

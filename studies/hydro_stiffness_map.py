@@ -1,6 +1,6 @@
 """Leidenfrost solver on a grid of extreme parameters: converged or not, time, error estimate.
 
-    python benchmarks/hydro_stiffness_map.py [--workers 2] [--time-limit 120] [--quick]
+    python studies/hydro_stiffness_map.py [--workers 2] [--time-limit 120] [--quick]
                                              [--outdir results/benchmarks]
 
 Grid: R in {1e-3, 1e-2, 0.1, 1, 10, 100, 1e3, 1e4}, F in {1e-3, 1e-2, 0.1, 1, 10},

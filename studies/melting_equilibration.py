@@ -8,7 +8,7 @@ the chunk means' scatter, chunks being longer than the virial's correlation time
 checked against replicas) is printed for a few d, so one can read off the equilibration that makes
 the two starts agree. Writes every series to ``--out`` (JSON).
 
-    PYTHONPATH=scripts nice -n 19 python benchmarks/melting_equilibration.py \\
+    PYTHONPATH=scripts nice -n 19 python studies/melting_equilibration.py \\
         --nu 0.70 0.71 0.72 --start triangular square --seeds 1 --collisions 30000 --out melt.json
 """
 import argparse

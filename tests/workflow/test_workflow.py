@@ -292,6 +292,16 @@ def test_tiny_report_pages_give_the_run_cost_and_the_paper_estimate(tiny_run):
 
 
 @pytest.mark.slow
+def test_the_workflow_guides_xarray_snippet_runs_on_the_tiny_results(tiny_run):
+    with open(os.path.join(REPO, "docs", "workflow.md")) as fh:
+        guide = fh.read()
+    snippet = guide[guide.index("## Opening the datasets"):].split("```python\n", 1)[1].split("```", 1)[0]
+    res = subprocess.run([sys.executable, "-c", snippet], cwd=tiny_run, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "Z_err" in res.stdout and "seed" in res.stdout
+
+
+@pytest.mark.slow
 def test_tiny_rerun_does_nothing_and_report_builds(tiny_run):
     res = snakemake(tiny_run, "-n", "--configfile", CONFIGS["tiny"])
     assert res.returncode == 0 and not job_counts(res.stdout), res.stdout
