@@ -20,7 +20,7 @@ PAPER = {"fig5": (289.3066, 0.6793, 0.5543), "fig7": (360.0, 0.1414, 0.433)}
 
 @pytest.fixture(scope="module", params=sorted(PAPER))
 def paper(request):
-    # solve time is a benchmark (benchmarks/hydro_error_vs_time.py), never a test: a shared
+    # solve time is a benchmark (scripts/solver_convergence.py), never a test: a shared
     # or slow machine would make a wall-clock bound fail by chance
     return L.solve_leidenfrost(*PAPER[request.param])
 

@@ -1,6 +1,6 @@
 """Replicas (seeds) of one sweep point: combined into one value with an error bar, and their
 scatter tested against the errors the runs claim (the one home of both for the analysis, the
-validation report and benchmarks/kappa_replicas.py)."""
+validation report and the kappa replicas study, studies/kappa_replicas.md)."""
 from __future__ import annotations
 
 import numpy as np
