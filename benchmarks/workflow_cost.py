@@ -10,7 +10,7 @@ measured wall time to see the idle cores at the end (one long job running alone)
 """
 import argparse
 
-from granular.analysis.jobcost import rule_costs, rule_costs_markdown
+from granular.workflow.jobcost import rule_costs, rule_costs_markdown
 
 
 def main(argv=None):

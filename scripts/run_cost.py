@@ -4,7 +4,7 @@
 
 From Snakemake's benchmark files (``<results>/benchmarks/<rule>/*.tsv``, the latest job of every rule
 that wrote into the folder) and the MD run files' collisions and CPU seconds
-(``granular.analysis.jobcost``); the page names the machine and the commit it was measured on.
+(``granular.workflow.jobcost``); the page names the machine and the commit it was measured on.
 ``python benchmarks/workflow_cost.py results --markdown`` prints the same table.
 
 Under Snakemake ``script:``: params ``results``; output ``report``.
@@ -13,7 +13,7 @@ import argparse
 import os
 import subprocess
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 
 def machine():
@@ -43,7 +43,7 @@ def commit(folder):
 
 def page(results, df, where, at):
     """The markdown page: what it is, the per-rule table, the summed job time."""
-    from granular.analysis.jobcost import rule_costs_markdown
+    from granular.workflow.jobcost import rule_costs_markdown
 
     total = df.sum(numeric_only=True)
     return "\n".join([
@@ -74,7 +74,7 @@ def parser():
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    from granular.analysis.jobcost import rule_costs
+    from granular.workflow.jobcost import rule_costs
     from granular.io import write_text_atomic
 
     try:

@@ -14,7 +14,7 @@ from matplotlib import patheffects
 from matplotlib.lines import Line2D
 
 from ..analysis.kappa_fit import eq5_form
-from ..analysis.replicas import combine_points
+from ..analysis.combine import combine_points
 from ..closures import NU_C
 from . import style
 
