@@ -22,7 +22,8 @@ rule run_cost:
     benchmark:
         benchfile("run_cost", "run_cost")
     params:
-        results=OUT,
+        # the results root, from the output path (<root>/report/run_cost.md)
+        results=lambda wildcards, output: os.path.dirname(os.path.dirname(output.report)),
     threads: 1
     resources:
         **SMALL_JOB,
@@ -61,8 +62,8 @@ rule engine_speed:
     params:
         python=PYTHON,
         script=os.path.join(workflow.basedir, "benchmarks", "engine_speed.py"),
-    # all the cores: the rates are of a machine with nothing else running
-    threads: workflow.cores
+    # two cores: it times two processes side by side, and no other job of the workflow beside it
+    threads: 2
     resources:
         runtime=120,
         mem_mb=4000,
