@@ -151,7 +151,7 @@ def test_all_writes_the_run_cost_and_the_paper_estimate(tmp_path):
     res = snakemake(tmp_path, "-n", "--configfile", CONFIGS["tiny"])
     jobs = job_counts(res.stdout)
     assert jobs.get("run_cost") == 1 and jobs.get("paper_estimate") == 1, jobs
-    assert "engine_speed" not in jobs  # minutes of timing on a quiet machine: its own target
+    assert "engine_speed" not in jobs   # it times every run kind on a quiet machine: its own target
 
 
 # ------------------------------------------------------------------ tiny config end to end

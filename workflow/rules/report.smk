@@ -1,7 +1,8 @@
 # The numbers a user asks of a run, written into results/report/ (docs/workflow.md, "What the run
 # reports"): what the run cost per rule and what the paper config would cost (both part of `all`),
 # the engine's rates on this machine (`snakemake --cores 2 engine_speed`, not part of `all`: it times
-# every scene for minutes and wants the machine to itself). The validation verdicts: validation.smk.
+# every run kind at two sizes, which takes long, and wants the machine to itself). The validation
+# verdicts: validation.smk.
 
 #: the configs whose cost the report prices (the paper config extends the default)
 PAPER_CONFIG = os.path.join(workflow.basedir, "config", "paper.yaml")
