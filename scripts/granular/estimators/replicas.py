@@ -1,6 +1,6 @@
 """Replicas (seeds) of one sweep point: combined into one value with an error bar, and their
 scatter tested against the errors the runs claim (the one home of both for the analysis, the
-validation report and the benchmarks; numpy and scipy only)."""
+validation report and the kappa replicas study, studies/kappa_replicas.md; numpy and scipy only)."""
 from __future__ import annotations
 
 import numpy as np
