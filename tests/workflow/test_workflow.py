@@ -150,7 +150,7 @@ def test_every_leidenfrost_case_draws_its_profile_figure(tmp_path):
 def test_all_writes_the_run_cost_and_the_paper_estimate(tmp_path):
     res = snakemake(tmp_path, "-n", "--configfile", CONFIGS["tiny"])
     jobs = job_counts(res.stdout)
-    assert jobs.get("run_cost") == 1 and jobs.get("paper_estimate") == 1, jobs
+    assert jobs.get("report_cost") == 1 and jobs.get("paper_estimate") == 1, jobs
     assert "engine_speed" not in jobs   # it times every run kind on a quiet machine: its own target
 
 
@@ -322,14 +322,14 @@ def test_sweep_extension_reruns_only_the_new_point(tiny_run):
     assert {r: n for r, n in jobs.items() if r.startswith(("run_", "solve_"))} == {"run_eos": 1}, jobs
     assert "nu0.820_N200_s1.nc" in res.stdout
     # the Monte Carlo table sets the eos dataset beside its own runs: it is redone, its runs are not
-    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "run_cost", "all"}, jobs
+    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "report_cost", "all"}, jobs
 
 
 @pytest.mark.slow
 def test_plot_option_change_reruns_only_the_plot(tiny_run):
     cfg = write_config(tiny_run / "plotopt.yaml", **{"plots.fig7": {"logT": False, "inset": True}})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
-    assert job_counts(res.stdout) == {"plot_fig7": 1, "run_cost": 1, "all": 1}, res.stdout
+    assert job_counts(res.stdout) == {"plot_fig7": 1, "report_cost": 1, "all": 1}, res.stdout
     cfg = write_config(tiny_run / "fitopt.yaml", **{"kappa_fit.window": 0.35})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
     jobs = job_counts(res.stdout)

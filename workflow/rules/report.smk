@@ -10,7 +10,7 @@ PAPER_CONFIG_BASE = os.path.join(workflow.basedir, "config", "config.yaml")
 
 
 # after everything else of `all`, so that every job's benchmark file is there to read
-rule run_cost:
+rule report_cost:
     input:
         FIGURES,
         DATASETS,
@@ -19,9 +19,9 @@ rule run_cost:
     output:
         report=report(out("report/run_cost.md"), caption="../report/run_cost.rst", category="Cost"),
     log:
-        logfile("run_cost", "run_cost"),
+        logfile("report_cost", "run_cost"),
     benchmark:
-        benchfile("run_cost", "run_cost")
+        benchfile("report_cost", "run_cost")
     params:
         # the results root, from the output path (<root>/report/run_cost.md)
         results=lambda wildcards, output: os.path.dirname(os.path.dirname(output.report)),

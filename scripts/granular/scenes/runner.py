@@ -115,6 +115,11 @@ class Plan:
             rel = abs(err / value) if value else np.inf
             extra["rel_err"] = float(rel)
             extra["checks"] += 1
+            # the length the target needs if err ~ n^-1/2, smoothed over the checks (the error of an
+            # error is noisy, and a jumping ETA tells the user nothing)
+            need = min(self.n_max, max(k, k * (rel / self.target) ** 2)) if np.isfinite(rel) else self.n_max
+            prev = extra.get("n_plan") or need
+            extra["n_plan"] = float(np.sqrt(prev * need))
             # at least two checks per block: the run stops within one block of the target
             extra["next_check"] = k + max(1, k // (2 * self.p["blocks"]))
             if reached(rel, self.target):
@@ -146,8 +151,8 @@ class Plan:
         p = self.p
         eq = self.chunks * self.per_chunk
         n_plan = self.n_min
-        if self.target is not None and extra.get("rel_err"):
-            n_plan = min(self.n_max, max(self.n_min, extra["n_samples"] * (extra["rel_err"] / self.target) ** 2))
+        if self.target is not None and extra.get("n_plan"):
+            n_plan = min(self.n_max, max(self.n_min, extra["n_samples"], extra["n_plan"]))
         planned = eq + n_plan / self.n_min * p["collisions"] * p["N"]
         if not extra["eq_done"]:
             return collisions / planned if planned > 0 else 0.0
