@@ -7,6 +7,7 @@ Under Snakemake ``script:`` the inputs, ``output[0]``, ``params.scene`` and
 ``params.cases`` (optional) are used.
 """
 import argparse
+import sys
 
 from granular.analysis import collect
 from granular.workflow import entry
@@ -37,4 +38,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

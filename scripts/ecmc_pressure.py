@@ -10,7 +10,8 @@ discarded, ``--sweeps`` are measured in ``--blocks`` blocks, and Z's error is th
 standard error. The file holds Z, Z_err, the block means, the lifts and the CPU time, with the
 parameters, seed and package version as attributes. Runs take seconds to a few minutes, so there is
 no checkpoint: a killed run is rerun from the start, and the seed makes it end with the same bits.
-Bad input exits with status 2 and a message naming the option, before any sampling.
+Bad input (an option out of range, a run too big for the memory, chains too short to lift)
+exits with status 2 and a message naming the option, before any sampling (docs/bad-input.md).
 """
 import argparse
 import datetime as _dt
@@ -39,23 +40,74 @@ def parser():
 
 def check(args):
     """A message naming the first bad option, or None."""
+    import math
+
     from granular.closures import NU_C
 
     if not (0.0 < args.nu < NU_C):
         return f"--nu={args.nu}: the area fraction must lie in (0, nu_c = {NU_C:.6f})"
     if args.N < 9:
         return f"--N={args.N}: at least 9 disks (a periodic box of at least 3 x 3 diameters)"
-    if not (args.sweeps > 0):
-        return f"--sweeps={args.sweeps}: must be positive"
+    if not (math.isfinite(args.sweeps) and args.sweeps > 0):
+        return f"--sweeps={args.sweeps}: must be a positive number"
     if args.equilibrate < 0:
         return f"--equilibrate={args.equilibrate}: must be >= 0"
     if args.blocks < 2:
         return f"--blocks={args.blocks}: at least 2 (their scatter is the error)"
-    if args.ell is not None and not (args.ell > 0):
-        return f"--ell={args.ell}: the chain displacement must be positive"
-    if not (args.aspect > 0):
-        return f"--aspect={args.aspect}: must be positive"
-    return None
+    if args.ell is not None and not (math.isfinite(args.ell) and args.ell > 0):
+        return f"--ell={args.ell}: the chain displacement must be a positive number"
+    if not (math.isfinite(args.aspect) and args.aspect > 0):
+        return f"--aspect={args.aspect}: must be a positive number"
+    if not 0 <= args.seed < 2 ** 63:
+        return f"--seed={args.seed}: must be an integer in [0, 2^63)"
+    return check_size(args) or check_lifts(args)
+
+
+#: a box whose grid cells need this many times the bytes of its disks is dilute (nu below ~0.01)
+DILUTE_CELLS_PER_DISKS = 100.0
+
+
+def check_size(args, available=None):
+    """The run's memory (disks, the grid's cells, one number per chain of a block) against what
+    this machine has, before the lattice is built; a message naming the option that dominates."""
+    from granular import ecmc
+    from granular.engine import footprint
+
+    parts = ecmc.memory_bytes(args.nu, args.N, args.sweeps, args.blocks, args.aspect)
+    have = footprint.available_bytes() if available is None else available
+    need = sum(parts.values())
+    if have is None or need <= have:
+        return None
+    h = footprint.human
+    biggest = max(parts, key=parts.get)
+    if biggest == "cells" and parts["cells"] < DILUTE_CELLS_PER_DISKS * parts["disks"]:
+        biggest = "disks"  # a dense box's cells grow with N like its disks: N is what to change
+    option, advice = {
+        "disks": ("--N", f"use a smaller --N (about {int(have / (need / args.N))} fits)"),
+        "cells": ("--nu", f"at nu={args.nu:g} the box is so dilute that its grid cells need most of it: raise --nu "
+                          "or lower --N"),
+        "chains": ("--sweeps", "use more --blocks or fewer --sweeps (each block keeps one number per chain)"),
+    }[biggest]
+    value = {"--N": str(args.N), "--nu": f"{args.nu:g}", "--sweeps": f"{args.sweeps:g}"}[option]
+    return (f"{option}={value}: the run needs about {h(need)} of memory ({h(parts['disks'])} for the disks, "
+            f"{h(parts['cells'])} for the grid's cells, {h(parts['chains'])} for a block's chains), more than the "
+            f"{h(have)} available; {advice}")
+
+
+def check_lifts(args):
+    """Chains so short that a block expects fewer than ecmc.MIN_LIFTS_PER_BLOCK lifts give block means
+    of about 1 and a scatter that says nothing (0 lifts: Z = 1 +- 0); a message naming --ell."""
+    from granular import ecmc
+
+    ell = ecmc.default_ell(args.N) if args.ell is None else args.ell
+    lifts = ecmc.expected_lifts_per_block(args.nu, args.N, args.sweeps, args.blocks, ell)
+    if lifts >= ecmc.MIN_LIFTS_PER_BLOCK:
+        return None
+    ell_min = ell * ecmc.MIN_LIFTS_PER_BLOCK / lifts if lifts > 0 else float("inf")
+    return (f"--ell={ell:g}: chains this short expect about {lifts:.2g} lifts per block (ell (Z - 1) per chain, "
+            f"{ecmc.chains_per_block(args.N, args.sweeps, args.blocks)} chains a block), too few for the blocks' "
+            f"scatter to be Z's error (with no lift Z = 1 +- 0); use --ell >= {ell_min:.2g}, or more --sweeps "
+            f"per block, for at least {ecmc.MIN_LIFTS_PER_BLOCK} lifts per block")
 
 
 def main(argv=None):
@@ -71,7 +123,7 @@ def main(argv=None):
             msg = str(e)
     if msg is not None:
         print(f"ecmc_pressure.py: error: {msg}", file=sys.stderr)
-        return 2
+        return entry.EXIT_BAD_INPUT
     import xarray as xr
 
     t_wall = time.monotonic()
@@ -92,7 +144,7 @@ def main(argv=None):
                           seed=args.seed, aspect=args.aspect, progress=progress)
     except ValueError as e:
         print(f"ecmc_pressure.py: error: {e}", file=sys.stderr)
-        return 2
+        return entry.EXIT_BAD_INPUT
     params = dict(nu=args.nu, N=args.N, sweeps=args.sweeps, equilibrate=args.equilibrate, blocks=args.blocks,
                   ell=r["ell"], aspect=args.aspect, seed=args.seed)
     ds = xr.Dataset(

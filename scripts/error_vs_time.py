@@ -16,6 +16,7 @@ method, quantity, fraction, cpu_seconds, samples, value, stderr, rel_err, n_repl
 """
 import argparse
 import os
+import sys
 
 import numpy as np
 import pandas as pd
@@ -123,4 +124,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

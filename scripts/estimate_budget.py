@@ -20,6 +20,7 @@ spread evenly over ``--cores`` (no run is split, so one long run can set it inst
 import argparse
 import glob
 import os
+import sys
 
 
 from granular.workflow import entry
@@ -73,7 +74,7 @@ def benchmark_rates(path, size):
         data = json.load(fh)
     got = data.get("scene_rates", {}).get(size)
     if not got:
-        raise SystemExit(f"estimate_budget.py: error: --from-benchmark {path} has no scene rates for --size {size}")
+        raise entry.BadInput(f"--from-benchmark {path} has no scene rates for --size {size}")
     return {k: float(v) for k, v in got.items()}
 
 
@@ -121,4 +122,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), lambda smk: [])
+    sys.exit(entry.run(main, globals(), lambda smk: []))

@@ -12,6 +12,7 @@
    paper's fixed form compared, with residuals (granular.analysis.kappa_fit).
 """
 import argparse
+import sys
 
 import numpy as np
 import pandas as pd
@@ -113,4 +114,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

@@ -34,30 +34,26 @@ def main(argv=None):
     fixed_value = getattr(args, fixed_name)
     if fixed_value is None or not fixed_value > 0:
         print(f"leidenfrost_sweep: error: --{fixed_name} (> 0) is needed for a sweep over {args.sweep}", file=sys.stderr)
-        return 2
+        return entry.EXIT_BAD_INPUT
     if not 0 < args.f < 1:
         print(f"leidenfrost_sweep: error: --f {args.f} must lie in (0, 1)", file=sys.stderr)
-        return 2
+        return entry.EXIT_BAD_INPUT
     if args.hydro_points < 3:
         print(f"leidenfrost_sweep: error: --hydro-points {args.hydro_points} must be >= 3", file=sys.stderr)
-        return 2
+        return entry.EXIT_BAD_INPUT
     try:
         vals = [float(v) for v in args.values]
     except ValueError:
         print(f"leidenfrost_sweep: error: --values {args.values} must be numbers", file=sys.stderr)
-        return 2
+        return entry.EXIT_BAD_INPUT
     if min(vals) <= 0:
         print(f"leidenfrost_sweep: error: --values {args.values} must be > 0", file=sys.stderr)
-        return 2
-    import xarray as xr
-
+        return entry.EXIT_BAD_INPUT
     from granular.analysis import leidenfrost_sweep as ls
+    from granular.analysis.runio import open_run
     from granular.io import write_netcdf_atomic
 
-    runs = []
-    for path in args.runs:
-        with xr.open_dataset(path) as ds:
-            runs.append(ds.load())
+    runs = [open_run(path) for path in args.runs]
     fixed = {fixed_name: fixed_value, "f": args.f}
     prov = {"command": "python scripts/leidenfrost_sweep.py " + " ".join(argv if argv is not None else sys.argv[1:]),
             "runs": json.dumps(list(args.runs))}

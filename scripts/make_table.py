@@ -14,6 +14,7 @@ leidenfrost, ``--hydro`` lists one solver file per run, in the dataset's run ord
 """
 import argparse
 import json
+import sys
 
 import xarray as xr
 
@@ -53,7 +54,7 @@ def main(argv=None):
         print(df.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         return
     if not args.dataset:
-        raise SystemExit(f"--dataset is required for scene {args.scene}")
+        raise entry.BadInput(f"--dataset is required for scene {args.scene}")
     with xr.open_dataset(args.dataset) as ds:
         ds = ds.load()
     if args.scene == "eos":
@@ -62,7 +63,7 @@ def main(argv=None):
         from granular.analysis import eos_ecmc
 
         if not args.runs:
-            raise SystemExit("--runs: scene eos_ecmc needs the ECMC files")
+            raise entry.BadInput("--runs: scene eos_ecmc needs the ECMC files")
         df = eos_ecmc.compare(eos_ecmc.read_runs(args.runs), ds)
     elif args.scene == "cooling":
         df = tables.cooling_table(ds, closures)
@@ -70,7 +71,7 @@ def main(argv=None):
         df = tables.conduction_table(ds, closures)
     else:
         if len(args.hydro) != ds.sizes["run"]:
-            raise SystemExit(f"--hydro: {len(args.hydro)} solver files for {ds.sizes['run']} runs")
+            raise entry.BadInput(f"--hydro: {len(args.hydro)} solver files for {ds.sizes['run']} runs")
         hydros = []
         for path in args.hydro:
             with xr.open_dataset(path) as h:
@@ -96,4 +97,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

@@ -14,6 +14,7 @@
 """
 import argparse
 import json
+import sys
 
 import pandas as pd
 import xarray as xr
@@ -49,7 +50,7 @@ def parser():
 
 def _load(path, what):
     if not path:
-        raise SystemExit(f"this figure needs --{what}")
+        raise entry.BadInput(f"this figure needs --{what}")
     with xr.open_dataset(path) as ds:
         return ds.load()
 
@@ -72,7 +73,7 @@ def main(argv=None):
         from granular.analysis import collect, wallfit  # kappa_wall_fits: collected datasets
         from granular.plotting import conduction
         if not args.nu or not args.runs:
-            raise SystemExit("fig3 needs --runs and --nu")
+            raise entry.BadInput("fig3 needs --runs and --nu")
         ds = collect.collect_runs(args.runs[:1], "conduction")
         walls = wallfit.kappa_wall_fits(ds, window=args.window, skip=args.skip)
         shown = conduction.plot_fig3(ds, walls, args.nu, opts, args.out, dpi)
@@ -89,7 +90,7 @@ def main(argv=None):
     elif fig in ("fig5", "fig7"):
         from granular.plotting import leidenfrost
         if not args.runs or len(args.runs) != len(args.hydro):
-            raise SystemExit(f"{fig} needs --runs and one --hydro file per run")
+            raise entry.BadInput(f"{fig} needs --runs and one --hydro file per run")
         runs = [_load(p, "runs") for p in args.runs]
         hydros = [_load(p, "hydro") for p in args.hydro]
         leidenfrost.plot_profiles(runs, hydros, args.case, json.loads(args.targets), opts, args.out, dpi,
@@ -97,7 +98,7 @@ def main(argv=None):
     elif fig == "fig6":
         from granular.plotting import leidenfrost
         if not args.runs:
-            raise SystemExit("fig6 needs --runs")
+            raise entry.BadInput("fig6 needs --runs")
         leidenfrost.plot_snapshot(_load(args.runs[0], "runs"), opts, args.out, dpi)
     elif fig == "leidenfrost_sweep":
         from granular.plotting import leidenfrost_sweep
@@ -105,7 +106,7 @@ def main(argv=None):
     elif fig == "oscillation":
         from granular.plotting import oscillation
         if not args.runs or len(args.runs) != len(args.hydro):
-            raise SystemExit("oscillation needs --runs and one --hydro file per run")
+            raise entry.BadInput("oscillation needs --runs and one --hydro file per run")
         oscillation.plot_oscillation([_load(p, "runs") for p in args.runs], [_load(p, "hydro") for p in args.hydro],
                                      args.cases or args.runs, args.segments, opts, args.out, dpi)
     else:
@@ -143,4 +144,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

@@ -9,8 +9,9 @@ Run lengths are in collisions per particle (``--collisions`` measured,
 checkpoint (OUT.ckpt.npz) and ends with the same result. See docs/run-outputs.md
 for every option and output variable. Bad input (a parameter, a run too big for
 the memory, an output or checkpoint path that cannot be written) exits with
-status 2 and one message naming it, before any simulation; so does a run that
-stops on inelastic collapse.
+status 2 and one message naming it, before any simulation; a run that stops on
+inelastic collapse exits with 3, one whose output cannot be written (disk full)
+with 4, keeping its last checkpoint (docs/bad-input.md).
 """
 import os
 import sys
@@ -25,6 +26,7 @@ def main(argv=None):
     from granular.io import OutputPathError, check_output_path
     from granular.scenes import ParameterError, make_scene
     from granular.scenes.runner import run_scene
+    from granular.workflow.entry import EXIT_BAD_INPUT, EXIT_NO_RESULT
 
     checkpoint = args.out + ".ckpt.npz" if args.checkpoint is None else args.checkpoint
     try:
@@ -36,17 +38,35 @@ def main(argv=None):
             raise OutputPathError(f"--checkpoint={checkpoint}: the same file as --out")
     except (ParameterError, OutputPathError) as e:
         print(f"simulate.py: error: {e}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    for w in scene.warnings:
+        print(f"simulate.py: warning: {w}", file=sys.stderr)
     try:
         ds = run_scene(scene, out=args.out, checkpoint=checkpoint, checkpoint_every=args.checkpoint_every,
                        progress=not args.quiet, progress_every=args.progress_every,
                        command="python scripts/simulate.py " + " ".join(argv))
     except InelasticCollapseError as e:
         print(f"simulate.py: error: {e}", file=sys.stderr)
-        return 2
+        return EXIT_NO_RESULT
+    except OSError as e:
+        return write_failed(e, checkpoint)
     if "F_target" in ds.attrs:
         print(leidenfrost_summary(ds), file=sys.stderr)
     return 0
+
+
+def write_failed(error, checkpoint):
+    """The one line of a run whose output could not be written (disk full, permission lost), with
+    what a rerun will resume from; returns the exit status."""
+    from granular.io import OutputWriteError
+    from granular.workflow.entry import EXIT_WRITE_FAILED
+
+    if not isinstance(error, OutputWriteError):
+        raise error
+    kept = (f"a rerun resumes from the checkpoint {checkpoint}" if os.path.exists(checkpoint)
+            else "no checkpoint was saved")
+    print(f"simulate.py: error: {error}; {kept}", file=sys.stderr)
+    return EXIT_WRITE_FAILED
 
 
 def leidenfrost_summary(ds):

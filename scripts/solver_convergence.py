@@ -19,6 +19,7 @@ error_n_L1, error_heat_flux, converged, R, F, f.
 """
 import argparse
 import os
+import sys
 import time
 
 import numpy as np
@@ -63,7 +64,7 @@ def main(argv=None):
             break
         print(f"reference at tol {ref_tol:g} failed ({ref.message}); trying a coarser one")
     else:
-        raise SystemExit(f"no reference solve converged: {ref.message}")
+        raise entry.NoResult(f"no reference solve converged: {ref.message}")
     print(f"{case}: R = {R:.6g}, F = {F:.6g}, f = {f:.6g}; reference tol {ref_tol:g}: "
           f"{ref.mesh_size} nodes, {ref_time:.2f} CPU s")
     rows = []
@@ -94,4 +95,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 from granular.io import write_csv_atomic, write_text_atomic
+from granular.workflow import entry
 # ------------------------------------------------------------------ verdict thresholds
 # Every number a verdict compares against, in one place (docs/validation.md gives the reasons).
 NU_SLACK = 1e-9  # the bands' edges are decimal strings read as floats
@@ -502,7 +503,7 @@ def leidenfrost_section(rep, paths, hydro_paths, cases, targets, tc_case):
     from granular.analysis.runio import open_run
 
     if not (len(paths) == len(hydro_paths) == len(cases)):
-        raise SystemExit(f"validation_report: {len(paths)} --leidenfrost runs need as many --hydro solutions "
+        raise entry.BadInput(f"{len(paths)} --leidenfrost runs need as many --hydro solutions "
                          f"({len(hydro_paths)}) and --cases labels ({len(cases)})")
     lf = rep.load(paths)
     hy = [open_run(p) for p in hydro_paths]
@@ -556,7 +557,7 @@ def replicas_section(rep, paths_by_scene, points, leidenfrost_hydro=()):
         hydros = None
         if scene == "leidenfrost" and leidenfrost_hydro:
             if len(leidenfrost_hydro) != len(paths):
-                raise SystemExit(f"validation_report: {len(paths)} --replicas-leidenfrost runs need as many "
+                raise entry.BadInput(f"{len(paths)} --replicas-leidenfrost runs need as many "
                                  f"--replica-hydro solutions ({len(leidenfrost_hydro)})")
             hydros = [open_run(h) for h in leidenfrost_hydro]
         vals = V.replica_values(scene, rep.load(paths), rep.window, rep.skip, hydros=hydros)
@@ -602,7 +603,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     for name in ("eos", "cooling", "conduction"):
         if not getattr(args, name):
-            raise SystemExit(f"validation_report: {_option(name)} needs at least one run file")
+            raise entry.BadInput(f"{_option(name)} needs at least one run file")
     rep = Report(args.tables, args.window, args.skip)
     md = header(args)
     lines, eos_fs = eos_section(rep, args.eos, args.eos_finite_size, args.eos_walls)
@@ -652,6 +653,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    from granular.workflow import entry
-
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

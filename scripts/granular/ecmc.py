@@ -240,6 +240,44 @@ class EventChainDisks:
         return out
 
 
+#: bytes per disk: the lattice's positions and the sampler's copies (float64 pairs), its cell and slot
+#: indices (int64), with room for numpy's temporaries while the lattice is built
+BYTES_PER_DISK = 4 * 16 + 2 * 8
+#: bytes per grid cell of unit area: its disk count and CELL_CAPACITY slots (int64)
+BYTES_PER_CELL = 8 * (1 + CELL_CAPACITY)
+#: the fewest lifts a block must expect for the block means' scatter to be an error bar
+MIN_LIFTS_PER_BLOCK = 100
+
+
+def default_ell(N):
+    """The default chain displacement, sqrt(N)/4 diameters (at least 1)."""
+    return max(1.0, 0.25 * np.sqrt(N))
+
+
+def chains_per_block(N, sweeps, blocks):
+    """Chains of one measured block (a sweep is N chains), at least 1."""
+    return max(int(round(float(sweeps) * N / blocks)), 1)
+
+
+def memory_bytes(nu, N, sweeps, blocks, aspect=1.0):
+    """Peak bytes of :func:`pressure` from its arguments alone (nothing allocated): dict with
+    ``disks``, ``cells`` (the grid over the box's area N pi / (4 nu)) and ``chains`` (one float per
+    chain of the longest call of ``EventChainDisks.run``: a block, or a sweep of equilibration)."""
+    N = float(N)
+    area = N * np.pi / 4.0 / float(nu)
+    longest = max(chains_per_block(N, sweeps, blocks), N)
+    return {"disks": BYTES_PER_DISK * N, "cells": BYTES_PER_CELL * area, "chains": 8.0 * longest}
+
+
+def expected_lifts_per_block(nu, N, sweeps, blocks, ell):
+    """A lower bound on the lifts of one block: each chain lifts at least ell (Z - 1) times on
+    average (Z = 1 + <sum of the lifts' dx> / ell, and each dx <= 1), Z from the closures'
+    equation of state."""
+    from .closures import Z
+
+    return chains_per_block(N, sweeps, blocks) * float(ell) * (float(Z(float(nu))) - 1.0)
+
+
 def pressure(nu, N, sweeps, equilibrate, blocks=20, ell=None, seed=1, aspect=1.0, progress=None):
     """Z = beta P / rho of N hard disks at area fraction nu by event-chain Monte Carlo.
 
@@ -256,10 +294,10 @@ def pressure(nu, N, sweeps, equilibrate, blocks=20, ell=None, seed=1, aspect=1.0
     """
     lat = triangular(int(N), float(nu), float(aspect))
     if ell is None:
-        ell = max(1.0, 0.25 * np.sqrt(lat.N))
+        ell = default_ell(lat.N)
     mc = EventChainDisks(lat.positions, lat.Lx, lat.Ly, ell=ell, seed=seed)
     t0 = time.process_time()
-    per_block = max(int(round(sweeps * lat.N / blocks)), 1)
+    per_block = chains_per_block(lat.N, sweeps, blocks)
     for _ in range(int(equilibrate)):
         mc.run(lat.N)
     means = np.empty(blocks)

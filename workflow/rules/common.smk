@@ -8,9 +8,21 @@ from snakemake.utils import min_version, validate
 
 min_version("9.0")
 
-# the package is installed editable (pip install -e .); the source tree works as well
-sys.path.insert(0, os.path.join(workflow.basedir, "scripts"))
-from granular.workflow import config_check, configs, sweep  # noqa: E402
+# Every rule runs this checkout's code: the Snakefile imports it from here, and every job (shell
+# and script: rules alike) finds it first on PYTHONPATH; an installed package of another checkout
+# is named in one line, a job environment that would still import another is an error.
+SCRIPTS = os.path.join(workflow.basedir, "scripts")
+sys.path.insert(0, SCRIPTS)
+from granular.workflow import checkout, config_check, configs, sweep  # noqa: E402
+
+checkout.use_checkout(SCRIPTS)
+try:
+    checkout.jobs_import(sys.executable, SCRIPTS)
+except checkout.CheckoutMismatch as _exc:
+    raise WorkflowError(str(_exc)) from None
+_note = checkout.installed_elsewhere(sys.executable, SCRIPTS)
+if _note:
+    print(_note, file=sys.stderr)
 
 # a config may state only what differs from another (extends: config.yaml; docs/workflow.md)
 try:

@@ -10,8 +10,6 @@ from __future__ import annotations
 import json
 import os
 
-import xarray as xr
-
 #: attributes copied into datasets as per-run variables (name -> units, long name)
 RUN_ATTRS = {
     "N": ("1", "number of disks"),
@@ -33,12 +31,29 @@ class RunFileError(ValueError):
     """A run file misses something the contract promises."""
 
 
+class DamagedRunFile(RunFileError):
+    """A workflow file that cannot be read (empty, truncated, not netCDF): the message names it and
+    the command that remakes it."""
+
+
+def remake_command(path):
+    """The command that remakes one file of the workflow (the rule that made it, alone)."""
+    return f"snakemake --cores 1 --force {path}"
+
+
 def open_run(path):
-    """Open a run netCDF fully loaded (the file is closed on return)."""
+    """Open a run netCDF fully loaded (the file is closed on return). FileNotFoundError for a missing
+    file; DamagedRunFile (one line: the file, what is wrong, the command that remakes it) for one that
+    cannot be read."""
+    from ..io import InputFileError, open_netcdf
+
     if not os.path.exists(path):
         raise FileNotFoundError(f"run file {path!r} does not exist")
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    try:
+        return open_netcdf(path, "file", "expected a netCDF file of the workflow")
+    except InputFileError as e:
+        raise DamagedRunFile(f"{e}: remake it with `{remake_command(path)}`, or delete it and rerun "
+                             "the workflow") from None
 
 
 def scalars(ds):

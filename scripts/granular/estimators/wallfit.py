@@ -85,7 +85,8 @@ def window_line(y, T15, height, wall, window, skip, weights=None):
         a, b, yc = line_fit(y, T15, mask, weights)
     except FitWindowError as exc:
         raise FitWindowError(f"{wall} wall: {exc} in window={window} H, skip={skip} d "
-                             f"(height {height:.3g}, {len(y)} bins); widen kappa_fit.window") from None
+                             f"(height {height:.3g}, {len(y)} bins); widen the fit window (the analysis's kappa_fit.window, "
+                             "a run's --fit-window) or use narrower bins") from None
     return a, b, yc, mask
 
 

@@ -8,6 +8,7 @@ arclength equation is appended (the bordered system).
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,6 +82,17 @@ def lnR_derivative(prob, x, Z, p, res0):
     return (collocation_residual(pr, x, Z, p) - res0) / eps
 
 
+class TimeLimitReached(Exception):
+    """The solve's deadline passed (``time.perf_counter()`` beyond it): raised from inside Newton, so
+    that no single long step of the continuation or the final solve overruns the time limit."""
+
+
+def check_deadline(deadline):
+    """Raise TimeLimitReached once ``time.perf_counter()`` passes ``deadline`` (None: no limit)."""
+    if deadline is not None and time.perf_counter() > deadline:
+        raise TimeLimitReached
+
+
 @dataclass
 class NewtonInfo:
     """Outcome of :func:`newton_collocation`: converged, iterations used, reason, last step's scaled norm."""
@@ -126,7 +138,7 @@ def _with_lnR(vv, lr):
     return vv if lr is None else np.concatenate([vv, [lr]])
 
 
-def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=30, lam_min=1e-5, arclength=None):
+def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=30, lam_min=1e-5, arclength=None, deadline=None):
     """Damped Newton solve of the collocation equations on a fixed mesh.
 
     Affine-invariant damping (Deuflhard's natural monotonicity test): a step of
@@ -140,6 +152,8 @@ def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=30, lam_min=1e-5, a
     ``arclength=(lam_k, v_k, tau_v, tau_lam, ds, weight)`` turns on pseudo-arclength
     mode: ln R becomes an unknown (returned as ``prob.R``) and the equation
     <tau, (v - v_k, ln R - lam_k)>_w = ds is appended (bordered sparse system).
+    ``deadline`` (a ``time.perf_counter()`` value): TimeLimitReached is raised before any
+    iteration or damping step that starts after it.
     Returns (Z, p, prob, NewtonInfo).
     """
     N = x.size - 1
@@ -149,6 +163,7 @@ def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=30, lam_min=1e-5, a
     lam = 1.0
     norm = np.inf
     for it in range(1, maxiter + 1):
+        check_deadline(deadline)
         F0, g0, blocks, arc, pr = _newton_system(prob, x, v, lnR, True, arclength)
         if not (np.all(np.isfinite(F0)) and np.isfinite(g0)):
             return Z, p, prob, NewtonInfo(False, it, "non-finite residual", np.inf)
@@ -169,6 +184,7 @@ def newton_collocation(prob, x, Z, p, *, xtol=1e-10, maxiter=30, lam_min=1e-5, a
             return Zc, pc, pr, NewtonInfo(True, it, "converged", norm)
         lam = min(1.0, 2.0 * lam)
         while True:
+            check_deadline(deadline)
             ut = u + lam * dv
             vt, lt = (ut, None) if lnR is None else (ut[:-1], ut[-1])
             Ft, gt, _, _, _ = _newton_system(prob, x, vt, lt, False, arclength)

@@ -95,6 +95,7 @@ class _Continuation:
     f: float
     tol: float
     n_max: int
+    deadline: float = None
     newton: int = 0
     steps: int = 0
     failed: int = 0
@@ -112,7 +113,8 @@ class _Continuation:
 
     def solve(self, R, x, Z, p, **kw):
         """:func:`solve_on_mesh` at R (natural mode unless ``arclength`` is given), counting Newton."""
-        out = solve_on_mesh(Problem(R, self.F, self.f), x, Z, p, self.tol, n_max=self.n_max, **kw)
+        out = solve_on_mesh(Problem(R, self.F, self.f), x, Z, p, self.tol, n_max=self.n_max,
+                            deadline=self.deadline, **kw)
         self.newton += out[-1].newton_iterations
         return out
 
@@ -123,7 +125,7 @@ class _Continuation:
         arc = (lam, v, tau[0], tau[1], ds, arc_weight(v))
         R_guess = math.exp(min(lam + ds * tau[1], 700.0))
         out = solve_on_mesh(Problem(R_guess, self.F, self.f), x, Zg, pg, self.tol, n_max=self.n_max,
-                            arclength=arc)
+                            arclength=arc, deadline=self.deadline)
         self.newton += out[-1].newton_iterations
         return out
 
@@ -275,12 +277,19 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     (x, Z, p, ContinuationInfo)
         Fails (converged=False, with the reason) when the R = 0 start or the start of the
         branch near R = 0 fails, when ds < ds_min, after max_steps steps or after time_limit
-        seconds; the last converged state is returned with R_reached.
+        seconds; the last converged state is returned with R_reached (None, None, None when
+        even the isothermal profile could not be built). A time limit that passes inside a
+        Newton solve raises :class:`.collocation.TimeLimitReached` (the caller reports it).
     """
     t0 = time.perf_counter()
-    run = _Continuation(R, F, f, tol, n_max)
+    deadline = None if time_limit is None else t0 + time_limit
+    run = _Continuation(R, F, f, tol, n_max, deadline)
     prob = Problem(0.0, F, f)
-    x, Z, p = guess_from_isothermal(prob)
+    try:
+        x, Z, p = guess_from_isothermal(prob)
+    except (RuntimeError, ValueError, ArithmeticError) as exc:
+        return None, None, None, ContinuationInfo(False, f"isothermal (R = 0) start: {type(exc).__name__}: {exc}",
+                                                  0, 1, 0, 0.0)
     x, Z, p, prob, _, info = run.solve(0.0, x, Z, p)
     if not info.converged:
         return x, Z, p, ContinuationInfo(False, "isothermal (R = 0) start: " + info.message, 0, 1,
@@ -300,7 +309,7 @@ def continuation_in_R(R, F, f, *, tol=1e-3, R_start=1.0, n_max=20000, max_steps=
     last_failure = "none"
     tried_natural = False
     while run.steps < max_steps:
-        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+        if deadline is not None and time.perf_counter() > deadline:
             return x, Z, p, run.info(False, f"time limit of {time_limit:g} s reached at "
                                      f"R = {math.exp(lam):.6g}", math.exp(lam))
         run.steps += 1

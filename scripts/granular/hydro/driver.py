@@ -8,7 +8,7 @@ from dataclasses import asdict
 import numpy as np
 
 from ..cluster import half_maximum_heights, top_or_lid
-from .collocation import newton_collocation
+from .collocation import TimeLimitReached, newton_collocation
 from .continuation import continuation_in_R
 from .kernels import EXP_MAX
 from .mesh import halve_intervals, interpolate, solve_on_mesh
@@ -34,7 +34,7 @@ def _continuation_tolerances(ctol):
 
 
 def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
-                      estimate_error=True, time_limit=300.0, raise_on_failure=True):
+                      estimate_error=True, time_limit=300.0, clock_start=None, raise_on_failure=True):
     """Solve the static granular Leidenfrost equations (paper Eq. 8) for (R, F, f).
 
     Method (see the module docstring): pseudo-arclength continuation in ln R from the
@@ -54,8 +54,10 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     Failure modes -- all reported in ``converged``/``message``, never as a silent profile:
     bad input (LeidenfrostError naming the parameter, raised before any work); the
     continuation stalls at ``continuation_tol`` and at 10 and 100 times it (up to 1e-2; step
-    below minimum, e.g. at a fold it cannot pass) or exceeds
-    ``time_limit`` s; the mesh would need more than ``n_max`` intervals; Newton fails on
+    below minimum, e.g. at a fold it cannot pass); the whole solve exceeds ``time_limit``
+    seconds of wall-clock time (one clock for every phase, checked before each Newton
+    iteration, so it stops within about one iteration of the limit; the clock starts at the
+    call, or at ``clock_start``, a ``time.perf_counter()`` value: a command's own start); the mesh would need more than ``n_max`` intervals; Newton fails on
     the refined mesh; the verification residuals exceed min(1e-3, max(100 tol, 1e-8)); the
     temperature leaves the double-precision range (T below ~1e-300).
     With ``raise_on_failure`` (default) a failure raises LeidenfrostConvergenceError
@@ -83,32 +85,47 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
     # solve at tol decides that). Where the path stalls at one tolerance (measured: (R, F, f) =
     # (100, 0.238-0.240, 0.433), next to the levitation threshold, stalls at 1e-4 and passes at
     # 1e-3), a coarser one is tried before giving up.
-    for attempt_tol in _continuation_tolerances(ctol):
-        x, Z, p, cinfo = continuation_in_R(R, F, f, tol=attempt_tol, n_max=n_max, time_limit=time_limit)
-        if cinfo.converged:
-            break
-    cinfo.seconds = time.perf_counter() - t0
-    if not cinfo.converged:
-        return fail("continuation failed: " + cinfo.message, cinfo)
-    prob = Problem(R, F, f)
-    x, Z, p, prob, _, info = solve_on_mesh(prob, x, Z, p, tol, n_max=n_max, coarsen=True)
-    if not info.converged:
-        return fail(f"final solve at tol {tol:g} failed: " + info.message, cinfo)
-    err_comp = {}
-    if estimate_error:
-        out = _refined_solve(prob, x, Z, p, tol)
-        if out is None:
-            return fail("solve on the refined mesh (error estimate) failed", cinfo)
-        err_comp = compare_in_s((prob, x, Z, p), out)
-        prob, x, Z, p = out
+    # One clock for the whole solve: every attempt, the final solve and the refined one share the
+    # deadline, and Newton checks it before each iteration (TimeLimitReached), so no phase can
+    # overrun it by more than one Newton iteration or one tangent.
+    deadline = None if time_limit is None else (t0 if clock_start is None else clock_start) + float(time_limit)
+    phase = "the continuation in R"
+    cinfo = None
+    try:
+        for attempt_tol in _continuation_tolerances(ctol):
+            left = None if deadline is None else deadline - time.perf_counter()
+            if left is not None and left <= 0:
+                raise TimeLimitReached
+            x, Z, p, cinfo = continuation_in_R(R, F, f, tol=attempt_tol, n_max=n_max, time_limit=left)
+            if cinfo.converged or cinfo.message.startswith("time limit"):
+                break
+        cinfo.seconds = time.perf_counter() - t0
+        if not cinfo.converged:
+            return fail("continuation failed: " + cinfo.message, cinfo)
+        phase = f"the final solve at tol {tol:g}"
+        prob = Problem(R, F, f)
+        x, Z, p, prob, _, info = solve_on_mesh(prob, x, Z, p, tol, n_max=n_max, coarsen=True, deadline=deadline)
+        if not info.converged:
+            return fail(f"final solve at tol {tol:g} failed: " + info.message, cinfo)
+        err_comp = {}
+        if estimate_error:
+            phase = "the solve on the refined mesh (error estimate)"
+            out = _refined_solve(prob, x, Z, p, tol, deadline)
+            if out is None:
+                return fail("solve on the refined mesh (error estimate) failed", cinfo)
+            err_comp = compare_in_s((prob, x, Z, p), out)
+            prob, x, Z, p = out
+    except TimeLimitReached:
+        return fail(f"time limit of {float(time_limit):g} s reached in {phase}", cinfo)
     return _finish(prob, x, Z, p, tol, t0, asdict(cinfo), err_comp, raise_on_failure)
 
 
-def _refined_solve(prob, x, Z, p, tol):
+def _refined_solve(prob, x, Z, p, tol, deadline=None):
     """Newton solve on the mesh with every interval halved, from the interpolated solution."""
     xr = halve_intervals(x)
     Zr = interpolate(prob, x, Z, p, xr)
-    Zr, pr, prob, ninfo = newton_collocation(prob, xr, Zr, p.copy(), xtol=max(1e-6 * tol, 1e-13))
+    Zr, pr, prob, ninfo = newton_collocation(prob, xr, Zr, p.copy(), xtol=max(1e-6 * tol, 1e-13),
+                                             deadline=deadline)
     return (prob, xr, Zr, pr) if ninfo.converged else None
 
 

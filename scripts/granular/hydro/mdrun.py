@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
@@ -84,26 +83,12 @@ def params_from_md_run(run):
 def open_md_run(path):
     """Open an MD run netCDF fully loaded; LeidenfrostError naming the file and what was expected
     for a missing, empty, folder or unreadable (not netCDF, truncated) file."""
-    import xarray as xr
+    from ..io import InputFileError, open_netcdf
 
-    expected = "expected a netCDF file written by simulate.py leidenfrost"
-    path = str(path)
-    if not os.path.exists(path):
-        raise LeidenfrostError(f"MD run file {path!r} does not exist ({expected})")
-    if os.path.isdir(path):
-        raise LeidenfrostError(f"MD run file {path!r} is a folder ({expected})")
-    if os.path.getsize(path) == 0:
-        raise LeidenfrostError(f"MD run file {path!r} is empty ({expected})")
-    with open(path, "rb") as fh:
-        head = fh.read(8)
-    if not (head[:3] == b"CDF" or head == b"\x89HDF\r\n\x1a\n"):
-        raise LeidenfrostError(f"MD run file {path!r} is not a netCDF file (no netCDF or HDF5 signature; {expected})")
     try:
-        with xr.open_dataset(path) as ds:
-            return ds.load()
-    except Exception as exc:  # noqa: BLE001 - xarray's backends raise ValueError, OSError, RuntimeError, ...
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise LeidenfrostError(f"MD run file {path!r} is truncated or damaged ({first[:120]}; {expected})") from None
+        return open_netcdf(path, "MD run file", "expected a netCDF file written by simulate.py leidenfrost")
+    except InputFileError as e:
+        raise LeidenfrostError(str(e)) from None
 
 
 def solve_md_run(run, **kwargs):

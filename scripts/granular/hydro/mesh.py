@@ -119,21 +119,22 @@ class MeshSolveInfo:
 
 
 def solve_on_mesh(prob, x, Z, p, tol, *, n_max=20000, max_mesh_iter=10, coarsen=True, xtol=None,
-                  arclength=None):
+                  arclength=None, deadline=None):
     """Newton on a mesh, then residual-based re-meshing, until the mesh error is below tol.
 
     Each round: :func:`newton_collocation`, :func:`estimate_mesh_error`; if the largest
     interval error exceeds tol, :func:`adapt_mesh` and interpolate (in arclength mode
     later solves keep R free on the hyperplane through the point found).  Fails when
     Newton fails, when the mesh would need more than n_max intervals, or after
-    max_mesh_iter rounds.  Returns (x, Z, p, prob, arclength, MeshSolveInfo).
+    max_mesh_iter rounds.  ``deadline``: see :func:`newton_collocation` (TimeLimitReached).
+    Returns (x, Z, p, prob, arclength, MeshSolveInfo).
     """
     its = 0
     emax = np.inf
     if xtol is None:
         xtol = max(1e-3 * tol, 1e-12)
     for k in range(1, max_mesh_iter + 1):
-        Z, p, prob, info = newton_collocation(prob, x, Z, p, xtol=xtol, arclength=arclength)
+        Z, p, prob, info = newton_collocation(prob, x, Z, p, xtol=xtol, arclength=arclength, deadline=deadline)
         its += info.iterations
         if not info.converged:
             return x, Z, p, prob, arclength, MeshSolveInfo(False, "Newton: " + info.message, its, k,

@@ -40,9 +40,57 @@ def check_positive(params, name, integer=False, allow_zero=False):
         raise ParameterError(f"{name}={v!r}: must be an integer")
 
 
-def check_restitution(r):
+def check_restitution(r, scene=""):
+    """r in (0, 1]; ParameterError naming r (also when it is missing: a scene without a default)."""
+    if r is None:
+        raise ParameterError(f"r: the {scene + ' ' if scene else ''}scene needs --r, the restitution coefficient "
+                             "in (0, 1]")
+    try:
+        r = float(r)
+    except (TypeError, ValueError):
+        raise ParameterError(f"r={r!r}: must be a number") from None
     if not (np.isfinite(r) and 0.0 < r <= 1.0):
         raise ParameterError(f"r={r}: the restitution coefficient must lie in (0, 1]")
+
+
+#: the engine counts pair collisions and events in 64-bit integers (2^63 = 9.2e18); a run plans
+#: at most this many pair collisions, leaving room for the several events each one costs
+MAX_PAIR_COLLISIONS = 1e18
+
+
+def check_run_length(p):
+    """Refuse a run whose planned pair collisions, N x (equilibrate + collisions), the engine's
+    64-bit counters cannot hold (names the longer of the two lengths)."""
+    planned = p["N"] * (float(p["equilibrate"]) + float(p["collisions"]))
+    if planned <= MAX_PAIR_COLLISIONS:
+        return
+    name = "collisions" if float(p["collisions"]) >= float(p["equilibrate"]) else "equilibrate"
+    raise ParameterError(
+        f"{name}={p[name]:g}: N x (equilibrate + collisions) = {planned:.3g} pair collisions, beyond the "
+        f"{MAX_PAIR_COLLISIONS:.0e} the engine's 64-bit counters hold; "
+        f"--collisions and --equilibrate count collisions per particle")
+
+
+#: hard disks have no energy scale: a temperature only sets the time unit, so nothing is lost by
+#: keeping it near 1; beyond this range T^1.5 and T^-1/2 (heat loss, event times, Haff's law) leave
+#: the double-precision range in a run's sums
+TEMPERATURE_RANGE = (1e-100, 1e100)
+TEMPERATURES = ("T0", "T_hot", "T_cold", "T_wall", "T_wall_start")
+
+
+def check_temperature_range(p):
+    """A positive temperature parameter outside TEMPERATURE_RANGE is refused, naming it (the
+    scenes' own checks refuse zero, negative and non-finite values)."""
+    lo, hi = TEMPERATURE_RANGE
+    for name in TEMPERATURES:
+        try:
+            v = float(p.get(name))
+        except (TypeError, ValueError):
+            continue
+        if np.isfinite(v) and v > 0 and not lo <= v <= hi:
+            raise ParameterError(f"{name}={v:g}: a temperature must lie in [{lo:g}, {hi:g}] (hard disks have no "
+                                 "energy scale: it only sets the time unit, and far from 1 the run's sums of "
+                                 "T^1.5 leave the floating-point range); use a value near 1")
 
 
 def check_area_fraction(nu, name="nu"):
@@ -158,7 +206,10 @@ class Scene:
 
     def __init__(self, check_memory_here=True, **params):
         """Validate ``params`` (ParameterError naming the first bad one); ``check_memory_here=False``
-        skips the comparison with this machine's free memory (a config checked for other machines)."""
+        skips the comparison with this machine's free memory (a config checked for other machines).
+        Options that one scene lets win over another by design leave a line in ``warnings``, which
+        the command line prints before the run starts."""
+        self.warnings = []
         unknown = set(params) - set(self.allowed())
         if unknown:
             raise ParameterError(f"unknown parameter(s) for scene {self.name}: {', '.join(sorted(unknown))}")
@@ -182,11 +233,13 @@ class Scene:
         p["seed"] = int(p["seed"])
         if p["seed"] >= 2 ** 63:
             raise ParameterError(f"seed={p['seed']}: must be below 2^63 (it is stored as a 64-bit integer)")
-        check_restitution(float(p["r"]))
+        check_run_length(p)
+        check_restitution(p["r"], self.name)
         if p.get("bins") is not None:
             check_positive(p, "bins", integer=True)
             p["bins"] = int(p["bins"])
         self.validate()
+        check_temperature_range(p)
         # before lay_out(): building the lattice there already allocates arrays of N
         check_lattice_size(self)
         if check_memory_here:

@@ -30,6 +30,8 @@ def gravity_rule(nu, T_hot, T_cold, H):
     return float(closures.Z(nu)) * (T_hot - T_cold) / H
 
 
+#: the fewest bins in a wall's fit window (a line and its error; ``estimators.linefit``)
+MIN_FIT_BINS = 3
 #: Gaussian width (d) that averages out the crystal's layering in the density profile
 SMOOTH_SIGMA = 2.0
 
@@ -79,6 +81,25 @@ class HeatConduction(Scene):
                     "ratio" if p["fit_window"] < 0.5 else "leaves no room for fit_skip > 0")
             raise ParameterError(f"fit_skip={p['fit_skip']}: the wall fit windows overlap in a box of height {self.Ly:.3g} "
                                  f"(N={p['N']}, aspect={p['aspect']}; fit_window={p['fit_window']} {room})")
+        self._check_fit_bins()
+
+    def _check_fit_bins(self):
+        """Each wall's T^1.5 line needs at least MIN_FIT_BINS bins in its window: refuse bins so wide
+        (``bins``, ``bin_width``) that the run's kappa could not be fitted at its end."""
+        p = self.p
+        y = 0.5 * (self.edges[1:] + self.edges[:-1])
+        width = self.edges[1] - self.edges[0]
+        window = p["fit_window"] * self.Ly
+        counts = [int(wallfit.wall_window(y, self.Ly, wall, p["fit_window"], p["fit_skip"]).sum())
+                  for wall in ("bottom", "top")]
+        if min(counts) >= MIN_FIT_BINS:
+            return
+        name = f"bins={p['bins']}" if p["bins"] else f"bin_width={p['bin_width']:g}"
+        raise ParameterError(
+            f"{name}: bins {width:.3g} d wide put {min(counts)} bin(s) in a wall's fit window ({window:.3g} d: "
+            f"fit_window={p['fit_window']:g} of H = {self.Ly:.3g} beyond fit_skip={p['fit_skip']:g} d), and the "
+            f"wall fit of kappa needs {MIN_FIT_BINS}; use --bin-width <= {window / MIN_FIT_BINS:.3g} (without "
+            "--bins) or a wider --fit-window")
 
     def build(self):
         p = self.p

@@ -35,7 +35,7 @@ from ..engine.initial import NU_C, fill_box, thermal_velocities
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
 from ..estimators.blocks import block_mean, split_blocks
-from .runner import EQUILIBRATION_CHUNKS
+from .runner import EQUILIBRATION_CHUNKS, PILOT_COLLISIONS
 from .wall_feedback import INITIAL_RATIO, WallFeedback
 
 #: fraction of an equilibration chunk run before the feedback's samples start (the gas next to
@@ -47,6 +47,11 @@ PROBE_BLOCKS = 10
 COMOVING_MARGIN = 0.25
 
 FEEDBACK_SIDE = "y_low"
+#: T_b is measured in the first bin: it must be thin next to the gas layer it samples, at most this
+#: fraction of the box (the scene's own default has at least this many bins) ...
+MIN_BINS = 8
+#: ... and at most this fraction of the gas's scale height at the wall, T_b / (m g) = H / F
+MAX_FIRST_BIN_PER_SCALE_HEIGHT = 0.5
 
 
 class Leidenfrost(Scene):
@@ -110,8 +115,11 @@ class Leidenfrost(Scene):
             raise ParameterError(f"T_wall_start={p['T_wall_start']}: a start value is for the feedback "
                                  "(with --F and without --T-wall)")
         self._set_wall(T0)
-        nb = p["bins"] or max(8, int(round(self.Ly / p["bin_width"])))
+        nb = p["bins"] or max(MIN_BINS, int(round(self.Ly / p["bin_width"])))
         self.edges = np.linspace(0.0, self.Ly, nb + 1)
+        self._check_first_bin()
+        self._check_probe_samples()
+        self._warn_fixed_wall()
         dy = self.edges[1] - self.edges[0]
         extra = int(np.ceil(COMOVING_MARGIN * self.Ly / dy))
         self.edges_co = np.linspace(-extra * dy, self.Ly + extra * dy, nb + 2 * extra + 1)
@@ -119,6 +127,56 @@ class Leidenfrost(Scene):
             self._positions = fill_box(p["N"], self.Lx, self.Ly)
         except ValueError as e:
             raise ParameterError(f"N={p['N']}: {e}") from None
+
+    # -- checks of what the options mean together ----------------------------------
+    def _check_first_bin(self):
+        """T_b, the gas temperature next to the wall (the hydrodynamic boundary condition and what the
+        feedback steers), is the first bin's: refuse a bin wider than H / MIN_BINS, or than
+        MAX_FIRST_BIN_PER_SCALE_HEIGHT of the gas's scale height T_b / (m g) = H / F (a larger F leaves
+        no gas layer under the cluster for the bin to measure)."""
+        p = self.p
+        width = self.edges[1] - self.edges[0]
+        if len(self.edges) - 1 < MIN_BINS:
+            raise ParameterError(
+                f"bins={p['bins']}: T_b is the temperature of the first bin above the thermal wall, the gas's "
+                f"boundary condition; a first bin of {width:.3g} d (H/{len(self.edges) - 1}) mixes it with the gas "
+                f"and the cluster above, where T falls by orders of magnitude (one bin makes T_b the whole box's "
+                f"temperature); use at least {MIN_BINS} bins")
+        if self.F_target is None:
+            return
+        scale = self.Ly / self.F_target
+        if width > MAX_FIRST_BIN_PER_SCALE_HEIGHT * scale:
+            F_max = MAX_FIRST_BIN_PER_SCALE_HEIGHT * self.Ly / width
+            raise ParameterError(
+                f"F={p['F']:g}: the gas next to the wall would have a scale height T_b/(m g) = H/F = {scale:.3g} d "
+                f"(H = {self.Ly:.3g} d), less than twice the first bin that measures T_b ({width:.3g} d): no gas "
+                f"layer is left to lift the cluster, beyond the levitation range; use F <= {F_max:.3g} at this "
+                "bin width (--bin-width), or a taller box (R)")
+
+    def _check_probe_samples(self):
+        """The feedback's samples of T_b per equilibration chunk: at most one per pair collision of
+        the chunk's sampled part (closer samples see the same gas again, and each costs O(N))."""
+        p = self.p
+        if self.feedback is None:
+            return
+        chunk = int(round(max(float(p["equilibrate"]), PILOT_COLLISIONS) * p["N"] / EQUILIBRATION_CHUNKS))
+        room = chunk - max(1, int(round(PROBE_START * chunk)))
+        if int(p["probe_samples"]) > room:
+            raise ParameterError(
+                f"probe_samples={p['probe_samples']}: more feedback samples of T_b per equilibration chunk than "
+                f"the chunk's sampled part has pair collisions ({room} of {chunk}); closer samples see the same gas "
+                f"and each costs a pass over the N disks; use at most {room}, or a longer --equilibrate")
+
+    def _warn_fixed_wall(self):
+        """--T-wall with --F: the fixed wall wins (no feedback); F is only the value the run's F is
+        compared with (and sets g = F / H where g is not given)."""
+        p = self.p
+        if self.feedback is None and self.F_target is not None:
+            self.warnings.append(
+                f"T_wall={p['T_wall']:g} fixes the wall temperature, so F={p['F']:g} is not steered: the run "
+                "reports the F it reaches and its deviation from this request"
+                + ("" if p["g"] is not None else f" (F sets g = F/H = {self.g:.4g})")
+                + "; leave out --T-wall to find the wall temperature by feedback")
 
     # -- the box ------------------------------------------------------------------
     def _box_from_nu(self):

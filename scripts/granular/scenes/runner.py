@@ -61,10 +61,35 @@ class Progress:
         elapsed = now - self.t_start
         rate = (collisions - self.c_start) / elapsed if elapsed > 0 else 0.0
         eta = elapsed * (1 - fraction) / fraction if fraction > 0 else float("nan")
-        eta_s = str(_dt.timedelta(seconds=int(eta))) if np.isfinite(eta) else "?"
+        eta_s = format_duration(eta)
         print(f"[{self.label}] {phase:<11s} {100 * fraction:5.1f}% | {rate:.3g} coll/s | "
               f"t = {sim_time:.5g} | collisions {collisions:.4g} | ETA {eta_s}",
               file=self.stream, flush=True)
+
+
+def format_duration(seconds):
+    """'1 day, 2:03:04' for a duration in seconds; '?' when unknown, years beyond ~3 years (a
+    timedelta overflows above 1e9 days), never an exception."""
+    if not np.isfinite(seconds) or seconds < 0:
+        return "?"
+    if seconds >= 1e8:
+        return f"{seconds / 3.156e7:.3g} years"
+    return str(_dt.timedelta(seconds=int(seconds)))
+
+
+def save_checkpoint_or_warn(path, scene, system, m, step, extra):
+    """``save_checkpoint``; a failed write (disk full, permission lost) is one warning line and the
+    run goes on: the last good checkpoint stays under its name (the write is atomic). Returns
+    whether the checkpoint was written."""
+    from ..io import OutputWriteError
+
+    try:
+        save_checkpoint(path, scene, system, m, step, extra)
+    except OutputWriteError as e:
+        print(f"[{scene.name}] warning: checkpoint at step {step} not saved: {e}; the run goes on and a "
+              "rerun resumes from the last checkpoint saved", file=sys.stderr, flush=True)
+        return False
+    return True
 
 
 def parameters_hash(scene):
@@ -223,7 +248,7 @@ def run_scene(scene, out=None, checkpoint=None, checkpoint_every=300.0, progress
         if checkpoint and step < total and (due or abort_after_steps is not None):
             ex = dict(extra, cpu_before=extra["cpu_before"] + time.process_time() - cpu0,
                       wall_before=extra["wall_before"] + time.monotonic() - wall0)
-            save_checkpoint(checkpoint, scene, system, m, step, ex)
+            save_checkpoint_or_warn(checkpoint, scene, system, m, step, ex)
             last_ckpt = time.monotonic()
         if abort_after_steps is not None and steps_this_run >= abort_after_steps and step < total:
             raise KeyboardInterrupt(f"aborted after {steps_this_run} steps (test hook)")

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import shlex
 
 from ..closures import NU_C
@@ -64,6 +65,7 @@ def _positive(value, where):
 def check(config):
     """Raise ConfigError for the first out-of-range entry; return the list of warnings."""
     warnings = []
+    check_results(config)
     for scene in ("eos", "cooling", "conduction"):
         for i, nu in enumerate(config[scene]["nu"]):
             _area_fraction(nu, f"{scene}.nu[{i}]")
@@ -150,7 +152,7 @@ def check(config):
     if max(fr) != 1.0:
         warnings.append("error_vs_time.fractions does not include 1.0: the full-length error is not shown")
     _check_validation(config)
-    _check_runs(config)
+    warnings += _check_runs(config)
     for scene in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time"):
         opts = (config.get("plots") or {}).get(scene) or {}
         for key in ("xlim", "ylim"):
@@ -158,6 +160,23 @@ def check(config):
             if lim is not None and not lim[0] < lim[1]:
                 raise ConfigError(f"config error: plots.{scene}.{key} = {lim} must be increasing")
     return warnings
+
+
+def check_results(config):
+    """``results`` must name a folder that exists or can be made and takes files (not a regular
+    file, not under one, not read-only): one line naming it, before Snakemake plans a job."""
+    from ..io import OutputPathError, check_output_folder
+
+    path = config["results"]
+    if not isinstance(path, str) or not path.strip():
+        raise ConfigError(f"config error: results = {path!r}: need the folder every output goes under")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ConfigError(f"config error: results = {path!r} is a regular file, not a folder (every output goes "
+                          "under it)")
+    try:
+        check_output_folder(path, f"results = {path!r}")
+    except OutputPathError as e:
+        raise ConfigError(f"config error: {e}") from None
 
 
 def sweep_section(scene):
@@ -241,17 +260,21 @@ def _check_distinct_values(values, where):
 
 
 def _check_runs(config):
-    """Every MD run's scene, built from the run's own options as its job would (nothing simulated).
+    """Every MD run's scene, built from the run's own options as its job would (nothing simulated);
+    returns the scenes' warnings (options one of which wins by design), each once, naming the run.
     Free memory is not compared: the runs may be meant for other machines (a cluster)."""
     from ..scenes import ParameterError
     from ..scenes.cli import scene_from_argv
     from . import sweep
 
+    warnings = []
     for where, scene, opts in sweep.all_run_options(config):
         try:
-            scene_from_argv([scene, *shlex.split(opts), "--out", "run.nc"], check_memory_here=False)
+            built = scene_from_argv([scene, *shlex.split(opts), "--out", "run.nc"], check_memory_here=False)
         except ParameterError as e:
             raise ConfigError(f"config error: {where}: {e}") from None
+        warnings += [f"{where}: {w}" for w in built.warnings if f"{where}: {w}" not in warnings]
+    return warnings
 
 
 def _resolve(schema, root):
