@@ -270,9 +270,11 @@ def memory_bytes(nu, N, sweeps, blocks, aspect=1.0):
 
 
 def expected_lifts_per_block(nu, N, sweeps, blocks, ell):
-    """A lower bound on the lifts of one block: each chain lifts at least ell (Z - 1) times on
-    average (Z = 1 + <sum of the lifts' dx> / ell, and each dx <= 1), Z from the closures'
-    equation of state."""
+    """The lifts one block expects, about: each chain lifts at least ell (Z - 1) times on average
+    (Z = 1 + <sum of the lifts' dx> / ell, and each dx <= 1), with Z from the closures' equation of
+    state (an estimate of the hard-disk Z: 15% above the measured one at nu = 0.70, in the melting
+    region), so the count is good to a factor of order one, enough to refuse chains that lift
+    far too rarely."""
     from .closures import Z
 
     return chains_per_block(N, sweeps, blocks) * float(ell) * (float(Z(float(nu))) - 1.0)

@@ -20,7 +20,15 @@ FULL_BELOW_BYTES = 1 << 20
 
 
 class OutputWriteError(OSError):
-    """An output could not be written; the message names the file and the cause in one line."""
+    """An output could not be written; the message names the file and the cause in one line
+    (``errno`` keeps the system's code, None where the writer gave none)."""
+
+    def __init__(self, code, message):
+        super().__init__(code, message)
+        self.message = message
+
+    def __str__(self):
+        return self.message
 
 
 def _free_bytes(directory):

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import bad_input_cases as cases  # tests/bad_input_cases.py: tests/ is on the path (the root conftest's folder)
 from granular.engine import system as engine_system
 from granular.engine.initial import triangular
 from granular.scenes import ParameterError, make_scene
@@ -250,7 +251,7 @@ def test_files_that_are_not_md_runs(tmp_path, capsys, solve, monkeypatch):
                         (hydro, "is a hydrodynamic solution written by solve_leidenfrost.py, not an MD run"),
                         (run, "is a 'eos' run, not a leidenfrost run"),
                         (tmp_path / "missing.nc", "does not exist")):
-        assert solve(["--from-run", str(path), "--out", str(tmp_path / "o.nc")]) == 1
+        assert solve(["--from-run", str(path), "--out", str(tmp_path / "o.nc")]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and words in err[0] and str(path) in err[0], (path, err)
     assert not (tmp_path / "o.nc").exists()
@@ -269,11 +270,11 @@ def test_solver_options_are_validated_before_solving(tmp_path, capsys, solve, mo
     for extra, word in ((["--tol", "0"], "--tol=0"), (["--tol", "-1"], "--tol=-1"), (["--tol", "nan"], "--tol=nan"),
                         (["--tol", "2"], "--tol=2"), (["--n-uniform", "0"], "--n-uniform=0"),
                         (["--time-limit", "0"], "--time-limit=0")):
-        assert solve(base + extra + ["--out", str(tmp_path / "o.nc")]) == 1
+        assert solve(base + extra + ["--out", str(tmp_path / "o.nc")]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and word in err[0] and "solving" not in err[0], err
     for out, word in (("", "--out=''"), (str(tmp_path), "is a folder"), (str(regular / "o.nc"), "regular file")):
-        assert solve(base + ["--out", out]) == 1
+        assert solve(base + ["--out", out]) == 2
         assert word in capsys.readouterr().err
 
 
@@ -341,7 +342,7 @@ def test_inelastic_collapse_stops_with_a_message_naming_r(tmp_path, nu, seed):
            "--equilibrate", "10", "--seed", seed, "--quiet", "--out", str(tmp_path / "run.nc")]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     lines = p.stderr.strip().splitlines()
-    assert p.returncode == 2 and len(lines) == 1, p.stderr
+    assert p.returncode == 3 and len(lines) == 1, p.stderr  # no result (docs/bad-input.md)
     assert "inelastic collapse" in lines[0] and "r = 0.3" in lines[0] and "--tc" in lines[0]
 
 
@@ -406,3 +407,196 @@ def test_short_conduction_box_finishes():
     assert profiles.gaussian_smooth(np.ones(50), 0.05, 2.0).shape == (50,)
     ds = runner.run_scene(make_scene("conduction", nu=0.8, N=200, **SHORT), progress=False)
     assert ds.attrs["H"] < 16 and np.isfinite(float(ds["kappa"]))
+
+
+# ------------------------------------------------------------------ every case of docs/bad-input.md
+@pytest.fixture(scope="module")
+def case_results(tmp_path_factory):
+    """Every case of tests/bad_input_cases.py, run once (in this process, seconds): {label: Result}."""
+    results = cases.run_all(str(tmp_path_factory.mktemp("cases")))
+    return {f"{r.case.group}: {r.case.label}": r for r in results}
+
+
+@pytest.mark.parametrize("case", cases.CASES, ids=[f"{c.group}: {c.label}" for c in cases.CASES])
+def test_case_gives_its_status_and_one_line(case, case_results):
+    r = case_results[f"{case.group}: {case.label}"]
+    assert r.status == case.status, (r.status, r.lines)
+    for w in case.words:
+        assert w in r.line, (w, r.line)
+    if case.status != 0 and case.pick is None:
+        # one line: no traceback, nothing else (argparse adds its usage lines before its one)
+        others = [line for line in r.lines if not line.startswith(("usage:", " "))]
+        assert others == [r.line], r.lines
+    assert "Traceback" not in "\n".join(r.lines), r.lines
+
+
+def test_bad_input_doc_is_what_the_cases_give(case_results):
+    """docs/bad-input.md is written by `python tests/bad_input_cases.py`: regenerate it when this fails."""
+    text = cases.document(list(case_results.values()), cases.collapse_table())
+    with open(cases.DOC) as fh:
+        assert fh.read() == text, "docs/bad-input.md is stale: run `python tests/bad_input_cases.py`"
+
+
+# ------------------------------------------------------------------ progress and run lengths
+def test_progress_eta_of_an_endless_run_prints_years():
+    assert runner.format_duration(1e30) == "3.17e+22 years"
+    assert runner.format_duration(3661.5) == "1:01:01" and runner.format_duration(float("nan")) == "?"
+    out = []
+
+    class Sink:
+        def write(self, s):
+            out.append(s)
+
+        def flush(self):
+            pass
+
+    prog = runner.Progress("eos", every=0.0, stream=Sink())
+    prog.t_start -= 10.0
+    prog.update(1e-15, 10, 1.0, "measure")  # 1e16 s to go: a timedelta would overflow
+    assert "years" in "".join(out)
+
+
+def test_run_length_beyond_the_counters_is_refused():
+    with pytest.raises(ParameterError, match=r"collisions=1e\+18: .*64-bit"):
+        make_scene("eos", nu=0.7, N=200, collisions=1e18)
+    make_scene("eos", nu=0.7, N=200, collisions=1e15)  # long, but countable: the ETA says how long
+
+
+# ------------------------------------------------------------------ a full disk, for real
+@pytest.fixture
+def small_tmpfs(tmp_path):
+    """A 160 kB tmpfs (root only; the tests fill it), skipped with the reason where it cannot be mounted."""
+    mnt = tmp_path / "tmpfs"
+    mnt.mkdir()
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=160k", "tmpfs", str(mnt)], capture_output=True, text=True)
+    if res.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.strip() or res.returncode}")
+    yield mnt
+    subprocess.run(["umount", str(mnt)], check=False)
+
+
+def _fill(path):
+    """Write ``path`` until the file system is full."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT)
+    try:
+        while True:
+            os.write(fd, b"x" * 512)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def test_disk_full_keeps_the_last_checkpoint_and_leaves_no_partial_file(small_tmpfs, tmp_path, capsys):
+    mod = _load_script("simulate")
+    args = EOS_ARGS + ["--out", str(small_tmpfs / "run.nc"), "--checkpoint", str(small_tmpfs / "c.npz")]
+    # a good checkpoint of this very run (its scene from the same arguments) on the small disk, then
+    # the disk filled up
+    from granular.scenes.cli import scene_from_argv
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_scene(scene_from_argv(args), checkpoint=str(tmp_path / "c.npz"), progress=False,
+                         abort_after_steps=3)
+    good = (tmp_path / "c.npz").read_bytes()
+    (small_tmpfs / "c.npz").write_bytes(good)
+    filler = small_tmpfs / "filler"
+    _fill(filler)
+    capsys.readouterr()
+    assert mod.main(args + ["--checkpoint-every", "1e-9"]) == 4
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    errors = [line for line in err if "error" in line]
+    assert len(errors) == 1 and "disk is full" in errors[0] and "run.nc" in errors[0], err
+    assert "a rerun resumes from the checkpoint" in errors[0]
+    assert any("warning: checkpoint at step" in line and "disk is full" in line for line in err), err
+    assert not any("Traceback" in line for line in err)
+    assert (small_tmpfs / "c.npz").read_bytes() == good  # the last good checkpoint, as it was
+    assert sorted(os.listdir(small_tmpfs)) == ["c.npz", "filler"]  # no partial output, no temporary file
+    # space again: the rerun resumes from that checkpoint and finishes
+    filler.unlink()
+    assert mod.main(args) == 0 and (small_tmpfs / "run.nc").exists()
+    assert "resumed from" in capsys.readouterr().err
+
+
+def test_solver_output_on_a_full_disk(small_tmpfs, capsys, solve):
+    _fill(small_tmpfs / "filler")
+    assert solve(["--R", "2", "--F", "0.5", "--f", "0.3", "--out", str(small_tmpfs / "h.nc")]) == 4
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "disk is full" in err[-1] and "h.nc" in err[-1] and not any("Traceback" in line for line in err)
+    assert sorted(os.listdir(small_tmpfs)) == ["filler"]
+
+
+# ------------------------------------------------------------------ the solver's clock
+def test_time_limit_holds_on_a_hard_case():
+    """R = 1e12 takes minutes; a 3 s limit stops the whole solve (every continuation attempt, the
+    final and refined solves share one clock) within one Newton iteration of it."""
+    import time
+
+    from granular import hydro
+
+    limit = 3.0
+    t0 = time.perf_counter()
+    sol = hydro.solve_leidenfrost(1e12, 0.5, 0.4, time_limit=limit, raise_on_failure=False)
+    took = time.perf_counter() - t0
+    assert not sol.converged and sol.message.startswith(f"time limit of {limit:g} s reached"), sol.message
+    assert took <= 1.2 * limit + 1.0, took  # a behaviour bound (one iteration of slack), not a speed test
+
+
+def test_time_limit_counts_from_the_command_start(solve, tmp_path, capsys):
+    import re
+    import time
+
+    t0 = time.perf_counter()
+    assert solve(["--R", "1e12", "--F", "0.5", "--f", "0.4", "--time-limit", "3", "--out", str(tmp_path / "t.nc")]) == 3
+    took = time.perf_counter() - t0
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    since = float(re.search(r"after ([0-9.]+) s since the start", line).group(1))
+    assert since <= 1.2 * 3 + 1.0 and took <= 1.2 * 3 + 5.0, (since, took, line)  # + writing the diagnostics
+    with xr.open_dataset(tmp_path / "t.nc") as ds:
+        assert ds.attrs["converged"] == 0 and "time limit of 3 s" in ds.attrs["message"]
+
+
+# ------------------------------------------------------------------ ECMC's memory estimate
+def test_ecmc_memory_estimate_bounds_a_real_run():
+    import tracemalloc
+
+    from granular import ecmc
+
+    ecmc.pressure(0.7, 200, 2, 0, blocks=2)  # compile outside the traced span
+    nu, N, sweeps, blocks = 0.7, 20000, 4, 2
+    est = sum(ecmc.memory_bytes(nu, N, sweeps, blocks).values())
+    tracemalloc.start()
+    ecmc.pressure(nu, N, sweeps, 0, blocks=blocks)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < est < 3 * peak, (peak, est)
+
+
+@pytest.mark.parametrize("nu", [0.3, 0.7, 0.85])
+def test_ecmc_expected_lifts_match_a_run(nu):
+    from granular import ecmc
+
+    # equilibrated (a dilute lattice start lifts less until it melts)
+    r = ecmc.pressure(nu, 200, 4, 20, blocks=2, ell=2.0)
+    per_chain = r["lifts"] / r["chains"]  # equilibration included
+    expected = ecmc.expected_lifts_per_block(nu, r["N"], 4, 2, 2.0) / ecmc.chains_per_block(r["N"], 4, 2)
+    assert 0.5 * per_chain < expected < 1.5 * per_chain, (expected, per_chain)
+
+
+# ------------------------------------------------------------------ the workflow runs its checkout's code
+def test_a_decoy_package_first_on_the_path_is_detected(tmp_path):
+    from granular.workflow import checkout
+
+    decoy = tmp_path / "decoy"
+    (decoy / "granular").mkdir(parents=True)
+    (decoy / "granular" / "__init__.py").write_text("")  # imports fine: another checkout's package
+    scripts = os.path.join(ROOT, "scripts")
+    env = dict(os.environ, PYTHONPATH=str(decoy))
+    with pytest.raises(checkout.CheckoutMismatch, match=r"imports granular from .*decoy/granular, not this checkout's"):
+        checkout.jobs_import(sys.executable, scripts, env)
+    checkout.use_checkout(scripts, env)  # what the Snakefile does: the checkout first
+    assert env["PYTHONPATH"].split(os.pathsep) == [scripts, str(decoy)]
+    checkout.jobs_import(sys.executable, scripts, env)
+    note = checkout.installed_elsewhere(sys.executable, scripts, env)
+    assert note is None or ("installed package granular is" in note and "\n" not in note)

@@ -230,7 +230,7 @@ def test_cli(tmp_path):
     assert cli.main(["--from-run", str(run), "--R", "2.0", "--out", str(out2)]) == 0
     with xr.open_dataset(out2) as ds:
         assert ds.attrs["F"] == pytest.approx(156.25 / 230.0) and ds.attrs["R"] == 2.0
-    assert cli.main(["--R", "1", "--F", "1", "--f", "1.2", "--out", str(tmp_path / "bad.nc")]) == 1
+    assert cli.main(["--R", "1", "--F", "1", "--f", "1.2", "--out", str(tmp_path / "bad.nc")]) == 2
     assert not (tmp_path / "bad.nc").exists()
     assert not [p for p in os.listdir(tmp_path) if ".tmp" in p]
 

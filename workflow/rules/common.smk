@@ -4,7 +4,7 @@ import os
 import sys
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.0")
 
@@ -13,36 +13,33 @@ min_version("9.0")
 # is named in one line, a job environment that would still import another is an error.
 SCRIPTS = os.path.join(workflow.basedir, "scripts")
 sys.path.insert(0, SCRIPTS)
-from granular.workflow import checkout, config_check, configs, sweep  # noqa: E402
+from granular.workflow import checkout, config_check, configs, entry, sweep  # noqa: E402
+
+
+def stop(message):
+    """Bad input to the workflow: one line and the entry points' status for bad input, before any job
+    (a WorkflowError would add Snakemake's file and line, and status 1)."""
+    print(message, file=sys.stderr)
+    sys.exit(entry.EXIT_BAD_INPUT)
+
 
 checkout.use_checkout(SCRIPTS)
 try:
     checkout.jobs_import(sys.executable, SCRIPTS)
 except checkout.CheckoutMismatch as _exc:
-    raise WorkflowError(str(_exc)) from None
+    stop(str(_exc))
 _note = checkout.installed_elsewhere(sys.executable, SCRIPTS)
 if _note:
     print(_note, file=sys.stderr)
 
-# a config may state only what differs from another (extends: config.yaml; docs/workflow.md)
 try:
+    # a config may state only what differs from another (extends: config.yaml; docs/workflow.md)
     configs.resolve_in_place(config, workflow.config_settings.configfiles)
-except configs.ConfigInheritanceError as _exc:
-    raise WorkflowError(str(_exc)) from None
-try:
-    # an unknown key (a misspelt section) in one line, before the schema's report of every rule it breaks
-    config_check.check_keys(config, os.path.join(workflow.basedir, "workflow", "schemas", "config.schema.yaml"))
-except config_check.ConfigError as _exc:
-    raise WorkflowError(str(_exc)) from None
-validate(config, "../schemas/config.schema.yaml")
-try:
-    for _warning in config_check.check(config):
+    # unknown keys, the schema (its defaults filled in), then the physics of every run
+    for _warning in config_check.check_all(config):
         print(f"config warning: {_warning}", file=sys.stderr)
-except config_check.ConfigError as _exc:
-    raise WorkflowError(str(_exc)) from None
-for _fig in ("fig5", "fig7"):
-    if _fig not in config["leidenfrost"]["cases"]:
-        raise WorkflowError(f"config error: leidenfrost.cases must define '{_fig}' (the case of Fig. {_fig[-1]})")
+except (configs.ConfigInheritanceError, configs.ConfigFileError, config_check.ConfigError) as _exc:
+    stop(str(_exc))
 
 OUT = config["results"]
 PYTHON = sys.executable

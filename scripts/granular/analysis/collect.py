@@ -51,7 +51,8 @@ def collect_runs(paths, scene, cases=None):
     Raises
     ------
     ValueError
-        On an empty list, a scene mismatch, or a file missing a contract variable.
+        On an empty list; RunFileError (a ValueError) on a file of another scene, a file missing a
+        contract variable, or one that cannot be read (``runio.DamagedRunFile``).
     """
     if scene not in SCENES:
         raise ValueError(f"scene must be one of {SCENES}, got {scene!r}")
@@ -65,7 +66,8 @@ def collect_runs(paths, scene, cases=None):
     for p in paths:
         ds = runio.open_run(p)
         if ds.attrs.get("scene") != scene:
-            raise ValueError(f"{p}: scene attribute {ds.attrs.get('scene')!r}, expected {scene!r}")
+            raise runio.RunFileError(f"{p}: scene attribute {ds.attrs.get('scene')!r}, expected {scene!r} (a run file "
+                                     "of another scene)")
         runio.require(ds, REQUIRED[scene], p)
         runs.append(ds)
 

@@ -62,6 +62,32 @@ def _positive(value, where):
     return x
 
 
+#: the Leidenfrost cases every config must define: the case of each figure
+FIGURE_CASES = ("fig5", "fig7")
+
+
+def check_all(config, schema=None):
+    """Every check ``snakemake -n`` makes of a config, in order: unknown keys (one line with the
+    nearest known key), the schema (its defaults filled into ``config``), then :func:`check` and the
+    figures' cases. Raises ConfigError naming the entry; returns the warnings."""
+    import jsonschema
+
+    from . import configs
+
+    schema = configs.SCHEMA if schema is None else schema
+    check_keys(config, schema)
+    try:
+        configs.with_defaults(config, schema)
+    except jsonschema.ValidationError as e:
+        where = ".".join(str(k) for k in e.absolute_path) or "the config's top level"
+        raise ConfigError(f"config error: {where}: {e.message}") from None
+    warnings = check(config)
+    for name in FIGURE_CASES:
+        if name not in config["leidenfrost"]["cases"]:
+            raise ConfigError(f"config error: leidenfrost.cases must define {name!r} (the case of Fig. {name[-1]})")
+    return warnings
+
+
 def check(config):
     """Raise ConfigError for the first out-of-range entry; return the list of warnings."""
     warnings = []

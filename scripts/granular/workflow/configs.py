@@ -44,9 +44,23 @@ def merge(base, over):
     return out
 
 
+class ConfigFileError(ValueError):
+    """A config file cannot be read or is not valid YAML; the message names the file and the line."""
+
+
 def _read(path):
-    with open(path) as fh:
-        data = yaml.safe_load(fh) or {}
+    """The mapping in the YAML file ``path``; ConfigFileError naming the file, line and column of a
+    syntax error, or a file that is missing or holds no mapping."""
+    try:
+        with open(path) as fh:
+            data = yaml.safe_load(fh) or {}
+    except OSError as e:
+        raise ConfigFileError(f"config error: {path}: cannot be read ({e.strerror})") from None
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(path)
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise ConfigFileError(f"config error: {where}: not valid YAML ({problem})") from None
     if not isinstance(data, dict):
         raise ConfigInheritanceError(f"config error: {path} does not hold a mapping")
     return data
