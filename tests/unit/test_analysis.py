@@ -476,7 +476,9 @@ def test_measured_scene_rates_replace_the_common_rate(tmp_path):
     bench = tmp_path / "engine_speed.json"
     bench.write_text(json.dumps({"scene_rates": {"paper": {"conduction": 5e5}}}))
     assert estimate_budget.benchmark_rates(str(bench), "paper") == {"conduction": 5e5}
-    with pytest.raises(SystemExit, match="--size default"):
+    from granular.workflow.entry import BadInput
+
+    with pytest.raises(BadInput, match="--size default"):  # one line and the status of bad input
         estimate_budget.benchmark_rates(str(bench), "default")
 
 

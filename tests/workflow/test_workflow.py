@@ -110,6 +110,102 @@ def test_bad_config_stops_with_a_message_naming_it(tmp_path, changes, message):
     assert message in res.stdout + res.stderr, res.stdout + res.stderr
 
 
+def _lines(res):
+    """Snakemake's output lines without the note a second checkout of the package prints."""
+    return [line for line in (res.stdout + res.stderr).splitlines()
+            if line.strip() and not line.startswith("checkout note:")]
+
+
+@pytest.mark.parametrize("changes,message", [
+    # a sweep value far beyond the levitation range: stopped here, not after its MD runs
+    ({"leidenfrost.sweeps.F.values": ["0.3", "1000"]}, "leidenfrost.sweeps.F value '1000' (N = 200): F=1000: the gas"),
+    ({"results": "/etc/passwd"}, "config error: results = '/etc/passwd' is a regular file, not a folder"),
+    ({"results": "/etc/passwd/results"}, "config error: results = '/etc/passwd/results': /etc/passwd is a regular file"),
+    ({"leidenfrost.cases.fig5.F": "100"}, "leidenfrost.cases.fig5 (N = 300, tc = '0'): F=100: the gas"),
+    ({"leidenfrost.bins": 1}, "config error: leidenfrost.bins: 1 is less than the minimum of 8"),
+])
+def test_bad_config_is_one_line_with_the_status_of_bad_input(tmp_path, changes, message):
+    cfg = write_config(tmp_path / "bad.yaml", **changes)
+    res = snakemake(tmp_path, "-n", "--configfile", cfg)
+    assert res.returncode == 2, res.stdout + res.stderr  # every entry point's status for bad input
+    lines = _lines(res)
+    assert len(lines) == 1 and message in lines[0], lines
+
+
+def test_fixed_wall_with_a_requested_F_warns_at_the_start(tmp_path):
+    res = snakemake(tmp_path, "-n", "--configfile", CONFIGS["tiny"])
+    warn = [line for line in _lines(res) if line.startswith("config warning:")]
+    assert res.returncode == 0 and len(warn) == 1, warn
+    assert "leidenfrost.cases.fig5" in warn[0] and "T_wall=60 fixes the wall temperature" in warn[0]
+
+
+def test_malformed_yaml_is_named_by_the_config_check(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("eos:\n  nu: [0.7\n  N: 3\n")
+    res = snakemake(tmp_path, "-n", "--configfile", bad)
+    # Snakemake reads --configfile before the workflow starts: its own message, without the line
+    assert res.returncode != 0 and "not valid JSON or YAML" in res.stdout + res.stderr
+    check = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "check_config.py"), str(bad)],
+                           capture_output=True, text=True, timeout=120)
+    assert check.returncode == 2 and check.stderr.strip() == (
+        f"check_config.py: error: {bad}:3:4: not valid YAML (expected ',' or ']', but got ':')"), check.stderr
+    base = tmp_path / "base.yaml"  # a base a config extends is read by the workflow: named there
+    base.write_text("eos: [\n")
+    child = tmp_path / "child.yaml"
+    child.write_text("extends: base.yaml\n")
+    res = snakemake(tmp_path, "-n", "--configfile", child)
+    assert res.returncode == 2 and f"config error: {base}:2:1: not valid YAML" in _lines(res)[0], _lines(res)
+
+
+def _eos_run_files(workdir, damaged=None):
+    """The tiny config's eos run files, made by one short run (collect reads scene and variables),
+    the one named ``damaged`` truncated."""
+    from granular.scenes import make_scene, runner
+    from granular.workflow import configs, sweep
+
+    paths = [workdir / "results" / p for p in sweep.run_paths(configs.load(CONFIGS["tiny"]), "eos")]
+    ds = runner.run_scene(make_scene("eos", nu=0.75, N=100, collisions=4, equilibrate=2, blocks=4, samples=4),
+                          progress=False)
+    paths[0].parent.mkdir(parents=True, exist_ok=True)
+    for p in paths:
+        ds.to_netcdf(p)
+    if damaged is not None:
+        data = paths[damaged].read_bytes()
+        paths[damaged].write_bytes(data[: len(data) // 2])
+    return paths
+
+
+def test_script_rules_run_the_checkout_and_a_damaged_run_is_named_and_remade(tmp_path):
+    """A decoy package first on PYTHONPATH (it raises on import): the script: rule collect_eos still
+    imports this checkout's code. A truncated run file stops it with one line naming the file and
+    the command that remakes it, and once deleted the run is planned again."""
+    decoy = tmp_path / "decoy" / "granular"
+    decoy.mkdir(parents=True)
+    (decoy / "__init__.py").write_text("raise ImportError('the decoy package was imported')\n")
+    env = dict(os.environ, PYTHONPATH=str(decoy.parent))
+    work = tmp_path / "work"
+    work.mkdir()
+    paths = _eos_run_files(work, damaged=1)
+    target = "results/datasets/eos.nc"
+    exe = shutil.which("snakemake")
+    base = ([exe] if exe else [sys.executable, "-m", "snakemake"]) + [
+        "--snakefile", SNAKEFILE, "--directory", str(work), "--configfile", CONFIGS["tiny"], "--rerun-triggers", "mtime"]
+    res = subprocess.run(base + ["--cores", "1", target], capture_output=True, text=True, env=env, timeout=600)
+    assert res.returncode != 0, res.stdout + res.stderr
+    log = (work / "results" / "logs" / "collect_eos" / "eos.log").read_text()
+    assert "decoy" not in log and "Traceback" not in log, log
+    rel = os.path.relpath(paths[1], work)
+    errors = [line for line in log.splitlines() if "error:" in line]
+    assert len(errors) == 1 and f"'{rel}' is truncated or damaged" in errors[0], log
+    assert f"snakemake --cores 1 --force {rel}" in errors[0]
+    paths[1].unlink()
+    res = subprocess.run(base + ["-n", target], capture_output=True, text=True, env=env, timeout=300)
+    assert job_counts(res.stdout) == {"run_eos": 1, "collect_eos": 1}, res.stdout + res.stderr
+    _eos_run_files(work)  # the run remade (here by hand: a short one): the step runs this checkout's code
+    res = subprocess.run(base + ["--cores", "1", target], capture_output=True, text=True, env=env, timeout=600)
+    assert res.returncode == 0 and (work / target).exists(), res.stdout + res.stderr
+
+
 def test_misspelt_section_is_one_short_message(tmp_path):
     cfg = write_config(tmp_path / "bad.yaml", eso={"N": 200})
     res = snakemake(tmp_path, "-n", "--configfile", cfg)

@@ -8,20 +8,13 @@ from snakemake.utils import min_version
 
 min_version("9.0")
 
-# Every rule runs this checkout's code: the Snakefile imports it from here, and every job (shell
-# and script: rules alike) finds it first on PYTHONPATH; an installed package of another checkout
-# is named in one line, a job environment that would still import another is an error.
+# The jobs run this checkout's code. The Snakefile imports it from here, and every job (shell and
+# script rules alike) finds it first on PYTHONPATH; an installed package of another checkout is
+# named in one line, a job environment that would still import another is an error.
 SCRIPTS = os.path.join(workflow.basedir, "scripts")
 sys.path.insert(0, SCRIPTS)
-from granular.workflow import checkout, config_check, configs, entry, sweep  # noqa: E402
-
-
-def stop(message):
-    """Bad input to the workflow: one line and the entry points' status for bad input, before any job
-    (a WorkflowError would add Snakemake's file and line, and status 1)."""
-    print(message, file=sys.stderr)
-    sys.exit(entry.EXIT_BAD_INPUT)
-
+from granular.workflow import checkout, config_check, configs, sweep  # noqa: E402
+from granular.workflow.entry import stop  # noqa: E402 - bad input: one line, the status of bad input
 
 checkout.use_checkout(SCRIPTS)
 try:

@@ -48,6 +48,13 @@ class NoResult(RuntimeError):
     """The computation reached no result; ``run`` prints it as one line and exits with EXIT_NO_RESULT."""
 
 
+def stop(message):
+    """Stop on bad input with ``message`` as its one line and EXIT_BAD_INPUT: the Snakefile's answer to a
+    bad config before any job (a WorkflowError would add Snakemake's file, line and status 1)."""
+    print(message, file=sys.stderr)
+    raise SystemExit(EXIT_BAD_INPUT)
+
+
 def error_line(script, message):
     """The one line an entry point prints for an error: ``<script>: error: <message>``."""
     return f"{script}: error: {message}"
