@@ -459,6 +459,14 @@ machine, and times shown as `...`. Snakemake reads a `--configfile` itself befor
 starts and answers a file that is not valid YAML with "Config file is not valid JSON or YAML"
 (no file, no line, status 1): `python scripts/check_config.py FILE` makes every check of
 `snakemake -n` and names the line.
+
+A damaged file under `results/` (a truncated run) stops the step that reads it with one line
+naming the file and the command that remakes it (`snakemake --cores 1 --force FILE`); deleted,
+it is planned again by the next `snakemake`. Every job runs the code of the checkout whose
+Snakefile runs: the workflow puts that checkout's `scripts/` first on `PYTHONPATH` for shell and
+`script:` rules alike, checks at start-up which `granular` a job's Python imports (another one
+stops the workflow, status 2, naming both folders), and names an installed package of another
+checkout (`pip install -e` of a second clone) in one line, `checkout note: ...`.
 """
 
 

@@ -126,6 +126,36 @@ def test_isothermal_limit(R):
         assert 0 < np.max(1.0 - sol.T) < 10 * R                      # first order in R
 
 
+def test_isothermal_limit_of_a_strongly_stratified_column():
+    """F = 100: the lid pressure is exp(-52) of the wall's and the isothermal start is built in
+    logarithms; the solution against an ODE integration of ln P from the lid down (RK, adaptive)."""
+    F, f = 100.0, 0.4
+    sol = L.solve_leidenfrost(0.0, F, f)
+
+    def n_of_P(P):
+        return C.nu_from_pressure(np.asarray(P) * C.N_C) / C.NU_C
+
+    def shoot(lp_lid):  # (ln P, mass above) from the lid down: d ln P/dy = -F n / P
+        return solve_ivp(lambda y, u: [-F * n_of_P(math.exp(u[0])) / math.exp(u[0]), -n_of_P(math.exp(u[0]))],
+                         (1.0, 0.0), [lp_lid, 0.0], rtol=1e-10, atol=1e-12, dense_output=True, method="DOP853")
+
+    lp = brentq(lambda a: shoot(a).y[1, -1] - f, sol.log_P_lid - 1.0, sol.log_P_lid + 1.0, xtol=1e-11)
+    log_P_ref = shoot(lp).sol(sol.y)[0]
+    n_ref = n_of_P(np.exp(log_P_ref))
+    assert sol.log_P_lid < -50 and abs(lp - sol.log_P_lid) < 1e-8
+    assert np.max(np.abs(sol.n - n_ref)) < 1e-8 and np.max(np.abs(sol.log_P - log_P_ref)) < 1e-8
+
+
+@pytest.mark.parametrize("F", [1000.0, 1e5])
+def test_isothermal_start_far_beyond_levitation(F):
+    """P_lid below the double-precision range (ln P_lid ~ -F): the start exists and the solve converges."""
+    iso = L.isothermal_profile(F, 0.4)
+    assert iso["y"][-1] == 1.0 and np.all(np.diff(iso["y"]) > 0) and iso["mu"][-1] == pytest.approx(0.4, rel=1e-12)
+    if F == 1000.0:
+        sol = L.solve_leidenfrost(20.0, F, 0.4)
+        assert sol.converged and sol.log_P_lid < -700 and sol.verification["mass"] < 1e-8
+
+
 def test_uniform_state_without_gravity_and_losses():
     sol = L.solve_leidenfrost(0.0, 0.0, 0.6)
     assert np.allclose(sol.nu, 0.6 * C.NU_C, rtol=1e-12)
@@ -230,6 +260,8 @@ def test_cli(tmp_path):
     assert cli.main(["--from-run", str(run), "--R", "2.0", "--out", str(out2)]) == 0
     with xr.open_dataset(out2) as ds:
         assert ds.attrs["F"] == pytest.approx(156.25 / 230.0) and ds.attrs["R"] == 2.0
+    out3 = tmp_path / "hydro100.nc"  # F far beyond levitation: a solution (the start used to divide by 0)
+    assert cli.main(["--from-run", str(run), "--F", "100", "--out", str(out3)]) == 0
     assert cli.main(["--R", "1", "--F", "1", "--f", "1.2", "--out", str(tmp_path / "bad.nc")]) == 2
     assert not (tmp_path / "bad.nc").exists()
     assert not [p for p in os.listdir(tmp_path) if ".tmp" in p]
