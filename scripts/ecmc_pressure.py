@@ -126,6 +126,8 @@ def main(argv=None):
         return entry.EXIT_BAD_INPUT
     import xarray as xr
 
+    from granular.scenes.runner import format_duration
+
     t_wall = time.monotonic()
     state = {"last": -np.inf}
 
@@ -137,7 +139,7 @@ def main(argv=None):
         el = now - t_wall
         eta = el * (total - done) / done
         print(f"[ecmc nu={args.nu:g}] measure {100 * done / total:5.1f}% | block {done}/{total} | "
-              f"elapsed {el:.0f} s | ETA {_dt.timedelta(seconds=int(eta))}", file=sys.stderr, flush=True)
+              f"elapsed {el:.0f} s | ETA {format_duration(eta)}", file=sys.stderr, flush=True)
 
     try:
         r = ecmc.pressure(args.nu, args.N, args.sweeps, args.equilibrate, blocks=args.blocks, ell=args.ell,

@@ -135,6 +135,12 @@ CASES = [
          SIM, "leidenfrost --R 20 --F 0.1414 --f 0.433 --r 0.992 --N 300 --bin-width 1 --T-wall 1.3 "
               "--collisions 2 --equilibrate 2 --samples 2 --blocks 2 --quiet --out fixed.nc",
          pick="warning"),
+    Case("simulate", "--bins with --bin-width (the count wins)", 0, ("bins=10 sets the profile bins",), SIM,
+         f"{LEID} --bins 10 --bin-width 2 --collisions 1 --equilibrate 1 --quiet --out bins.nc", pick="bins=10"),
+    Case("simulate", "leidenfrost --bin-width 1e6 (at least 8 bins)", 0, ("wider than H/8",), SIM,
+         f"{LEID} --bin-width 1e6 --collisions 1 --equilibrate 1 --quiet --out wide.nc", pick="wider than"),
+    Case("simulate", "a short leidenfrost run with the default --probe-samples", 0, ("(the default)", "takes 57"), SIM,
+         f"{LEID} --collisions 1 --equilibrate 1 --quiet --out probe.nc", pick="probe_samples"),
     # ------------------------------------------------------------ simulate.py: paths and runner options
     Case("simulate", "--out ''", 2, ("--out=''",), SIM, f"{EOS_SHORT} --out ''"),
     Case("simulate", "--out an existing folder", 2, ("is a folder",), SIM, f"{EOS_SHORT} --out dir"),

@@ -240,11 +240,18 @@ class Scene:
             p["bins"] = int(p["bins"])
         self.validate()
         check_temperature_range(p)
+        self._warn_bins_override(params)
         # before lay_out(): building the lattice there already allocates arrays of N
         check_lattice_size(self)
         if check_memory_here:
             check_memory(self)
         self.lay_out()
+
+    def _warn_bins_override(self, given):
+        """--bins with --bin-width: the count wins by design (the width is left unused); say so."""
+        if given.get("bins") is not None and given.get("bin_width") is not None and self.records_profiles:
+            self.warnings.append(f"bins={self.p['bins']} sets the profile bins, so bin_width={given['bin_width']:g} "
+                                 "is not used; give one of the two")
 
     @classmethod
     def allowed(cls):

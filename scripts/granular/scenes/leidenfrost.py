@@ -136,6 +136,9 @@ class Leidenfrost(Scene):
         no gas layer under the cluster for the bin to measure)."""
         p = self.p
         width = self.edges[1] - self.edges[0]
+        if not p["bins"] and float(p["bin_width"]) > width * (1 + 1e-9):
+            self.warnings.append(f"bin_width={float(p['bin_width']):g} is wider than H/{MIN_BINS}: the profiles use "
+                                 f"{MIN_BINS} bins of {width:.4g} d (the first, T_b's, must stay thin next to the gas)")
         if len(self.edges) - 1 < MIN_BINS:
             raise ParameterError(
                 f"bins={p['bins']}: T_b is the temperature of the first bin above the thermal wall, the gas's "
@@ -161,6 +164,11 @@ class Leidenfrost(Scene):
             return
         chunk = int(round(max(float(p["equilibrate"]), PILOT_COLLISIONS) * p["N"] / EQUILIBRATION_CHUNKS))
         room = chunk - max(1, int(round(PROBE_START * chunk)))
+        if int(p["probe_samples"]) > room and "probe_samples" not in self._given and room >= 2 * PROBE_BLOCKS:
+            # the default is for the workflow's long equilibrations: a short run samples each collision
+            self.warnings.append(f"probe_samples={p['probe_samples']} (the default) is more than the {room} pair "
+                                 f"collisions of an equilibration chunk's sampled part: the feedback takes {room}")
+            p["probe_samples"] = room
         if int(p["probe_samples"]) > room:
             raise ParameterError(
                 f"probe_samples={p['probe_samples']}: more feedback samples of T_b per equilibration chunk than "
