@@ -33,21 +33,21 @@ def main(argv=None):
     fixed_name = "R" if args.sweep == "F" else "F"
     fixed_value = getattr(args, fixed_name)
     if fixed_value is None or not fixed_value > 0:
-        print(f"leidenfrost_sweep: error: --{fixed_name} (> 0) is needed for a sweep over {args.sweep}", file=sys.stderr)
+        print(f"leidenfrost_sweep.py: error: --{fixed_name} (> 0) is needed for a sweep over {args.sweep}", file=sys.stderr)
         return entry.EXIT_BAD_INPUT
     if not 0 < args.f < 1:
-        print(f"leidenfrost_sweep: error: --f {args.f} must lie in (0, 1)", file=sys.stderr)
+        print(f"leidenfrost_sweep.py: error: --f {args.f} must lie in (0, 1)", file=sys.stderr)
         return entry.EXIT_BAD_INPUT
     if args.hydro_points < 3:
-        print(f"leidenfrost_sweep: error: --hydro-points {args.hydro_points} must be >= 3", file=sys.stderr)
+        print(f"leidenfrost_sweep.py: error: --hydro-points {args.hydro_points} must be >= 3", file=sys.stderr)
         return entry.EXIT_BAD_INPUT
     try:
         vals = [float(v) for v in args.values]
     except ValueError:
-        print(f"leidenfrost_sweep: error: --values {args.values} must be numbers", file=sys.stderr)
+        print(f"leidenfrost_sweep.py: error: --values {args.values} must be numbers", file=sys.stderr)
         return entry.EXIT_BAD_INPUT
     if min(vals) <= 0:
-        print(f"leidenfrost_sweep: error: --values {args.values} must be > 0", file=sys.stderr)
+        print(f"leidenfrost_sweep.py: error: --values {args.values} must be > 0", file=sys.stderr)
         return entry.EXIT_BAD_INPUT
     from granular.analysis import leidenfrost_sweep as ls
     from granular.analysis.runio import open_run

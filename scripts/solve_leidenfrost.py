@@ -102,7 +102,7 @@ def main(argv=None):
         check_options(args)
         check_output_path(args.out, "--out")
     except (ValueError, FileNotFoundError, OSError) as exc:
-        print(f"solve_leidenfrost: error: {exc}", file=sys.stderr)
+        print(f"solve_leidenfrost.py: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     print(f"solving R = {R:.8g}, F = {F:.8g}, f = {f:.8g} (tol {args.tol:g})", file=sys.stderr)
     from granular.io import write_netcdf_atomic  # imported before the solve: inside the time limit
@@ -113,7 +113,7 @@ def main(argv=None):
     try:
         write_netcdf_atomic(ds, args.out)
     except OutputWriteError as exc:
-        print(f"solve_leidenfrost: error: {exc}", file=sys.stderr)
+        print(f"solve_leidenfrost.py: error: {exc}", file=sys.stderr)
         return EXIT_WRITE_FAILED
     if sol.converged:
         print(f"converged in {sol.run_time:.2f} s: {sol.mesh_size} nodes, residual {sol.residual:.2g}, "
