@@ -4,9 +4,12 @@
     python scripts/plot_figure.py fig2 --dataset results/datasets/cooling.nc --out ...
     python scripts/plot_figure.py fig3 --runs results/runs/conduction/nu0.870_grule_N4000_s1.nc --nu 0.870 --window 0.2 --skip 1 --out ...
     python scripts/plot_figure.py fig4 --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc [--helfand results/datasets/helfand.nc] --out ...
-    python scripts/plot_figure.py fig5 --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case fig5 --targets '{"R": .., "F": .., "f": ..}' --out ...
+    python scripts/plot_figure.py leidenfrost --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case CASE --targets '{"R": .., "F": .., "f": ..}' [--label "Fig. 5"] --out ...
+    python scripts/plot_figure.py fig5 ...      (the same, labelled Fig. 5; fig7 likewise)
     python scripts/plot_figure.py fig6 --runs RUN.nc --out ...
-    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv --solver-csv results/error_vs_time/solver.csv --out ...
+    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv \
+        --replicas-csv results/error_vs_time/replicas.csv --laws-csv results/error_vs_time/laws.csv \
+        --solver-csv results/error_vs_time/solver.csv --out ...
     python scripts/plot_figure.py leidenfrost_sweep --dataset results/sweeps/leidenfrost_F.nc --out ...
     python scripts/plot_figure.py oscillation --runs RUN5.nc RUN7.nc --hydro HYD5.nc HYD7.nc --cases fig5 fig7 --out ...
 
@@ -14,6 +17,7 @@
 """
 import argparse
 import json
+import os
 import sys
 
 import pandas as pd
@@ -21,7 +25,8 @@ import xarray as xr
 
 from granular.workflow import entry
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_sweep", "oscillation")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "leidenfrost", "error_vs_time", "leidenfrost_sweep",
+           "oscillation")
 
 
 def parser():
@@ -40,10 +45,14 @@ def parser():
     p.add_argument("--runs", nargs="*", default=[])
     p.add_argument("--hydro", nargs="*", default=[])
     p.add_argument("--case", default="")
+    p.add_argument("--label", help="leidenfrost: the paper's figure this case is, e.g. 'Fig. 5' (default: none; "
+                                   "fig5, fig7: theirs)")
     p.add_argument("--cases", nargs="*", default=[], help="oscillation: case label per run")
     p.add_argument("--segments", type=int, default=6, help="oscillation: segments of the centre-of-mass series")
-    p.add_argument("--targets", default="{}", help="figs 5, 7: JSON of the paper's R, F, f")
-    p.add_argument("--md-csv")
+    p.add_argument("--targets", default="{}", help="leidenfrost: JSON of the case's requested R, F, f")
+    p.add_argument("--md-csv", help="error_vs_time: the prefix curves of scripts/error_vs_time.py")
+    p.add_argument("--replicas-csv", help="error_vs_time: the replica checks along the curves")
+    p.add_argument("--laws-csv", help="error_vs_time: the fitted cost laws")
     p.add_argument("--solver-csv")
     return p
 
@@ -87,14 +96,15 @@ def main(argv=None):
         for _, p in pts.iterrows():
             print(f"fig4: nu = {p['nu']:g}: " + ", ".join(f"{q} = {p[q]:.10g} +- {p[q + '_err']:.3g}"
                                                       for q in ("kappa_bottom", "kappa_top", "kappa")))
-    elif fig in ("fig5", "fig7"):
+    elif fig in ("fig5", "fig7", "leidenfrost"):
         from granular.plotting import leidenfrost
         if not args.runs or len(args.runs) != len(args.hydro):
             raise entry.BadInput(f"{fig} needs --runs and one --hydro file per run")
         runs = [_load(p, "runs") for p in args.runs]
         hydros = [_load(p, "hydro") for p in args.hydro]
+        label = args.label if args.label is not None else ("" if fig == "leidenfrost" else f"Fig. {fig[-1]}")
         leidenfrost.plot_profiles(runs, hydros, args.case, json.loads(args.targets), opts, args.out, dpi,
-                                  fig_label=f"Fig. {fig[-1]}:")
+                                  fig_label=label)
     elif fig == "fig6":
         from granular.plotting import leidenfrost
         if not args.runs:
@@ -111,9 +121,10 @@ def main(argv=None):
                                      args.cases or args.runs, args.segments, opts, args.out, dpi)
     else:
         from granular.plotting import error_time
-        md = pd.read_csv(args.md_csv)
+        frames = {k: pd.read_csv(v) if v and os.path.getsize(v) > 1 else pd.DataFrame()
+                  for k, v in (("md", args.md_csv), ("replicas", args.replicas_csv), ("laws", args.laws_csv))}
         solver = pd.read_csv(args.solver_csv) if args.solver_csv else None
-        error_time.plot_error_vs_time(md, solver, opts, args.out, dpi)
+        error_time.plot_error_vs_time(frames["md"], frames["replicas"], frames["laws"], solver, opts, args.out, dpi)
     print(f"{fig} -> {', '.join(args.out)}")
 
 
@@ -123,7 +134,8 @@ def from_snakemake(smk):
     inp = smk.input
     for key, flag in (("dataset", "--dataset"), ("walls", "--walls"), ("fit", "--fit"), ("helfand", "--helfand"),
                       ("ecmc", "--ecmc"),
-                      ("md_csv", "--md-csv"), ("solver_csv", "--solver-csv")):
+                      ("md_csv", "--md-csv"), ("replicas", "--replicas-csv"), ("laws", "--laws-csv"),
+                      ("solver_csv", "--solver-csv")):
         val = getattr(inp, key, None) if hasattr(inp, key) else None
         if val is not None and not isinstance(val, str):  # an optional input given as a (possibly empty) list
             val = val[0] if len(val) else None
@@ -133,7 +145,7 @@ def from_snakemake(smk):
         if hasattr(inp, key):
             vals = getattr(inp, key)
             argv += [f"--{key}", *([vals] if isinstance(vals, str) else vals)]
-    for key in ("nu", "case", "window", "skip", "segments"):
+    for key in ("nu", "case", "label", "window", "skip", "segments"):
         if hasattr(smk.params, key):
             argv += [f"--{key}", str(getattr(smk.params, key))]
     if hasattr(smk.params, "cases"):

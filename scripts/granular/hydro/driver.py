@@ -97,7 +97,9 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
             if left is not None and left <= 0:
                 raise TimeLimitReached
             x, Z, p, cinfo = continuation_in_R(R, F, f, tol=attempt_tol, n_max=n_max, time_limit=left)
-            if cinfo.converged or cinfo.message.startswith("time limit"):
+            if cinfo.message.startswith("time limit"):  # its own check between steps (R_reached records where)
+                raise TimeLimitReached
+            if cinfo.converged:
                 break
         cinfo.seconds = time.perf_counter() - t0
         if not cinfo.converged:
@@ -116,6 +118,8 @@ def solve_leidenfrost(R, F, f, *, tol=1e-6, continuation_tol=1e-4, n_max=20000,
             err_comp = compare_in_s((prob, x, Z, p), out)
             prob, x, Z, p = out
     except TimeLimitReached:
+        if cinfo is not None:
+            cinfo.seconds = time.perf_counter() - t0
         return fail(f"time limit of {float(time_limit):g} s reached in {phase}", cinfo)
     return _finish(prob, x, Z, p, tol, t0, asdict(cinfo), err_comp, raise_on_failure)
 
