@@ -16,6 +16,7 @@ precision target (``--laws-out``).
 """
 import argparse
 import os
+import sys
 
 import numpy as np
 import pandas as pd
@@ -113,4 +114,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

@@ -22,6 +22,7 @@ writes the same as a markdown page (the workflow's results/report/paper_estimate
 import argparse
 import glob
 import os
+import sys
 
 
 from granular.workflow import entry
@@ -76,7 +77,7 @@ def benchmark_rates(path, size):
         data = json.load(fh)
     got = data.get("scene_rates", {}).get(size)
     if not got:
-        raise SystemExit(f"estimate_budget.py: error: --from-benchmark {path} has no scene rates for --size {size}")
+        raise entry.BadInput(f"--from-benchmark {path} has no scene rates for --size {size}")
     return {k: float(v) for k, v in got.items()}
 
 
@@ -149,4 +150,4 @@ def estimate(args):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), lambda smk: [])
+    sys.exit(entry.run(main, globals(), lambda smk: []))

@@ -4,30 +4,35 @@ import os
 import sys
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.0")
 
-# the package is installed editable (pip install -e .); the source tree works as well
-sys.path.insert(0, os.path.join(workflow.basedir, "scripts"))
-from granular.workflow import config_check, configs, sweep  # noqa: E402
+# The jobs run this checkout's code. The Snakefile imports it from here, and every job (shell and
+# script rules alike) finds it first on PYTHONPATH; an installed package of another checkout is
+# named in one line, a job environment that would still import another is an error.
+SCRIPTS = os.path.join(workflow.basedir, "scripts")
+sys.path.insert(0, SCRIPTS)
+from granular.workflow import checkout, config_check, configs, sweep  # noqa: E402
+from granular.workflow.entry import stop  # noqa: E402 - bad input: one line, the status of bad input
 
-# a config may state only what differs from another (extends: config.yaml; docs/workflow.md)
+checkout.use_checkout(SCRIPTS)
 try:
+    checkout.jobs_import(sys.executable, SCRIPTS)
+except checkout.CheckoutMismatch as _exc:
+    stop(str(_exc))
+_note = checkout.installed_elsewhere(sys.executable, SCRIPTS)
+if _note:
+    print(_note, file=sys.stderr)
+
+try:
+    # a config may state only what differs from another (extends: config.yaml; docs/workflow.md)
     configs.resolve_in_place(config, workflow.config_settings.configfiles)
-except configs.ConfigInheritanceError as _exc:
-    raise WorkflowError(str(_exc)) from None
-try:
-    # an unknown key (a misspelt section) in one line, before the schema's report of every rule it breaks
-    config_check.check_keys(config, os.path.join(workflow.basedir, "workflow", "schemas", "config.schema.yaml"))
-except config_check.ConfigError as _exc:
-    raise WorkflowError(str(_exc)) from None
-validate(config, "../schemas/config.schema.yaml")
-try:
-    for _warning in config_check.check(config):
+    # unknown keys, the schema (its defaults filled in), then the physics of every run
+    for _warning in config_check.check_all(config):
         print(f"config warning: {_warning}", file=sys.stderr)
-except config_check.ConfigError as _exc:
-    raise WorkflowError(str(_exc)) from None
+except (configs.ConfigInheritanceError, configs.ConfigFileError, config_check.ConfigError) as _exc:
+    stop(str(_exc))
 
 OUT = config["results"]
 PYTHON = sys.executable

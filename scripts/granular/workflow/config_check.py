@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import shlex
 
 from ..closures import NU_C
@@ -59,6 +60,24 @@ def _positive(value, where):
     if x <= 0:
         raise ConfigError(f"config error: {where} = {value!r} must be > 0")
     return x
+
+
+def check_all(config, schema=None):
+    """Every check ``snakemake -n`` makes of a config, in order: unknown keys (one line with the
+    nearest known key), the schema (its defaults filled into ``config``), then :func:`check`.
+    Raises ConfigError naming the entry; returns the warnings."""
+    import jsonschema
+
+    from . import configs
+
+    schema = configs.SCHEMA if schema is None else schema
+    check_keys(config, schema)
+    try:
+        configs.with_defaults(config, schema)
+    except jsonschema.ValidationError as e:
+        where = ".".join(str(k) for k in e.absolute_path) or "the config's top level"
+        raise ConfigError(f"config error: {where}: {e.message}") from None
+    return check(config)
 
 
 def check_lengths(section, name):
@@ -113,6 +132,7 @@ def _check_representative_points(config, pts, lf):
 def check(config):
     """Raise ConfigError for the first out-of-range entry; return the list of warnings."""
     warnings = []
+    check_results(config)
     for scene in ("eos", "cooling", "conduction", "helfand"):
         if config.get(scene):
             check_lengths(config[scene], scene)
@@ -202,7 +222,7 @@ def check(config):
     if max(fr) != 1.0:
         warnings.append("error_vs_time.fractions does not include 1.0: the full-length error is not shown")
     _check_validation(config)
-    _check_runs(config)
+    warnings += _check_runs(config)
     for scene in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time"):
         opts = (config.get("plots") or {}).get(scene) or {}
         for key in ("xlim", "ylim"):
@@ -210,6 +230,23 @@ def check(config):
             if lim is not None and not lim[0] < lim[1]:
                 raise ConfigError(f"config error: plots.{scene}.{key} = {lim} must be increasing")
     return warnings
+
+
+def check_results(config):
+    """``results`` must name a folder that exists or can be made and takes files (not a regular
+    file, not under one, not read-only): one line naming it, before Snakemake plans a job."""
+    from ..io import OutputPathError, check_output_folder
+
+    path = config["results"]
+    if not isinstance(path, str) or not path.strip():
+        raise ConfigError(f"config error: results = {path!r}: need the folder every output goes under")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ConfigError(f"config error: results = {path!r} is a regular file, not a folder (every output goes "
+                          "under it)")
+    try:
+        check_output_folder(path, f"results = {path!r}")
+    except OutputPathError as e:
+        raise ConfigError(f"config error: {e}") from None
 
 
 def sweep_section(scene):
@@ -293,17 +330,21 @@ def _check_distinct_values(values, where):
 
 
 def _check_runs(config):
-    """Every MD run's scene, built from the run's own options as its job would (nothing simulated).
+    """Every MD run's scene, built from the run's own options as its job would (nothing simulated);
+    returns the scenes' warnings (options one of which wins by design), each once, naming the run.
     Free memory is not compared: the runs may be meant for other machines (a cluster)."""
     from ..scenes import ParameterError
     from ..scenes.cli import scene_from_argv
     from . import sweep
 
+    warnings = []
     for where, scene, opts in sweep.all_run_options(config):
         try:
-            scene_from_argv([scene, *shlex.split(opts), "--out", "run.nc"], check_memory_here=False)
+            built = scene_from_argv([scene, *shlex.split(opts), "--out", "run.nc"], check_memory_here=False)
         except ParameterError as e:
             raise ConfigError(f"config error: {where}: {e}") from None
+        warnings += [f"{where}: {w}" for w in built.warnings if f"{where}: {w}" not in warnings]
+    return warnings
 
 
 def _resolve(schema, root):
