@@ -18,18 +18,24 @@ extends: config.yaml
 results: results/paper
 
 budget:
-  runtime_safety_factor: 2.0
-  # measured at the paper's sizes by benchmarks/engine_speed.py (one process on a 2-core machine
-  # shared with niced jobs, load 9-14; README, "Speed"); leidenfrost and its sweeps (N = 7500,
-  # the Fig. 7 box): the Fig. 7 rate, the slower case (Fig. 5 at N = 10000 runs at 5.3e5);
-  # helfand (N = 4012) from the validation's runs
+  runtime_safety_factor: 3.0  # a cluster node may be twice as slow per core as the machine measured
+  # measured at the paper's sizes by benchmarks/engine_speed.py at commit 1ce8f8f on a quiet 2-core
+  # AMD EPYC (leidenfrost: the slower of the two cases, Fig. 7 at N = 7500; Fig. 5 at N = 10000 ran
+  # at 1.38e6; the sweeps at N = 3000 from their first, middle and last F)
   scene_collisions_per_cpu_second:
-    eos: 7.0e+5
-    cooling: 7.8e+5
-    conduction: 7.7e+5
-    leidenfrost: 2.1e+5
-    helfand: 5.7e+5
-    leidenfrost_sweep: 2.1e+5
+    eos: 1.23e+6
+    cooling: 1.29e+6
+    conduction: 1.07e+6
+    leidenfrost: 8.9e+5
+    helfand: 1.48e+6
+    leidenfrost_sweep: 1.0e+6
+  # kappa's law at N = 40000 (nu = 0.870, one run measured to 2%: rel. error 1.7% after 11190
+  # collisions per particle): the walls' fluxes are noisier relative to the flux in a taller box, so
+  # the default box's law would price these runs 5x too cheap
+  precision_laws:
+    conduction: {A: 33525.0, alpha: 0.723}
+  detected_equilibration:
+    conduction: 0.23          # the same run: stationary after 4501 of its 20000 collisions per particle
 
 md:
   checkpoint_every: 600
@@ -45,11 +51,13 @@ eos:                        # Fig. 1: Z to 1e-4 resolves the 0.01% agreement wit
        "0.875", "0.880", "0.885", "0.890", "0.893", "0.896", "0.898", "0.900", "0.902", "0.903",
        "0.904", "0.905"]
   # ECMC at the paper's N (10000), in the boxes of four of the sweep's points; ~5x the default's cost per sweep
+  # ECMC at the paper's N (10000) where the published references disagree (the melting region and just
+  # above); at higher density the virial agrees with them to 0.01% and ECMC costs most there (Z is large)
   ecmc:
-    nu: ["0.720", "0.760", "0.800", "0.885"]
+    nu: ["0.720", "0.760", "0.800"]
     sweeps: 50
     seeds: [1, 2]
-    by_nu: {"0.700": null, "0.710": null, "0.720": {sweeps: 150, equilibrate: 100}, "0.885": {sweeps: 20, equilibrate: 10}}
+    by_nu: {"0.700": null, "0.710": null, "0.720": {sweeps: 150, equilibrate: 100}}
 
 cooling:                    # Fig. 2: I to 1e-3 resolves Eq. 4's 0.3% agreement with the MD
   N: 10000
@@ -65,9 +73,8 @@ conduction:                 # Figs. 3-4: kappa to 2% per point (Eq. 5's deviatio
   equilibrate: 20000          # the cap; equilibration: detect (inherited) ends it when the fluxes settle
   target_error: 0.02
   min_collisions: 2000
-  max_collisions: 40000
-  nu: ["0.750", "0.780", "0.800", "0.820", "0.840", "0.850", "0.860", "0.870", "0.880", "0.890",
-       "0.895", "0.898", "0.900", "0.902", "0.904"]
+  max_collisions: 30000       # a point that needs more stops here and reports the precision it reached
+  nu: ["0.750", "0.800", "0.820", "0.840", "0.860", "0.870", "0.880", "0.890", "0.898", "0.904"]
   # the paper's quoted g (the rule gives 0.114, 0.52, 6.71 at these nu)
   g: {"0.750": "0.115", "0.870": "0.5", "0.904": "6.88"}
   lengths_by_N: null          # the default's shorter lengths for N = 40000 would override the above
@@ -83,9 +90,10 @@ helfand:                    # equilibrium kappa (Einstein-Helfand moment), perio
   seeds: [1, 2, 3, 4]
   nu: ["0.750", "0.800", "0.850", "0.870", "0.890", "0.900"]
 
-leidenfrost:
-  equilibrate: 30000          # the feedback's T_b error falls as 1/sqrt(equilibration)
-  collisions: 100000
+leidenfrost:                  # Figs. 5-7: F to 1% (the feedback, F_tol) with detected equilibration
+  equilibrate: 30000          # the cap; the feedback's error of F falls as 1/sqrt(equilibration)
+  equilibration: detect
+  collisions: 40000           # T_b to ~0.5% at the paper's N (0.7% at N = 3000 after 45000 in the default)
   cases:
     fig5: {N: 10000}
     fig7: {N: 7500}
@@ -97,10 +105,10 @@ leidenfrost:
       equilibrate: 15000
       collisions: 20000
       samples: 1000
-    R:
+    R:                        # not a figure of the paper: set values (e.g. ["100", "200", "360", "500"]) to run it
       F: "0.1414"
       N: 3000
-      values: ["100", "150", "200", "250", "300", "360", "500"]
+      values: []
       equilibrate: 15000
       collisions: 20000
       samples: 1000

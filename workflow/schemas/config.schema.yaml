@@ -150,6 +150,16 @@ properties:
           cooling: {$ref: "#/$defs/cost_law"}
           conduction: {$ref: "#/$defs/cost_law"}
           helfand: {$ref: "#/$defs/cost_law"}
+      detected_equilibration:
+        description: "the share of its cap a detected equilibration used in a measured run, per scene (the run's equilibration_collisions_per_particle over its cap): prices detect-mode runs in estimate_budget.py; a scheduler's request keeps the whole cap"
+        type: object
+        additionalProperties: false
+        properties:
+          eos: {type: number, exclusiveMinimum: 0, maximum: 1}
+          cooling: {type: number, exclusiveMinimum: 0, maximum: 1}
+          conduction: {type: number, exclusiveMinimum: 0, maximum: 1}
+          leidenfrost: {type: number, exclusiveMinimum: 0, maximum: 1}
+          helfand: {type: number, exclusiveMinimum: 0, maximum: 1}
       ecmc_lifts_per_cpu_second:
         description: speed of the event-chain Monte Carlo runs (eos.ecmc) for estimate_budget.py (measured 3.5e6-3.9e6 at N = 2016)
         type: number

@@ -514,14 +514,24 @@ def all_run_options(config):
             yield where, SCENE_OF.get(scene, scene), cli_options(config, scene, wc, r=r)
 
 
-def collisions(config, scene, wc):
+def collisions(config, scene, wc, cap=False):
     """Total collisions of a run (equilibration + measurement; a target run's measurement from its
-    scene's cost law, ``expected_collisions``)."""
+    scene's cost law, ``expected_collisions``; a detected equilibration the measured share of its cap,
+    ``equilibration_fraction``, or with ``cap`` the whole cap: a scheduler's request)."""
     c = scene_section(config, scene, wc)
     eq, coll, target = lengths_of(config, scene, c, wc)
     if target is not None:
         coll = expected_collisions(config, scene, c, wc["N"], target)
+    if c.get("equilibration", "fixed") == "detect" and not cap:
+        eq = float(eq) * equilibration_fraction(config, scene)
     return int(wc["N"]) * (float(eq) + float(coll))
+
+
+def equilibration_fraction(config, scene):
+    """The share of its cap a detected equilibration is expected to use (``budget.detected_equilibration``,
+    measured), 1 for a scene without a measurement."""
+    measured = config["budget"].get("detected_equilibration") or {}
+    return float(measured.get(SCENE_OF.get(scene, scene), 1.0))
 
 
 def scene_rate(config, scene, measured=None):
@@ -546,7 +556,7 @@ def runtime_minutes(config, scene, wc):
     """Scheduler runtime request for a run: estimated CPU time times the safety factor, plus 5 min
     for start-up (numba compilation on a cold cache)."""
     b = config["budget"]
-    cpu = collisions(config, scene, wc) / scene_rate(config, scene)
+    cpu = collisions(config, scene, wc, cap=True) / scene_rate(config, scene)
     return int(math.ceil(cpu * float(b["runtime_safety_factor"]) / 60.0)) + 5
 
 
