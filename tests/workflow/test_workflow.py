@@ -323,8 +323,11 @@ def test_tiny_fits_and_tables(tiny_run):
     assert np.isfinite(mc[["Z_ecmc", "Z_ecmc_err", "Z_md", "Z_md_canonical", "pull", "dev_ahy"]]).all().all()
     assert mc["Z_ecmc_err"].iloc[0] > 0 and mc["cpu_seconds"].iloc[0] > 0
     evt = pd.read_csv(res / "tables" / "error_vs_time.csv")
-    assert set(evt.loc[evt["kind"] == "MD", "scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
+    md = evt[evt["kind"] == "MD"]
+    assert set(md["scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
     assert (evt["kind"] == "solver").any()
+    # what precision costs: a fitted law per quantity, and the seeds checked along the curve
+    assert np.isfinite(md["alpha"]).any() and (md["replica_lengths"] >= 2).any()
 
 
 @pytest.mark.slow
@@ -379,6 +382,8 @@ def test_tiny_leidenfrost_feedback_override_sweep_and_oscillation(tiny_run):
 def test_tiny_report_pages_give_the_run_cost_and_the_paper_estimate(tiny_run):
     report = tiny_run / "results" / "report"
     cost = (report / "run_cost.md").read_text()
+    comparison = (report / "paper_comparison.md").read_text()
+    assert "### Fig. 1" in comparison and "Eq. 5" in comparison and "fig7" in comparison
     rows = {line.split("|")[1].strip(): line for line in cost.splitlines() if line.startswith("| ")}
     assert {"run_eos", "run_leidenfrost", "plot_fig1", "all"} <= set(rows), cost
     assert float(rows["run_eos"].split("|")[6]) > 0  # its rate, M collisions per engine CPU second
@@ -418,14 +423,15 @@ def test_sweep_extension_reruns_only_the_new_point(tiny_run):
     assert {r: n for r, n in jobs.items() if r.startswith(("run_", "solve_"))} == {"run_eos": 1}, jobs
     assert "nu0.820_N200_s1.nc" in res.stdout
     # the Monte Carlo table sets the eos dataset beside its own runs: it is redone, its runs are not
-    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "report_cost", "all"}, jobs
+    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "report_cost",
+                         "paper_comparison", "all"}, jobs
 
 
 @pytest.mark.slow
 def test_plot_option_change_reruns_only_the_plot(tiny_run):
     cfg = write_config(tiny_run / "plotopt.yaml", **{"plots.fig7": {"logT": False, "inset": True}})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
-    assert job_counts(res.stdout) == {"plot_fig7": 1, "report_cost": 1, "all": 1}, res.stdout
+    assert job_counts(res.stdout) == {"plot_fig7": 1, "report_cost": 1, "paper_comparison": 1, "all": 1}, res.stdout
     cfg = write_config(tiny_run / "fitopt.yaml", **{"kappa_fit.window": 0.35})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
     jobs = job_counts(res.stdout)

@@ -188,7 +188,7 @@ def main(argv=None) -> int:
             wcs = sweep.runs(config, scene)
             if not wcs:
                 continue
-            minutes = max((sweep.collisions(config, scene, wc) / rates[scene] + overhead[scene]) / 60.0 for wc in wcs)
+            minutes = max((sweep.collisions(config, scene, wc, cap=True) / rates[scene] + overhead[scene]) / 60.0 for wc in wcs)
             line = f"{args.configfile}: {scene}: {len(wcs)} runs, predicted <= {minutes:.1f} min each"
             if minutes < args.target_minutes / 2:
                 k = int(min(args.max_components, max(2, args.target_minutes // max(minutes, 1e-3)), len(wcs)))

@@ -72,8 +72,29 @@ rule engine_speed:
         "{params.python} {params.script} --out {output.markdown} > {log} 2>&1"
 
 
+# this run's figures against the paper's statements: every point against Eqs. 1-2, 4, 5, the Leidenfrost
+# runs against the paper's (R, F, f) and the hydrodynamic solution
+rule paper_comparison:
+    input:
+        tables=[out(f"tables/{name}.csv") for name in ("eos", "cooling", "conduction", "leidenfrost")],
+        cost=out("report/run_cost.md"),
+    output:
+        out("report/paper_comparison.md"),
+    log:
+        logfile("paper_comparison", "paper_comparison"),
+    benchmark:
+        benchfile("paper_comparison", "paper_comparison")
+    params:
+        results=OUT,
+    threads: 1
+    resources:
+        **SMALL_JOB,
+    script:
+        "../../scripts/paper_comparison.py"
+
+
 # measured where the MD jobs run (a cluster node under an executor plugin)
 COMPUTE_RULES.add("engine_speed")
 
 #: the report pages `all` writes (engine_speed and validation have their own targets)
-REPORTS = [out("report/run_cost.md"), out("report/paper_estimate.md")]
+REPORTS = [out("report/run_cost.md"), out("report/paper_estimate.md"), out("report/paper_comparison.md")]
