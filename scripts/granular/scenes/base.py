@@ -204,6 +204,17 @@ def check_lattice_size(scene):
         + ("; " + " or ".join(hints) if hints else ""))
 
 
+def virial_probe(system):
+    """The stationarity probe of an elastic periodic box with moments (eos, helfand): time, virial, T."""
+    wxx, wyy = system.virial()
+    return dict(t=float(system.time), W=0.5 * float(wxx + wyy), T=float(system.temperature()))
+
+
+def virial_chunk_Z(before, after, N):
+    """Z of an equilibration chunk from the virial's increment, 1 + dW / (N T dt) (``virial_probe``s)."""
+    return {"Z": 1.0 + (after["W"] - before["W"]) / ((after["t"] - before["t"]) * N * after["T"])}
+
+
 class Scene:
     """Base class. Subclasses set ``name``, ``defaults`` and implement the hooks."""
     name = ""

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import square_in_box, thermal_velocities, triangular
-from .base import Scene, check_area_fraction, check_positive, ParameterError
+from .base import ParameterError, Scene, check_area_fraction, check_positive, virial_chunk_Z, virial_probe
 from ..estimators import measures
 from ..estimators.blocks import blocking_analysis, plateau_test, rate_error, rate_per_block
 from .variables import add_scalar
@@ -185,13 +185,10 @@ class EquationOfState(Scene):
         return r["Z"], r["Z_err"]
 
     def stationarity_probe(self, system):
-        wxx, wyy = system.virial()
-        return dict(t=float(system.time), W=0.5 * float(wxx + wyy), T=float(system.temperature()))
+        return virial_probe(system)
 
     def stationarity_values(self, before, after):
-        """Z of the chunk from the virial's increment: 1 + dW / (N T dt)."""
-        N = self.lattice.N
-        return {"Z": 1.0 + (after["W"] - before["W"]) / ((after["t"] - before["t"]) * N * after["T"])}
+        return virial_chunk_Z(before, after, self.lattice.N)
 
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), impulse_left=np.zeros(n + 1), impulse_right=np.zeros(n + 1),

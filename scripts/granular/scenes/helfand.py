@@ -15,7 +15,7 @@ import numpy as np
 from ..estimators import helfand as H
 from ..engine import HardDiskSystem
 from ..engine.initial import thermal_velocities
-from .base import ParameterError, Scene, check_area_fraction, check_positive
+from .base import ParameterError, Scene, check_area_fraction, check_positive, virial_chunk_Z, virial_probe
 
 T_UNIT = "m d^2 / tau^2"
 K_UNIT = "1"  # kappa / sqrt(T): d = m = k_B = 1, the paper's kappa(nu) in units of T^1/2 / d
@@ -68,13 +68,10 @@ class EquilibriumConduction(Scene):
         return a["kappa_total"], a["kappa_total_err"]
 
     def stationarity_probe(self, system):
-        wxx, wyy = system.virial()
-        return dict(t=float(system.time), W=0.5 * float(wxx + wyy), T=float(system.temperature()))
+        return virial_probe(system)
 
     def stationarity_values(self, before, after):
-        """Z of the chunk from the virial's increment (the equilibrium state's pressure)."""
-        N = self.lattice.N
-        return {"Z": 1.0 + (after["W"] - before["W"]) / ((after["t"] - before["t"]) * N * after["T"])}
+        return virial_chunk_Z(before, after, self.lattice.N)
 
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), temperature=np.zeros(n + 1), kinetic=np.zeros((n + 1, 2)),
