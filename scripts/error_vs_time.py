@@ -79,9 +79,12 @@ def main(argv=None):
     targets = targets_of(args.target)
     rows, overhead = [], {}
     for scene in SCENES:
-        for path in getattr(args, scene):
-            ds = open_any(path)
-            rows += error_time.run_curves(scene, ds, args.fractions, point_label(scene, ds), path)
+        runs = [(path, open_any(path)) for path in getattr(args, scene)]
+        # the seeds share prefix lengths: fractions of the shortest run (runs stopped at a target differ)
+        lengths = [error_time.prefix_estimator(scene, ds)[0] for _, ds in runs]
+        for (path, ds) in runs:
+            rows += error_time.run_curves(scene, ds, args.fractions, point_label(scene, ds), path,
+                                          n_ref=min(lengths))
             overhead.setdefault(scene, []).append(overhead_seconds(scene, ds))
     md = pd.DataFrame(rows)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)) or ".", exist_ok=True)

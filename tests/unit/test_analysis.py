@@ -528,7 +528,7 @@ def test_engine_benchmark_times_every_run_kind_of_the_paper_config():
                                                                             collisions=1e6))
     assert {s["run_kind"] for s in plan} == set(sweep.SWEEP_SCENES)
     assert [s["label"] for s in plan if s["run_kind"] == "leidenfrost_sweep"] == [
-        f"leidenfrost sweep {v}" for v in ("F=0.06", "F=0.2", "F=0.8", "R=100", "R=250", "R=500")]
+        f"leidenfrost sweep {v}" for v in ("F=0.06", "F=0.2", "F=0.8")]  # the paper config runs no R sweep
     point = next(s for s in plan if s["label"] == "leidenfrost sweep F=0.8")
     assert point["scene"] == "leidenfrost"
     assert (point["params"]["F"], point["params"]["R"], point["params"]["N"]) == (0.8, 360.0, 3000)

@@ -127,9 +127,14 @@ def measured_cpu_seconds(scene, ds):
     return measurement_cpu_seconds(ds)
 
 
-def run_curves(scene, ds, fractions, point="", path=""):
+def run_curves(scene, ds, fractions, point="", path="", n_ref=None):
     """Rows (one per quantity and prefix) of one run: scene, point, seed, quantity, headline (bool),
-    fraction, samples, cpu_seconds (of the prefix's measurement), value, stderr, rel_err, file."""
+    fraction, samples, cpu_seconds (of the prefix's measurement), collisions, value, stderr, rel_err,
+    file, and for T_b and F the feedback's relative error and the total standard error.
+
+    The prefixes are ``fractions`` of ``n_ref`` samples (default: the run's own length), so that
+    seeds of different lengths (runs stopped at a target error) share prefix lengths, plus the run's
+    whole measurement, so that the curve ends at the run's own error."""
     n, est = prefix_estimator(scene, ds)
     cpu = measured_cpu_seconds(scene, ds)
     coll = float(ds.attrs.get("collisions_measured", np.nan))
@@ -138,7 +143,8 @@ def run_curves(scene, ds, fractions, point="", path=""):
     # cannot reduce (the curves are the measurement's part; the floor is drawn beside them)
     floor = float(ds["feedback_relative_error"]) if "feedback_relative_error" in ds else np.nan
     rows = []
-    for k in precision.prefix_sizes(n, fractions, min_units(scene, ds)):
+    sizes = precision.prefix_sizes(min(n, n_ref or n), fractions, min_units(scene, ds))
+    for k in sorted(set(sizes) | {n}):
         try:
             vals = est(k)
         except ValueError:
@@ -149,28 +155,33 @@ def run_curves(scene, ds, fractions, point="", path=""):
                              collisions=coll * k / n,
                              value=float(v), stderr=float(e),
                              rel_err=abs(e / v) if v and np.isfinite(v) else np.nan, file=path,
-                             feedback_rel_err=floor if q in ("T_b", "F") else np.nan))
+                             feedback_rel_err=floor if q in ("T_b", "F") else np.nan,
+                             stderr_total=float(np.hypot(e, abs(v) * floor)) if q in ("T_b", "F") and np.isfinite(floor)
+                             else float(e)))
     return rows
 
 
 def replica_points(rows, level=0.95):
-    """At each prefix length reached by every seed: the seeds' scatter against their mean claimed
-    error. Returns rows scene, point, quantity, fraction, n, cpu_seconds (one seed's), mean,
-    scatter, claimed, ratio, lo, hi, inside (the ratio within its chi-squared interval),
-    rel_err_replicas (scatter / |mean|, one run's true relative error) and rel_err_claimed."""
+    """At each prefix length (in samples) reached by at least two seeds: the seeds' scatter against
+    their mean claimed error (the total one where a run's error has a part the measurement cannot
+    reduce: a Leidenfrost run's T_b and F carry the wall feedback's). Returns rows scene, point,
+    quantity, samples, fraction, n, cpu_seconds (the seeds' mean), mean, scatter, claimed, ratio, lo,
+    hi, inside (the ratio within its chi-squared interval), rel_err_replicas (scatter / |mean|, one
+    run's true relative error) and rel_err_claimed."""
     import pandas as pd
 
     df = pd.DataFrame(rows)
     out = []
     if df.empty:
         return pd.DataFrame(out)
-    df["fr"] = df["fraction"].round(6)
-    for (scene, point, q, fr), grp in df.groupby(["scene", "point", "quantity", "fr"], sort=True):
+    claimed = df["stderr_total"] if "stderr_total" in df else df["stderr"]
+    df = df.assign(claimed_err=claimed.fillna(df["stderr"]))
+    for (scene, point, q, k), grp in df.groupby(["scene", "point", "quantity", "samples"], sort=True):
         if grp["seed"].nunique() < 2:
             continue
-        s = scatter_summary(grp["value"].values, grp["stderr"].values)
+        s = scatter_summary(grp["value"].values, grp["claimed_err"].values)
         lo, hi = chi2_ratio_interval(s["n"], level)
-        out.append(dict(scene=scene, point=point, quantity=q, fraction=float(fr), n=s["n"],
+        out.append(dict(scene=scene, point=point, quantity=q, samples=int(k), fraction=float(grp["fraction"].mean()), n=s["n"],
                         cpu_seconds=float(grp["cpu_seconds"].mean()), mean=s["mean"], scatter=s["scatter"],
                         claimed=s["claimed"], ratio=s["ratio"], lo=lo, hi=hi,
                         inside=bool(np.isfinite(s["ratio"]) and lo <= s["ratio"] <= hi),

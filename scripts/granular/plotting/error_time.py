@@ -34,7 +34,7 @@ def _panel(ax, scene, md, replicas, laws):
         last = rows[rows["seed"] == main_seed].sort_values("cpu_seconds").iloc[-1]
         ax.plot([last["cpu_seconds"]], [last["rel_err"]], "s", color=colour, ms=4)
         rep = replicas[(replicas["scene"] == scene) & (replicas["quantity"] == q)] if len(replicas) else replicas
-        if len(rep):
+        if len(rep) and (q == qs[0] or len(qs) <= 3):  # a crowded panel shows the headline's seeds only
             true = rep["rel_err_replicas"].values
             # the seeds' scatter s estimates sigma within [s / hi, s / lo] (95%)
             lo, hi = true / rep["hi"].values, true / rep["lo"].values
