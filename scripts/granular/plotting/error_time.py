@@ -13,8 +13,10 @@ _TITLES = {"eos": "eos (virial)", "cooling": "cooling (Haff)", "conduction": r"c
 _LABELS = {"Z": "$Z$", "I_haff": r"$I$ (Haff)", "t0": "$t_0$", "I_direct": r"$I$ (direct)", "kappa": r"$\kappa$",
            "kappa_bottom": r"$\kappa$ bottom", "kappa_top": r"$\kappa$ top", "T_b": "$T_b$, $F$", "F": "$F$",
            "com_mean": "c.o.m.", "nu_peak": r"$\nu_{peak}$", "y_top": "cluster top"}
-#: quantities whose relative error equals another's (F = g H / T_b) or nearly (t0 and I_haff from one slope)
-_SAME_AS = {"F": "T_b", "t0": "I_haff"}
+#: quantities whose relative error equals another's (F = g H / T_b), or nearly (t0 and I_haff from one
+#: slope; in a homogeneous box the dissipated energy is the kinetic energy lost, so the direct I follows
+#: Haff's to a few parts in 1e6): the table keeps every one, the figure one of each
+_SAME_AS = {"F": "T_b", "t0": "I_haff", "I_direct": "I_haff"}
 _COLOURS = ("k", "tab:blue", "tab:orange", "tab:green", "tab:purple")
 
 
@@ -57,8 +59,11 @@ def _panel(ax, scene, md, replicas, laws):
     if scene == "leidenfrost" and "T_b" in qs:
         fb = sub[(sub["quantity"] == "T_b")]
         if "feedback_rel_err" in fb and np.isfinite(fb["feedback_rel_err"]).any():
-            ax.axhline(float(np.nanmean(fb["feedback_rel_err"])), color="0.5", ls="--", lw=0.8,
-                       label="feedback's floor on $T_b$, $F$")
+            floor = float(np.nanmean(fb["feedback_rel_err"]))
+            ax.axhline(floor, color="0.5", ls="--", lw=0.8, label="feedback's floor on $T_b$, $F$")
+            main = fb[fb["seed"] == fb["seed"].min()].sort_values("cpu_seconds")
+            ax.loglog(main["cpu_seconds"], np.hypot(main["rel_err"], floor), "-", color="0.5", lw=1.0,
+                      label="$T_b$, $F$: with the feedback's")
     point = str(sub["point"].iloc[0]) if len(sub) else ""
     ax.set_title(f"{_TITLES.get(scene, scene)}\n{point}", fontsize=8)
     ax.set_xlabel("CPU time of the measurement [s]", fontsize=8)
