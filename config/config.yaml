@@ -126,9 +126,10 @@ helfand:                    # Fig. 4, second method: equilibrium kappa from the 
   seeds: [1, 2, 3]
   nu: ["0.750", "0.800", "0.850", "0.870", "0.890"]
 
-kappa_fit:                  # analysis only: changing it reruns fits and figures, never MD
-  window: 0.25              # width of the T^1.5 fit region next to each wall, fraction of H
-  skip: 2.0                 # diameters next to each wall left out of the fit
+# analysis only: changing it reruns fits and figures, never MD. `window`: width of the T^1.5 fit
+# region next to each wall, fraction of H; `skip`: diameters next to each wall left out of the fit.
+# Unset, both are the estimator's (FIT_WINDOW, FIT_SKIP in scripts/granular/estimators/wallfit.py).
+kappa_fit: {}
 
 leidenfrost:                # Figs. 5-7: thermal wall below, elastic lid, gravity
   equilibrate: 15000        # collisions per particle; the wall-temperature feedback samples it

@@ -25,12 +25,14 @@ from granular.workflow import entry
 
 
 def parser():
+    from granular import ecmc
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < nu_c")
     p.add_argument("--N", type=int, default=2000, help="about this many disks (rounded to a whole lattice)")
-    p.add_argument("--sweeps", type=float, default=100.0, help="measured sweeps (N chains each)")
-    p.add_argument("--equilibrate", type=int, default=50, help="sweeps discarded first")
-    p.add_argument("--blocks", type=int, default=20, help="blocks of the measurement (their scatter is the error)")
+    p.add_argument("--sweeps", type=float, default=float(ecmc.SWEEPS), help="measured sweeps (N chains each)")
+    p.add_argument("--equilibrate", type=int, default=ecmc.EQUILIBRATE, help="sweeps discarded first")
+    p.add_argument("--blocks", type=int, default=ecmc.BLOCKS, help="blocks of the measurement (their scatter is the error)")
     p.add_argument("--ell", type=float, default=None, help="chain displacement in diameters (default sqrt(N)/4)")
     p.add_argument("--aspect", type=float, default=1.0, help="box height over width (the eos scene's aspect)")
     p.add_argument("--seed", type=int, default=1)

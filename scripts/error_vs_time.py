@@ -25,14 +25,15 @@ from granular.io import write_csv_atomic
 from granular.workflow import entry
 
 SCENES = ("eos", "cooling", "conduction", "helfand", "leidenfrost", "ecmc")
-FRACTIONS = (0.05, 0.08, 0.12, 0.2, 0.3, 0.5, 0.7, 1.0)
 
 
 def parser():
+    from granular.estimators.precision import PREFIX_FRACTIONS
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     for s in SCENES:
         p.add_argument(f"--{s}", nargs="*", default=[], help=f"{s} runs of one point (independent seeds)")
-    p.add_argument("--fractions", type=float, nargs="+", default=list(FRACTIONS))
+    p.add_argument("--fractions", type=float, nargs="+", default=list(PREFIX_FRACTIONS))
     p.add_argument("--target", nargs="*", default=[], metavar="SCENE=REL_ERR",
                    help="a scene's own precision target, priced in the laws table")
     p.add_argument("--out", required=True, help="CSV of the prefix curves")

@@ -23,10 +23,12 @@ from granular.io import write_csv_atomic, write_text_atomic
 
 
 def parser():
+    from granular.estimators.wallfit import FIT_SKIP, FIT_WINDOW
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--dataset", required=True, help="collected conduction dataset")
-    p.add_argument("--window", type=float, default=0.25, help="fit window next to each wall, fraction of H")
-    p.add_argument("--skip", type=float, default=2.0, help="diameters next to each wall left out")
+    p.add_argument("--window", type=float, default=FIT_WINDOW, help="fit window next to each wall, fraction of H")
+    p.add_argument("--skip", type=float, default=FIT_SKIP, help="diameters next to each wall left out")
     p.add_argument("--walls", required=True, help="output: per-run wall fits (netCDF)")
     p.add_argument("--fit", required=True, help="output: per-point Eq. (5) comparison and fit (netCDF)")
     p.add_argument("--table", required=True, help="output: CSV of the fit per point")

@@ -22,11 +22,13 @@ COLUMNS = ["case", "N", "seed", "H", "L", "periods_measured",
 
 
 def parser():
+    from granular.analysis.oscillation import SEGMENTS
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", nargs="+", required=True, help="Leidenfrost run files")
     p.add_argument("--hydro", nargs="*", default=[], help="hydrodynamic solution per run (same order)")
     p.add_argument("--cases", nargs="*", default=[], help="case label per run")
-    p.add_argument("--segments", type=int, default=6, help="segments of the centre-of-mass series (>= 2)")
+    p.add_argument("--segments", type=int, default=SEGMENTS, help="segments of the centre-of-mass series (>= 2)")
     p.add_argument("--csv", required=True)
     p.add_argument("--html", required=True)
     return p

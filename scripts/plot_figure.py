@@ -30,6 +30,9 @@ FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "leidenfrost"
 
 
 def parser():
+    from granular.analysis.oscillation import SEGMENTS
+    from granular.estimators.wallfit import FIT_SKIP, FIT_WINDOW
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("figure", choices=FIGURES)
     p.add_argument("--out", nargs="+", required=True, help="output files (format from the extension)")
@@ -40,15 +43,15 @@ def parser():
     p.add_argument("--ecmc", help="fig1: tables/eos_ecmc.csv, the same box by event-chain Monte Carlo, drawn beside MD")
     p.add_argument("--helfand", help="fig4: collected equilibrium (Einstein-Helfand) runs, drawn beside the walls' kappa")
     p.add_argument("--nu", help="fig3: area fraction of the run to draw")
-    p.add_argument("--window", type=float, default=0.25, help="fig3: kappa fit window (fraction of H)")
-    p.add_argument("--skip", type=float, default=2.0, help="fig3: diameters next to each wall left out")
+    p.add_argument("--window", type=float, default=FIT_WINDOW, help="fig3: kappa fit window (fraction of H)")
+    p.add_argument("--skip", type=float, default=FIT_SKIP, help="fig3: diameters next to each wall left out")
     p.add_argument("--runs", nargs="*", default=[])
     p.add_argument("--hydro", nargs="*", default=[])
     p.add_argument("--case", default="")
     p.add_argument("--label", help="leidenfrost: the paper's figure this case is, e.g. 'Fig. 5' (default: none; "
                                    "fig5, fig7: theirs)")
     p.add_argument("--cases", nargs="*", default=[], help="oscillation: case label per run")
-    p.add_argument("--segments", type=int, default=6, help="oscillation: segments of the centre-of-mass series")
+    p.add_argument("--segments", type=int, default=SEGMENTS, help="oscillation: segments of the centre-of-mass series")
     p.add_argument("--targets", default="{}", help="leidenfrost: JSON of the case's requested R, F, f")
     p.add_argument("--md-csv", help="error_vs_time: the prefix curves of scripts/error_vs_time.py")
     p.add_argument("--replicas-csv", help="error_vs_time: the replica checks along the curves")
@@ -67,7 +70,9 @@ def _load(path, what):
 def main(argv=None):
     args = parser().parse_args(argv)
     opts = json.loads(args.options)
-    dpi = int(opts.get("dpi", 150))
+    from granular.plotting import style
+
+    dpi = int(opts.get("dpi", style.DPI))
     fig = args.figure
     if fig == "fig1":
         from granular import closures

@@ -389,7 +389,7 @@ def conduction_section(rep, main_paths, size_paths, restitution_paths, fit_windo
            f"kappa at each wall for other windows (fraction of H) and skips (d), as the ratio to the "
            f"default ({window:g}, {skip:g}); mean, min and max over the {len(k0)} runs "
            f"(per run: `{rep.tables}/kappa_fit_windows.csv`).\n", markdown_table(summ), ""]
-    prof = pd.concat([V.local_kappa_profile(d, width=LOCAL_PROFILE_WIDTH, points=LOCAL_PROFILE_POINTS)
+    prof = pd.concat([V.local_kappa_profile(d, width=LOCAL_PROFILE_WIDTH, points=LOCAL_PROFILE_POINTS, skip=skip)
                       for d in cond_main + cond_size if float(d.attrs["r"]) == r0], ignore_index=True)
     rep.save(prof, "kappa_local_profile")
     pos = (prof.assign(position=prof.groupby(["nu", "N", "seed"]).cumcount())

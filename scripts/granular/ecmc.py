@@ -249,6 +249,13 @@ BYTES_PER_CELL = 8 * (1 + CELL_CAPACITY)
 MIN_LIFTS_PER_BLOCK = 100
 
 
+#: a run's defaults (``scripts/ecmc_pressure.py``, the config's ``eos.ecmc``): measured sweeps (a sweep
+#: is N chains), sweeps discarded first, and the blocks whose means' scatter is Z's error
+SWEEPS = 100
+EQUILIBRATE = 50
+BLOCKS = 20
+
+
 def default_ell(N):
     """The default chain displacement, sqrt(N)/4 diameters (at least 1)."""
     return max(1.0, 0.25 * np.sqrt(N))
@@ -280,7 +287,7 @@ def expected_lifts_per_block(nu, N, sweeps, blocks, ell):
     return chains_per_block(N, sweeps, blocks) * float(ell) * (float(Z(float(nu))) - 1.0)
 
 
-def pressure(nu, N, sweeps, equilibrate, blocks=20, ell=None, seed=1, aspect=1.0, progress=None):
+def pressure(nu, N, sweeps=SWEEPS, equilibrate=EQUILIBRATE, blocks=BLOCKS, ell=None, seed=1, aspect=1.0, progress=None):
     """Z = beta P / rho of N hard disks at area fraction nu by event-chain Monte Carlo.
 
     The box is the one the EDMD equation-of-state scene builds (a periodic box around a strain-free

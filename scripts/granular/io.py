@@ -113,7 +113,7 @@ def write_csv_atomic(df, path, float_format="%.6g"):
         df.to_csv(tmp, index=False, float_format=float_format)
 
 
-def write_figure_atomic(fig, path, dpi=150):
+def write_figure_atomic(fig, path, dpi):
     """Save a matplotlib figure to ``path`` atomically, the format from the extension."""
     with atomic_output(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=os.path.splitext(path)[1].lstrip("."))

@@ -40,6 +40,10 @@ def test_chi2_interval_of_the_ratio():
     assert lo2 > lo and hi2 < hi  # more replicas, narrower
 
 
+#: the band a replica ratio is held to (the validation report's thresholds are its own; any band does here)
+BAND = dict(band=(0.7, 1.4), band_min_n=8)
+
+
 def _replicas(n, true_err, claimed_err, seed=0):
     v = 10 + np.random.default_rng(seed).normal(scale=true_err, size=n)
     return pd.DataFrame({"seed": range(n), "Z": v, "Z_err": np.full(n, claimed_err),
@@ -47,11 +51,11 @@ def _replicas(n, true_err, claimed_err, seed=0):
 
 
 def test_replica_check_accepts_right_errors_and_rejects_inflated_ones():
-    ok = V.replica_check("eos", _replicas(400, 0.01, 0.01)).iloc[0]
+    ok = V.replica_check("eos", _replicas(400, 0.01, 0.01), **BAND).iloc[0]
     assert ok["consistent"] and ok["met"] and ok["ratio"] == pytest.approx(1, abs=0.1)
-    bad = V.replica_check("eos", _replicas(8, 0.01, 0.25)).iloc[0]  # claimed 25x too large
+    bad = V.replica_check("eos", _replicas(8, 0.01, 0.25), **BAND).iloc[0]  # claimed 25x too large
     assert not bad["consistent"] and not bad["met"] and bad["ratio"] < 0.2
-    small = V.replica_check("eos", _replicas(8, 0.01, 0.0025)).iloc[0]  # claimed 4x too small
+    small = V.replica_check("eos", _replicas(8, 0.01, 0.0025), **BAND).iloc[0]  # claimed 4x too small
     assert not small["met"] and small["ratio"] > 2
 
 
@@ -148,7 +152,7 @@ def test_leidenfrost_replicas_at_different_wall_temperatures_are_compared_at_the
     runs, hydros = _leidenfrost_replicas(400, com_noise=0.5)
     v = V.replica_values("leidenfrost", runs, hydros=hydros)
     assert v["dcom_dF_hydro"].iloc[0] == pytest.approx(-500.0, rel=1e-3)  # the hydrodynamic slope
-    chk = V.replica_check("leidenfrost", v).set_index("quantity")
+    chk = V.replica_check("leidenfrost", v, **BAND).set_index("quantity")
     # the raw centre of mass scatters with the wall temperature, far beyond its claimed error ...
     assert chk.loc["com_mean", "ratio"] > 1.5
     # ... referred to the mean wall temperature it scatters as claimed

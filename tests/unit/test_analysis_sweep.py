@@ -9,12 +9,17 @@ from granular.workflow import configs, sweep
 
 
 @pytest.mark.parametrize("name", ["tiny", "config", "paper"])
-def test_loaded_config_has_the_same_defaults_as_the_snakefiles_validation(repo, shipped_config, name):
+def test_loaded_config_has_the_same_defaults_as_snakemakes_validation(repo, shipped_config, name, tmp_path):
+    """configs.with_defaults fills defaults by Snakemake's own rule (validate with set_default),
+    given the schema with the code's defaults put in."""
+    import yaml
     from snakemake.utils import validate
 
     raw = configs.load(str(repo / "config" / f"{name}.yaml"), defaults=False)
     by_snakemake = copy.deepcopy(raw)
-    validate(by_snakemake, configs.SCHEMA)  # what the Snakefile does
+    schema = tmp_path / "schema.yaml"
+    schema.write_text(yaml.safe_dump(configs.load_schema()))
+    validate(by_snakemake, str(schema))
     assert shipped_config(name) == by_snakemake
 
 

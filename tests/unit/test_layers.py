@@ -23,7 +23,7 @@ ALLOWED = {
     "hydro": BOTTOM,
     "analysis": BOTTOM | {"estimators", "hydro", "ecmc"},
     "plotting": BOTTOM | {"estimators", "analysis"},
-    "workflow": BOTTOM | {"estimators", "engine", "scenes", "ecmc", "hydro", "analysis"},
+    "workflow": BOTTOM | {"estimators", "engine", "scenes", "ecmc", "hydro", "analysis", "plotting"},
 }
 #: third-party packages a numpy-only part must not pull into an MD job or a solve
 HEAVY = {"xarray", "pandas", "matplotlib", "netCDF4", "snakemake"}

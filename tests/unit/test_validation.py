@@ -137,5 +137,5 @@ def test_replica_check_applies_the_band_only_from_enough_replicas(ratio, n, band
 def test_replica_check_needs_two_finite_replicas():
     vals = _replicas(1.0, 3)
     vals.loc[1:, "Z"] = np.nan
-    row = V.replica_check("eos", vals).iloc[0]
+    row = V.replica_check("eos", vals, band=(0.7, 1.4), band_min_n=2).iloc[0]
     assert row["n"] == 1 and not row["met"] and np.isnan(row["ratio"])

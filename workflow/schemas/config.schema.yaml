@@ -2,8 +2,10 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: granular-leidenfrost workflow configuration
 description: >
   Structure, types and defaults of config/*.yaml. Every object forbids unknown keys, so a
-  typo in a key stops the workflow naming the key. The defaults here are the only ones:
-  the Snakefile's validation and granular.analysis.configs.load fill them in. Sweep values are decimal
+  typo in a key stops the workflow naming the key. Each default is written once: here
+  (`default:`) when only the workflow uses it, else in the code, which `default_from:` names
+  (a scene's, an estimator's or a command's default); granular.workflow.configs.load and the
+  Snakefile's validation fill both in. Sweep values are decimal
   strings (stable file names); their physical ranges (nu < nu_c, 0 < r <= 1, ...)
   are checked after this schema by granular.analysis.config_check with messages
   naming the offending entry.
@@ -44,7 +46,7 @@ $defs:
   equilibration:
     description: "fixed: equilibrate for `equilibrate`; detect: until the scene's stationarity test passes, at most `equilibrate` (docs/precision.md)"
     enum: [fixed, detect]
-    default: fixed
+    default_from: granular.scenes.base.COMMON_DEFAULTS.equilibration
   seeds:
     type: array
     items: {type: integer, minimum: 0}
@@ -71,7 +73,7 @@ $defs:
     required: [point, n]
     properties:
       point: {$ref: "#/$defs/decimal"}
-      n: {type: integer, minimum: 2, description: "replicas (at least 8 for a verdict within 0.7-1.4)"}
+      n: {type: integer, minimum: 2, description: "replicas (enough for the report's band of scatter over claimed error: docs/validation.md)"}
   leidenfrost_sweep_common: &lf_sweep
     type: object
     additionalProperties: false
@@ -161,7 +163,7 @@ properties:
           leidenfrost: {type: number, exclusiveMinimum: 0, maximum: 1}
           helfand: {type: number, exclusiveMinimum: 0, maximum: 1}
       ecmc_lifts_per_cpu_second:
-        description: speed of the event-chain Monte Carlo runs (eos.ecmc) for estimate_budget.py (measured 3.5e6-3.9e6 at N = 2016)
+        description: speed of the event-chain Monte Carlo runs (eos.ecmc) for estimate_budget.py (measured 3.5e6-3.9e6 at N = 2016, nu = 0.75-0.885)
         type: number
         exclusiveMinimum: 0
         default: 3.5e+6
@@ -179,8 +181,8 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      blocks: {type: integer, minimum: 2, default: 20}
-      samples: {type: integer, minimum: 1, default: 10}
+      blocks: {type: integer, minimum: 2, default_from: granular.scenes.base.COMMON_DEFAULTS.blocks}
+      samples: {type: integer, minimum: 1, default_from: granular.scenes.base.COMMON_DEFAULTS.samples}
       checkpoint_every: {type: number, exclusiveMinimum: 0, default: 300}
       threads: {type: integer, minimum: 1, default: 1}
   eos:
@@ -189,15 +191,15 @@ properties:
     required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
-      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      aspect: {$ref: "#/$defs/decimal", default_from: granular.scenes.eos.EquationOfState.defaults.aspect}
       boundary:
         description: "periodic: Z from the collisional virial in a periodic box (Fig. 1); walls: from the momentum given to two elastic walls"
         enum: [periodic, walls]
-        default: periodic
+        default_from: granular.scenes.eos.EquationOfState.defaults.boundary
       start:
         description: "initial positions of the periodic runs: triangular (the strain-free crystal) or square (a square lattice in the same box, which melts at once: the state approached from the disordered side)"
         enum: [triangular, square]
-        default: triangular
+        default_from: granular.scenes.eos.EquationOfState.defaults.start
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
       target_error: {$ref: "#/$defs/target_error"}
@@ -225,10 +227,10 @@ properties:
         required: [nu]
         properties:
           nu: {$ref: "#/$defs/decimal_list"}
-          sweeps: {type: number, exclusiveMinimum: 0, default: 100, description: "measured sweeps per run"}
-          equilibrate: {type: integer, minimum: 0, default: 50, description: "sweeps discarded first"}
-          blocks: {type: integer, minimum: 2, default: 20}
-          seeds: {$ref: "#/$defs/seeds"}
+          sweeps: {type: number, exclusiveMinimum: 0, default_from: granular.ecmc.SWEEPS, description: "measured sweeps per run"}
+          equilibrate: {type: integer, minimum: 0, default_from: granular.ecmc.EQUILIBRATE, description: "sweeps discarded first"}
+          blocks: {type: integer, minimum: 2, default_from: granular.ecmc.BLOCKS}
+          seeds: {$ref: "#/$defs/seeds", default: [1]}
           by_nu:
             description: "per-point sweeps, equilibrate or seeds: {nu: {...}}, each nu written as in eos.ecmc.nu"
             type: object
@@ -247,8 +249,8 @@ properties:
     required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
-      r: {$ref: "#/$defs/decimal", default: "0.99999"}
-      T0: {$ref: "#/$defs/decimal", default: "1"}
+      r: {$ref: "#/$defs/decimal", default_from: granular.scenes.cooling.FreeCooling.defaults.r}
+      T0: {$ref: "#/$defs/decimal", default_from: granular.scenes.cooling.FreeCooling.defaults.T0}
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
       target_error: {$ref: "#/$defs/target_error"}
@@ -263,10 +265,10 @@ properties:
     required: [N, nu, seeds, fig3_nu]
     properties:
       N: {$ref: "#/$defs/count"}
-      r: {$ref: "#/$defs/decimal", default: "0.99999"}
-      T_hot: {$ref: "#/$defs/decimal", default: "3"}
-      T_cold: {$ref: "#/$defs/decimal", default: "1"}
-      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      r: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.r}
+      T_hot: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.T_hot}
+      T_cold: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.T_cold}
+      aspect: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.aspect}
       equilibrate: {type: number, minimum: 0, default: 2000}
       collisions: {$ref: "#/$defs/length"}
       target_error: {$ref: "#/$defs/target_error"}
@@ -301,7 +303,7 @@ properties:
     required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
-      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      aspect: {$ref: "#/$defs/decimal", default_from: granular.scenes.helfand.EquilibriumConduction.defaults.aspect}
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
       target_error: {$ref: "#/$defs/target_error"}
@@ -310,16 +312,16 @@ properties:
       equilibration: {$ref: "#/$defs/equilibration"}
       blocks: {type: integer, minimum: 2, description: "pieces of a run for its own (block) error; each must exceed lag_max"}
       samples: {type: integer, minimum: 1, description: "samples of G per block"}
-      lag_min: {type: number, exclusiveMinimum: 0, default: 10, description: "start of the lag window, collisions per particle"}
-      lag_max: {type: number, exclusiveMinimum: 0, default: 50, description: "end of the lag window, collisions per particle"}
+      lag_min: {type: number, exclusiveMinimum: 0, default_from: granular.scenes.helfand.EquilibriumConduction.defaults.lag_min, description: "start of the lag window, collisions per particle"}
+      lag_max: {type: number, exclusiveMinimum: 0, default_from: granular.scenes.helfand.EquilibriumConduction.defaults.lag_max, description: "end of the lag window, collisions per particle"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
   kappa_fit:
     type: object
     additionalProperties: false
     properties:
-      window: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.25}
-      skip: {type: number, minimum: 0, default: 2.0}
+      window: {type: number, exclusiveMinimum: 0, maximum: 0.5, default_from: granular.estimators.wallfit.FIT_WINDOW}
+      skip: {type: number, minimum: 0, default_from: granular.estimators.wallfit.FIT_SKIP}
   leidenfrost:
     type: object
     additionalProperties: false
@@ -331,11 +333,11 @@ properties:
       samples: {type: integer, minimum: 1, description: "samples per block (overrides md.samples): T_b is a few particles per sample"}
       bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
       bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
-      F_tol: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01,
+      F_tol: {type: number, exclusiveMinimum: 0, maximum: 0.5, default_from: granular.scenes.leidenfrost.Leidenfrost.defaults.F_tol,
               description: "the wall-temperature feedback's relative tolerance on F"}
       probe_samples: {type: integer, minimum: 20, description: "feedback samples of T_b per equilibration chunk"}
       snapshot_case: {type: string}
-      oscillation_segments: {type: integer, minimum: 2, default: 6,
+      oscillation_segments: {type: integer, minimum: 2, default_from: granular.analysis.oscillation.SEGMENTS,
                              description: "segments of the centre-of-mass series for its spectrum"}
       cases:
         type: object
@@ -373,7 +375,7 @@ properties:
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1}
         minItems: 3
-        default: [0.05, 0.08, 0.12, 0.2, 0.3, 0.5, 0.7, 1.0]
+        default_from: granular.estimators.precision.PREFIX_FRACTIONS
       replicas:
         description: independent seeds at each representative point (one number, or per scene); the helfand and ecmc points use their sweep's seeds
         default: 1
@@ -470,9 +472,9 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          dpi: {type: integer, minimum: 30, default: 150}
-          width: {type: number, exclusiveMinimum: 0, default: 6.0}
-          height: {type: number, exclusiveMinimum: 0, default: 4.5}
+          dpi: {type: integer, minimum: 30, default_from: granular.plotting.style.DPI}
+          width: {type: number, exclusiveMinimum: 0, default_from: granular.plotting.style.WIDTH}
+          height: {type: number, exclusiveMinimum: 0, default_from: granular.plotting.style.HEIGHT}
       fig1: {$ref: "#/$defs/plot_options"}
       fig2: {$ref: "#/$defs/plot_options"}
       fig3: {$ref: "#/$defs/plot_options"}

@@ -28,6 +28,10 @@ from scipy.special import digamma, erfc
 from ..estimators.blocks import block_mean
 from ..closures import NU_C
 
+#: the segments of a centre-of-mass series whose spectra are averaged (the config's
+#: ``leidenfrost.oscillation_segments``, ``--segments`` of the scripts that draw or tabulate it)
+SEGMENTS = 6
+
 
 # ----------------------------------------------------------------------------- spectrum
 def segment_periodograms(t, x, n_segments):
@@ -100,7 +104,7 @@ def fit_dho(f, S, n_avg, f_max_factor=10.0):
     return {"sigma2": float(s2), "f0": float(f0), "gamma": float(g)}
 
 
-def oscillation_summary(t, x, n_segments=6, v=None):
+def oscillation_summary(t, x, n_segments=SEGMENTS, v=None):
     """Frequency, damping and amplitude of the centre-of-mass oscillation with jackknife errors.
 
     Returns dict: f0 (resonance frequency, cycles per unit time), period = 1/f0, gamma (damping
@@ -264,7 +268,7 @@ def hydro_on_bins(hydro, H, edges):
     return nb, Tb
 
 
-def run_summary(ds, hydro=None, n_segments=6):
+def run_summary(ds, hydro=None, n_segments=SEGMENTS):
     """Oscillation and co-moving comparison of one Leidenfrost run (dict of numbers).
 
     Heights in d, frequencies in cycles per unit time of the run and per sqrt(H/g) (``f0_H``,

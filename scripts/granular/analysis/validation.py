@@ -168,7 +168,7 @@ def conduction_fit(ds, window, skip):
     return wall_kappa_of_run(ds, window=window, skip=skip)
 
 
-def conduction_check(runs, window=0.25, skip=2.0):
+def conduction_check(runs, window=wallfit.FIT_WINDOW, skip=wallfit.FIT_SKIP):
     """kappa at each wall and their mean against Eq. 5; wall agreement; density contrast; temperature jumps.
 
     The temperature jump at a wall is the wall's temperature minus the gas
@@ -214,7 +214,7 @@ def conduction_check(runs, window=0.25, skip=2.0):
     return pd.DataFrame(rows).sort_values(["nu", "N", "r", "seed"], ignore_index=True)
 
 
-def fit_window_sensitivity(runs, windows, skips, window=0.25, skip=2.0):
+def fit_window_sensitivity(runs, windows, skips, window=wallfit.FIT_WINDOW, skip=wallfit.FIT_SKIP):
     """kappa at each wall for every (window, skip), relative to the default (window, skip).
 
     Rows: nu, N, window, skip, kappa_<wall> +- err, ratio_<wall> to the default fit.
@@ -241,7 +241,7 @@ def fit_window_sensitivity(runs, windows, skips, window=0.25, skip=2.0):
     return pd.DataFrame(rows)
 
 
-def local_kappa_profile(ds, width=0.15, points=7, skip=2.0):
+def local_kappa_profile(ds, width, points, skip):
     """kappa along the height: straight-line slopes of T^1.5 in windows of ``width`` H centred at
     ``points`` heights between the skipped wall layers, the flux there (the nearer wall's flux
     carried through the bulk loss, bins weighted as in ``wallfit.wall_kappa``, kappa from the two by
@@ -416,7 +416,7 @@ def kappa_per_wall(ds, window, skip):
     return {k: f[k] for k in ("kappa_bottom", "kappa_bottom_err", "kappa_top", "kappa_top_err")}
 
 
-def replica_values(scene, runs, window=0.25, skip=2.0, hydros=None):
+def replica_values(scene, runs, window=wallfit.FIT_WINDOW, skip=wallfit.FIT_SKIP, hydros=None):
     """One row per replica run of ``scene``: each quantity of ``REPLICA_QUANTITIES`` and its claimed error.
 
     ``hydros``: the Leidenfrost replicas' hydrodynamic solutions (same order), for the
@@ -484,14 +484,15 @@ def leidenfrost_at_mean_wall(runs, hydros=None):
     return df
 
 
-def replica_check(scene, values, band=(0.7, 1.4), band_min_n=8):
+def replica_check(scene, values, band, band_min_n):
     """Replica scatter against the claimed standard errors, per quantity.
 
     ``values``: ``replica_values`` rows (independent replicas of one point). For each
     quantity: n, mean, the replicas' sample std (``scatter``), the mean claimed error,
     their ratio, the 95% interval of the ratio if the claimed errors were right
     (``chi2_ratio_interval``), ``consistent`` (1 inside it) and ``met``: consistent and,
-    with at least ``band_min_n`` replicas, the ratio inside ``band``.
+    with at least ``band_min_n`` replicas, the ratio inside ``band`` (lo, hi): the report's
+    thresholds (``scripts/validation_report.py``).
     """
     rows = []
     for q in REPLICA_QUANTITIES[scene]:

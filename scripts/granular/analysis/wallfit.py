@@ -6,7 +6,7 @@ import numpy as np
 import xarray as xr
 
 from ..closures import NU_C
-from ..estimators.wallfit import wall_kappa
+from ..estimators.wallfit import FIT_SKIP, FIT_WINDOW, wall_kappa
 
 
 def _value(d, name):
@@ -16,7 +16,7 @@ def _value(d, name):
     return float(d.attrs[name])
 
 
-def wall_kappa_of_run(d, window=0.25, skip=2.0, groups=None, weighted=True):
+def wall_kappa_of_run(d, window=FIT_WINDOW, skip=FIT_SKIP, groups=None, weighted=True):
     """``wall_kappa`` of one run: a run file (dims ``y``, ``block``) or one row of a collected
     dataset (dims ``bin``, ``block``). Raises ValueError naming what is missing."""
     missing = [k for k in ("block_T15", "block_heat_flux_bottom", "block_heat_flux_top", "nu_bulk") if k not in d]
@@ -56,7 +56,7 @@ _UNITS = {
 }
 
 
-def kappa_wall_fits(ds, window=0.25, skip=2.0):
+def kappa_wall_fits(ds, window=FIT_WINDOW, skip=FIT_SKIP):
     """``wall_kappa`` for every run of a collected conduction dataset (``collect.collect_runs``).
 
     Returns a dataset on ``run`` (same coords as ``ds``) with, per wall (``bottom``, ``top``):

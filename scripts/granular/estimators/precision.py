@@ -21,6 +21,11 @@ class PrecisionError(ValueError):
     """A precision target or a cost law that cannot be used (the message names it)."""
 
 
+#: the prefixes of a run whose errors make an error-against-time curve, as fractions of its measurement
+#: (the config's ``error_vs_time.fractions``, ``scripts/error_vs_time.py --fractions``)
+PREFIX_FRACTIONS = (0.05, 0.08, 0.12, 0.2, 0.3, 0.5, 0.7, 1.0)
+
+
 def prefix_sizes(n_total, fractions, min_samples=1):
     """Sample counts of the prefixes ``round(phi n_total)`` for each fraction ``phi`` in (0, 1],
     sorted, without repeats and without those under ``min_samples``."""

@@ -30,6 +30,12 @@ import numpy as np
 from .blocks import jackknife_error
 from .linefit import FitWindowError, line_fit
 
+#: the fit window's default width, a fraction of the box height H next to each wall (the conduction
+#: scene's ``fit_window``, the config's ``kappa_fit.window``, ``fit_kappa.py --window``) ...
+FIT_WINDOW = 0.25
+#: ... and the diameters next to each wall left out of it (the wall layers and the temperature jump)
+FIT_SKIP = 2.0
+
 
 def wall_window(y, height, wall, window, skip):
     """Boolean mask of bins used for the fit at ``wall`` ('bottom' or 'top').
@@ -104,7 +110,7 @@ def kappa_from_flux(q, slope):
     return q / (2.0 / 3.0 * abs(slope)) if slope else np.nan
 
 
-def kappa_point(y, T15, flux_bottom, flux_top, height, loss_rate, window=0.25, skip=2.0, weights=None):
+def kappa_point(y, T15, flux_bottom, flux_top, height, loss_rate, window=FIT_WINDOW, skip=FIT_SKIP, weights=None):
     """Both walls' kappa from one mean profile and one pair of fluxes (no errors), see the module doc.
 
     ``loss_rate`` = (1 - r) I(nu_bulk): D(y) = loss_rate T^1.5(y). Returns a flat dict.
@@ -140,7 +146,7 @@ _WITH_ERRORS = ("kappa_bottom", "kappa_top", "kappa", "kappa_asymmetry", "slope_
                 "flux_centre_top", "energy_balance")
 
 
-def wall_kappa(y, block_T15, block_flux_bottom, block_flux_top, height, r, nu_bulk, window=0.25, skip=2.0,
+def wall_kappa(y, block_T15, block_flux_bottom, block_flux_top, height, r, nu_bulk, window=FIT_WINDOW, skip=FIT_SKIP,
                n=None, groups=None, weighted=True):
     """THE thermal-wall kappa estimator (module doc): kappa at each wall, their mean and ratio, with
     delete-one jackknife errors over the run's blocks.

@@ -19,7 +19,7 @@ from ..closures import NU_C
 from . import style
 
 
-def plot_fig3(ds, walls, nu_point, options, paths, dpi=150):
+def plot_fig3(ds, walls, nu_point, options, paths, dpi=style.DPI):
     """T^1.5(y/H) of the first run at ``nu_point`` with both wall fits (``walls``: ``wallfit.kappa_wall_fits``,
     the estimator Fig. 4 uses). Returns the kappa of each wall shown in the legend, {wall: (kappa, err)}."""
     idx = np.flatnonzero(np.isclose(ds["nu"].values, float(nu_point)))
@@ -93,7 +93,7 @@ def _draw_helfand(ax, helfand, closures, small=False):
     return pts
 
 
-def plot_fig4(walls, fit, closures, options, paths, dpi=150, helfand=None):
+def plot_fig4(walls, fit, closures, options, paths, dpi=style.DPI, helfand=None):
     """Draw Fig. 4 from the wall fits and the Eq. (5) fit (``fit``: dataset with attrs c1, c2);
     ``helfand``: collected equilibrium runs (``granular.analysis.helfand``), drawn beside the MD points.
 

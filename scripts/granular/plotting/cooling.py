@@ -27,7 +27,7 @@ def cooling_points(ds, which):
     return pts
 
 
-def plot_fig2(ds, closures, options, paths, dpi=150):
+def plot_fig2(ds, closures, options, paths, dpi=style.DPI):
     """Draw Fig. 2 from the collected cooling dataset."""
     fig, ax = style.new_figure(options)
     nu = np.linspace(0.68, NU_C - 1e-4, 600)

@@ -33,7 +33,7 @@ def eos_points(ds):
     return pts
 
 
-def plot_fig1(ds, closures, options, paths, dpi=150, ecmc=None):
+def plot_fig1(ds, closures, options, paths, dpi=style.DPI, ecmc=None):
     """Draw Fig. 1 from the collected eos dataset and save it to ``paths``; ``ecmc``: the table of
     ``analysis.eos_ecmc.compare`` (the same box by event-chain Monte Carlo), drawn beside the MD points."""
     pts = eos_points(ds)

@@ -87,7 +87,7 @@ def _solver_panel(ax, solver):
     ax.legend(fontsize=6, loc="upper right")
 
 
-def plot_error_vs_time(md, replicas, laws, solver, options, paths, dpi=150):
+def plot_error_vs_time(md, replicas, laws, solver, options, paths, dpi=style.DPI):
     """``md``, ``replicas``, ``laws``: the frames of scripts/error_vs_time.py; ``solver``: the frame of
     scripts/solver_convergence.py (or None)."""
     import matplotlib.pyplot as plt
@@ -96,7 +96,7 @@ def plot_error_vs_time(md, replicas, laws, solver, options, paths, dpi=150):
     npanel = len(scenes) + 1
     ncol = min(npanel, 4)
     nrow = int(np.ceil(npanel / ncol))
-    w = options.get("width", 6.0)
+    w = options.get("width", style.WIDTH)
     fig, axes = plt.subplots(nrow, ncol, figsize=(w * 0.62 * ncol, w * 0.6 * nrow + 0.4), squeeze=False)
     for ax in axes.flat[npanel:]:
         ax.set_visible(False)

@@ -51,7 +51,7 @@ def _label(run):
     return rf"$t_c = {float(run.attrs.get('tc', 0)):g}$, seed {int(run.attrs['seed'])}"
 
 
-def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_label=""):
+def plot_profiles(runs, hydros, case, targets, options, paths, dpi=style.DPI, fig_label=""):
     """The profiles of one case: ``runs`` are its MD datasets (first = main), ``hydros`` their solutions,
     ``targets`` the case's requested R, F, f, ``fig_label`` the paper's figure it is ("Fig. 5"; "" for none).
 
@@ -114,7 +114,7 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
     style.save(fig, paths, dpi)
 
 
-def plot_snapshot(run, options, paths, dpi=150):
+def plot_snapshot(run, options, paths, dpi=style.DPI):
     """Fig. 6: disks (d = 1) at the run's final positions, thermal wall in red, gravity arrow."""
     from matplotlib.collections import EllipseCollection
 
@@ -126,7 +126,7 @@ def plot_snapshot(run, options, paths, dpi=150):
     x = np.concatenate([x, x[x > L - 0.5] - L, x[x < 0.5] + L])
     y = np.concatenate([y, y[run["snapshot_x"].values > L - 0.5], y[run["snapshot_x"].values < 0.5]])
     keep = y <= top + 1
-    height = min(max(options.get("height", 4.5) * 1.8, 6.0), 11.0)
+    height = min(max(options.get("height", style.HEIGHT) * 1.8, 6.0), 11.0)
     width = max(height * L / top * 1.05, 1.6)
     fig, ax = style.new_figure(options, width=width + 1.2, height=height)
     coll = EllipseCollection(np.ones(keep.sum()), np.ones(keep.sum()), np.zeros(keep.sum()), units="xy",

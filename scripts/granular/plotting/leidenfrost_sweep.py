@@ -17,13 +17,13 @@ PANELS = (("y_top", r"cluster top $y_{1/2}/H$", False),
           ("T_jump", r"wall jump $1 - T_b/T_{wall}$", False))
 
 
-def plot_sweep(ds, options, paths, dpi=150):
+def plot_sweep(ds, options, paths, dpi=style.DPI):
     import matplotlib.pyplot as plt
 
     p = str(ds.attrs["sweep"])
     fixed = json.loads(ds.attrs["fixed"])
-    w = options.get("width", 6.0)
-    fig, axes = plt.subplots(2, 2, figsize=(w * 1.5, options.get("height", 4.5) * 1.4), sharex=True)
+    w = options.get("width", style.WIDTH)
+    fig, axes = plt.subplots(2, 2, figsize=(w * 1.5, options.get("height", style.HEIGHT) * 1.4), sharex=True)
     x_md = ds["md_F"].values if p == "F" else ds["md_R"].values
     xerr = ds["md_F_err"].values if p == "F" else None
     xh = ds[f"hydro_{p}"].values

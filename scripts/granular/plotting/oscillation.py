@@ -11,11 +11,11 @@ from ..closures import NU_C
 from . import style
 
 
-def plot_oscillation(runs, hydros, cases, segments, options, paths, dpi=150):
+def plot_oscillation(runs, hydros, cases, segments, options, paths, dpi=style.DPI):
     import matplotlib.pyplot as plt
 
-    w = options.get("width", 6.0)
-    fig, axes = plt.subplots(len(runs), 2, figsize=(w * 1.6, options.get("height", 4.5) * 0.8 * len(runs)),
+    w = options.get("width", style.WIDTH)
+    fig, axes = plt.subplots(len(runs), 2, figsize=(w * 1.6, options.get("height", style.HEIGHT) * 0.8 * len(runs)),
                              squeeze=False)
     n_c = 4.0 * NU_C / np.pi
     for row, (ds, hyd, case) in enumerate(zip(runs, hydros, cases)):

@@ -8,6 +8,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from ..io import write_figure_atomic  # noqa: E402
 
+#: a figure's defaults (the config's ``plots.common``): resolution (dots per inch) and size (inches)
+DPI = 150
+WIDTH = 6.0
+HEIGHT = 4.5
+
 NU_C_LABEL = r"\nu_c"
 MD_STYLE = dict(marker="s", ms=5, mfc="white", mec="k", ecolor="k", color="k", ls="none", capsize=2.5,
                 elinewidth=1, zorder=5)
@@ -29,7 +34,7 @@ plt.rcParams.update({
 
 def new_figure(options, width=None, height=None):
     """Figure and axes sized by ``plots.common`` (inches), overridable per figure."""
-    fig, ax = plt.subplots(figsize=(width or options.get("width", 6.0), height or options.get("height", 4.5)))
+    fig, ax = plt.subplots(figsize=(width or options.get("width", WIDTH), height or options.get("height", HEIGHT)))
     return fig, ax
 
 
@@ -39,8 +44,8 @@ def main_and_side(options):
     if options.get("inset", False):
         fig, ax = new_figure(options)
         return fig, ax, None
-    w = options.get("width", 6.0)
-    fig, (ax, side) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", 4.5)))
+    w = options.get("width", WIDTH)
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(w * 1.75, options.get("height", HEIGHT)))
     return fig, ax, side
 
 
@@ -71,7 +76,7 @@ def plain_log_ticks(axis):
     axis.set_minor_formatter(NullFormatter())
 
 
-def save(fig, paths, dpi=150):
+def save(fig, paths, dpi=DPI):
     """Save ``fig`` to every path (format from the extension) through temporary names."""
     for path in paths:
         write_figure_atomic(fig, path, dpi)

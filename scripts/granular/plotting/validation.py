@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 
-from .style import MD_STYLE, plt, save
+from .style import DPI, MD_STYLE, plt, save
 
 
-def plot_finite_size(eos_fs, kappa_fs, out, dpi=150):
+def plot_finite_size(eos_fs, kappa_fs, out, dpi=DPI):
     """Two panels: Z / hard-disk reference and kappa / Eq. 5 against N (log axis), one series per nu, error bars
     from each run's standard error. ``eos_fs``, ``kappa_fs``: the report's finite-size tables (rows per
     (nu, N) with ``Z``/``kappa``, their ``_err`` and ``dev_ref`` (Z over the hard-disk reference)/``dev_eq5``); either may be empty."""

@@ -8,6 +8,8 @@ import argparse
 import math
 
 from .base import ParameterError
+from .leidenfrost import Leidenfrost
+from .wall_feedback import INITIAL_RATIO
 
 #: options of the runner, not of the scene
 RUNNER_OPTIONS = ("scene", "out", "checkpoint", "checkpoint_every", "progress_every", "quiet")
@@ -57,11 +59,11 @@ def build_parser(description=None, raising=False):
     ap.add_argument("--R", type=float, help="leidenfrost: heat-loss parameter (1 - r) H^2 (with --f: the box)")
     ap.add_argument("--F", type=float, help="leidenfrost: requested F = g H / T_b (T_wall found by feedback)")
     ap.add_argument("--f", type=float, help="leidenfrost: filling nu_mean / nu_c (with --R: the box)")
-    ap.add_argument("--F-tol", dest="F_tol", type=float, help="leidenfrost: feedback tolerance on F (0.01)")
+    ap.add_argument("--F-tol", dest="F_tol", type=float, help=f"leidenfrost: feedback tolerance on F ({Leidenfrost.defaults['F_tol']:g})")
     ap.add_argument("--T-wall-start", dest="T_wall_start", type=float,
-                    help="leidenfrost: the feedback's starting wall temperature (default T_b / 0.65)")
+                    help=f"leidenfrost: the feedback's starting wall temperature (default T_b / {INITIAL_RATIO:g})")
     ap.add_argument("--probe-samples", dest="probe_samples", type=int,
-                    help="leidenfrost: feedback samples of T_b per equilibration chunk (400)")
+                    help=f"leidenfrost: feedback samples of T_b per equilibration chunk ({Leidenfrost.defaults['probe_samples']})")
     ap.add_argument("--T0", type=float, help="eos/cooling/helfand: initial temperature")
     ap.add_argument("--lag-min", dest="lag_min", type=float, help="helfand: start of the lag window (collisions per particle)")
     ap.add_argument("--lag-max", dest="lag_max", type=float, help="helfand: end of the lag window (collisions per particle)")

@@ -42,7 +42,7 @@ class HeatConduction(Scene):
     lattice_walls = "y"
     fine_bins_per_d = 1.0 / profiles.FINE_BIN
     defaults = dict(nu=None, r=0.99999, g=None, T_hot=3.0, T_cold=1.0, aspect=1.0,
-                    fit_window=0.25, fit_skip=2.0, bin_width=1.0, resample_tangential=False)
+                    fit_window=wallfit.FIT_WINDOW, fit_skip=wallfit.FIT_SKIP, bin_width=1.0, resample_tangential=False)
 
     def validate(self):
         p = self.p

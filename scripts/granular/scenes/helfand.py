@@ -24,7 +24,7 @@ G_UNIT = "m d^3 / tau^3 * tau"  # energy x length, integrated over time
 
 class EquilibriumConduction(Scene):
     name = "helfand"
-    defaults = dict(nu=None, r=1.0, aspect=1.0, T0=1.0, lag_min=10.0, lag_max=50.0)
+    defaults = dict(nu=None, r=1.0, aspect=1.0, T0=1.0, lag_min=10, lag_max=50)
     moments = True
 
     def validate(self):

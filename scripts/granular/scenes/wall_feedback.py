@@ -107,7 +107,7 @@ class WallFeedback:
     chunks that are transient.
     """
 
-    def __init__(self, T_target, T_wall, tol=0.01, n_chunks=10, skip=2):
+    def __init__(self, T_target, T_wall, tol, n_chunks=10, skip=2):
         self.T_target = float(T_target)
         self.T_wall = float(T_wall)
         self.T_wall_initial = float(T_wall)

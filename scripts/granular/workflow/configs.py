@@ -7,15 +7,18 @@ replaces the base's value, and a key set to ``null`` removes the base's entry. S
 ``config/paper.yaml`` lists the paper's sizes, lengths and sweep points and inherits
 everything else from ``config/config.yaml``: a key added to the default reaches it.
 
-Defaults live in one place, the schema (workflow/schemas/config.schema.yaml):
-``load`` fills them in as the Snakefile's schema validation does, so code that
-reads a loaded config indexes ``config["cooling"]["r"]`` and never repeats a
-default. (The defaults of ``scripts/simulate.py``'s own options are the scenes'
-and are listed once, in docs/run-outputs.md.)
+Every default is written once. A default only the workflow knows is the schema's ``default:``
+(workflow/schemas/config.schema.yaml); a default the code needs too (a scene's, an
+estimator's, a command's) is the code's constant, and the schema names it with
+``default_from: granular.estimators.wallfit.FIT_WINDOW`` (:func:`load_schema` puts the value in).
+``load`` fills them in as the Snakefile's validation does, so code that reads a loaded
+config indexes ``config["cooling"]["r"]`` and never repeats a default.
 """
 from __future__ import annotations
 
 import copy
+import functools
+import importlib
 import os
 
 import yaml
@@ -25,6 +28,10 @@ EXTENDS = "extends"
 #: the workflow's configuration schema (structure, types and every default)
 SCHEMA = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "workflow", "schemas",
                                        "config.schema.yaml"))
+#: the schema keyword that names a default held by the code (a dotted name, :func:`code_value`)
+DEFAULT_FROM = "default_from"
+#: the schema's decimal strings (sweep values that name files): a code default there is written as one
+DECIMAL = "#/$defs/decimal"
 
 
 class ConfigInheritanceError(ValueError):
@@ -89,6 +96,69 @@ def load(path, defaults=True):
     return with_defaults(config) if defaults else config
 
 
+def code_value(name):
+    """The value the dotted ``name`` points to: a module of ``granular``, then attributes or mapping
+    keys (``granular.estimators.wallfit.FIT_WINDOW``, ``granular.scenes.base.COMMON_DEFAULTS.blocks``).
+    ValueError naming ``name`` if nothing is there."""
+    parts = str(name).split(".")
+    if parts[0] != "granular":
+        raise ValueError(f"{DEFAULT_FROM}: {name!r} is not a name in granular")
+    for i in range(len(parts) - 1, 0, -1):
+        module = ".".join(parts[:i])
+        try:
+            value = importlib.import_module(module)
+        except ModuleNotFoundError as e:
+            if e.name is not None and (module == e.name or module.startswith(e.name + ".")):
+                continue  # a shorter prefix is the module
+            raise
+        try:
+            for attr in parts[i:]:
+                value = value[attr] if isinstance(value, dict) else getattr(value, attr)
+        except (KeyError, AttributeError):
+            raise ValueError(f"{DEFAULT_FROM}: {name!r}: {module} has no {'.'.join(parts[i:])}") from None
+        return value
+    raise ValueError(f"{DEFAULT_FROM}: {name!r}: no such module")
+
+
+def _schema_value(value, node):
+    """A code default as the schema's node holds it: lists for tuples, decimal strings where the
+    node is one (3.0 -> "3", 0.99999 -> "0.99999", the shortest string that reads back as the float)."""
+    if isinstance(value, tuple):
+        return [_schema_value(v, {}) for v in value]
+    if node.get("$ref") == DECIMAL and not isinstance(value, str):
+        text = repr(float(value))
+        return text[:-2] if text.endswith(".0") else text
+    return value
+
+
+def _put_code_defaults(node):
+    """Replace every ``default_from`` under ``node`` (in place) by the ``default`` it names."""
+    if isinstance(node, dict):
+        if DEFAULT_FROM in node:
+            if "default" in node:
+                raise ValueError(f"the schema gives both default and {DEFAULT_FROM} ({node[DEFAULT_FROM]}): one home")
+            node["default"] = _schema_value(code_value(node.pop(DEFAULT_FROM)), node)
+        for value in node.values():
+            _put_code_defaults(value)
+    elif isinstance(node, list):
+        for value in node:
+            _put_code_defaults(value)
+
+
+@functools.lru_cache(maxsize=None)
+def _schema(path):
+    with open(path) as fh:
+        data = yaml.safe_load(fh)
+    _put_code_defaults(data)
+    return data
+
+
+def load_schema(path=SCHEMA):
+    """The JSON schema in the YAML file ``path`` with the code's defaults put in (each
+    ``default_from: NAME`` becomes ``default:`` the value of NAME); a fresh copy on every call."""
+    return copy.deepcopy(_schema(os.path.abspath(path)))
+
+
 def with_defaults(config, schema=SCHEMA):
     """``config`` checked against the JSON ``schema`` (a dict or the path of its YAML file), with every
     default the schema declares for a missing key filled in, in place; returns ``config``.
@@ -101,8 +171,7 @@ def with_defaults(config, schema=SCHEMA):
     import jsonschema
 
     if not isinstance(schema, dict):
-        with open(schema) as fh:
-            schema = yaml.safe_load(fh)
+        schema = load_schema(schema)
     base = jsonschema.validators.validator_for(schema)
     set_properties = base.VALIDATORS["properties"]
 

@@ -549,7 +549,7 @@ def scene_rate(config, scene, measured=None):
 
 def job_startup_seconds(config):
     """Measured start-up and output cost of one MD job outside the engine (``budget.job_startup_seconds``)."""
-    return float(config["budget"].get("job_startup_seconds", 5.0))
+    return float(config["budget"]["job_startup_seconds"])
 
 
 def runtime_minutes(config, scene, wc):
@@ -569,7 +569,7 @@ def overhead_cpu_seconds(config, n_runs, startup=None):
     """The workflow's CPU time outside the engine: ``startup`` (default ``budget.job_startup_seconds``)
     per MD job plus ``budget.postprocessing_cpu_seconds`` for the collect, fit, table and plot jobs."""
     startup = job_startup_seconds(config) if startup is None else float(startup)
-    return n_runs * startup + float(config["budget"].get("postprocessing_cpu_seconds", 240.0))
+    return n_runs * startup + float(config["budget"]["postprocessing_cpu_seconds"])
 
 
 def budget(config):
@@ -585,18 +585,14 @@ def budget(config):
 
 # ------------------------------------------------------------------ event-chain Monte Carlo (eos.ecmc)
 ECMC_PATTERN = "runs/ecmc/nu{nu}_N{N}_s{seed}.nc"
-#: lifts per CPU second of granular.ecmc (measured at N = 2016, nu = 0.75-0.885, 2026-12-17), unless
-#: ``budget.ecmc_lifts_per_cpu_second`` says otherwise
-ECMC_LIFTS_PER_CPU_SECOND = 3.5e6
+#: the settings of an ECMC point (``eos.ecmc``, each with its default there)
+ECMC_SETTINGS = ("sweeps", "equilibrate", "blocks", "seeds")
 
 
 def ecmc_settings(config, nu):
     """sweeps, equilibrate, blocks and seeds of the ECMC point nu (eos.ecmc, its by_nu entry first)."""
-    c = config["eos"].get("ecmc") or {}
-    s = {"sweeps": 100, "equilibrate": 50, "blocks": 20, "seeds": [1]}
-    s.update({k: c[k] for k in s if k in c})
-    s.update((c.get("by_nu") or {}).get(nu, {}))
-    return s
+    c = config["eos"]["ecmc"]
+    return {**{k: c[k] for k in ECMC_SETTINGS}, **c["by_nu"].get(nu, {})}
 
 
 def ecmc_runs(config):
@@ -617,11 +613,12 @@ def ecmc_cpu_seconds(config):
     import numpy as np
 
     from .. import closures
+    from ..ecmc import default_ell
 
-    rate = float(config["budget"].get("ecmc_lifts_per_cpu_second", ECMC_LIFTS_PER_CPU_SECOND))
+    rate = float(config["budget"]["ecmc_lifts_per_cpu_second"])
     lifts = 0.0
     for run in ecmc_runs(config):
         N = run["N"]
-        ell = max(1.0, 0.25 * np.sqrt(N))
+        ell = default_ell(N)
         lifts += (run["sweeps"] + run["equilibrate"]) * N * ell * (float(closures.Z(float(run["nu"]))) - 1.0) / (np.pi / 4)
     return lifts / rate
