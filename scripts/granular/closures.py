@@ -295,18 +295,6 @@ ENGEL_HEXATIC_SOLID = 0.720
 ENGEL_COEXISTENCE_PRESSURE = 9.185
 
 
-def Z_engel_coexistence(nu):
-    """Z = P / (n T) at the liquid-hexatic coexistence pressure of Engel et al. (2013):
-    Z = (P d^2 / T) pi / (4 nu) with P d^2 / T = 9.185 (a function of nu only through n = 4 nu / pi).
-
-    Exact for the infinite system inside the coexistence interval; at its ends it is the pressure of
-    the coexisting liquid (0.700) and hexatic (0.716); in a finite periodic box the pressure of a
-    coexisting state lies above it (the interface costs free energy)."""
-    nu = _as_nu(nu)
-    with np.errstate(divide="ignore"):
-        return _out(ENGEL_COEXISTENCE_PRESSURE * np.pi / (4.0 * nu))
-
-
 #: Engel et al. (2013), their equation of state at N = 1024^2 (massively parallel Monte Carlo, pressure
 #: from the pair correlation at contact), beta P (2 sigma)^2 = P d^2 / (k_B T) at area fraction nu:
 #: flat (the coexistence pressure) from 0.700 to 0.716, rising through the hexatic to the solid at 0.720.

@@ -94,12 +94,6 @@ def write_text_atomic(path, text):
         fh.write(text)
 
 
-def write_bytes_atomic(path, data):
-    """Write the bytes ``data`` to ``path`` atomically."""
-    with atomic_output(path) as tmp, open(tmp, "wb") as fh:
-        fh.write(data)
-
-
 def write_netcdf_atomic(ds, path):
     """Write an xarray Dataset to ``path`` atomically (:func:`atomic_output`)."""
     with atomic_output(path) as tmp:

@@ -18,7 +18,7 @@
 # date; (2) jobs went through SLURM, small MD points as group jobs, no cheap rule
 # (collect/fit/table/plot) was submitted; (3) the jobs used NUMBA_CACHE_DIR and
 # numba's thread count follows the job's CPUs; (4) results equal the local run's
-# bit for bit where deterministic (tests/slurm/compare_runs.py).
+# bit for bit where deterministic (benchmarks/compare_results.py).
 # Exit status 0 only when the SLURM run succeeded, every output is there and
 # non-empty, and (unless SLURM_TEST_LOCAL=0) the comparison found no difference.
 set -euo pipefail
@@ -173,7 +173,7 @@ done
 # 4. Same seeds, same outputs as the local run.
 if [ "${SLURM_TEST_LOCAL:-1}" != 0 ]; then
     results_dir=$(python3 -c "import yaml,sys; print(yaml.safe_load(open(sys.argv[1])).get('results', 'results'))" "$REPO/$CONFIG")
-    python3 "$REPO/tests/slurm/compare_runs.py" --quiet "$WORK/local/$results_dir" "$WORK/slurm/$results_dir" >&2 || fail=1
+    python3 "$REPO/benchmarks/compare_results.py" --quiet "$WORK/local/$results_dir" "$WORK/slurm/$results_dir" >&2 || fail=1
 fi
 
 t_end=$(now)

@@ -10,7 +10,7 @@ import xarray as xr
 import yaml
 
 from granular import cluster
-from granular.analysis import collect, error_time, kappa_fit, leidenfrost, runio
+from granular.analysis import collect, error_time, kappa_fit, runio
 from granular.analysis.wallfit import wall_kappa_of_run
 from granular.estimators import linefit, replicas, wallfit
 from granular.workflow import config_check, configs, sweep
@@ -23,7 +23,7 @@ def test_nu_c_matches_closures():
     from granular.engine import initial
 
     # one definition (closures.NU_C) that the engine and the analysis share
-    assert initial.NU_C is closures.NU_C and leidenfrost.NU_C is closures.NU_C
+    assert initial.NU_C is closures.NU_C
     assert closures.NU_C == pytest.approx(NU_C, rel=1e-15)
 
 
@@ -278,19 +278,6 @@ def test_replica_combination():
     m, e, n = replicas.combine([1.0, 2.0], [0.01, 0.01])
     assert e == pytest.approx(0.5)
     assert replicas.combine([3.0], [0.2]) == (3.0, 0.2, 1)
-
-
-# ---------------------------------------------------------------- Leidenfrost helpers
-@pytest.mark.parametrize("R,f,r,N,aspect,H", [(289.3066, 0.5543, 0.98815, 10000, 1.5625, 156.25),
-                                               (360.0, 0.433, 0.992, 7500, 3.0, 212.13)])
-def test_box_for_case_reproduces_paper_geometry(R, f, r, N, aspect, H):
-    box = leidenfrost.box_for_case(R, f, r, N)
-    assert box["H"] == pytest.approx(H, rel=1e-4)
-    # the paper's N gives back the paper's aspect ratio (to the rounding of its printed f)
-    assert box["aspect"] == pytest.approx(aspect, rel=2e-3)
-    p = leidenfrost.hydro_parameters(box["H"], r, 1.0, 1.0, box["nu"])
-    assert p["R"] == pytest.approx(R, rel=1e-12)
-    assert p["f"] == pytest.approx(f, rel=1e-12)
 
 
 def test_profile_summary_of_a_uniform_profile():

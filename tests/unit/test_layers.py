@@ -8,15 +8,16 @@ import pytest
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "granular"
 
-#: part -> the parts it may import. The bottom (closures, io, cluster, estimators) needs no
-#: simulation; scenes and analysis never see each other, so a run's numbers and a dataset's are
-#: computed by the estimators they share; the workflow's plumbing sits above both.
-BOTTOM = {"closures", "io", "cluster"}
+#: part -> the parts it may import. The bottom (closures, io, cluster, leidenfrost_parameters,
+#: estimators) needs no simulation; scenes and analysis never see each other, so a run's numbers
+#: and a dataset's are computed by the estimators they share; the workflow's plumbing sits above both.
+BOTTOM = {"closures", "io", "cluster", "leidenfrost_parameters"}
 ALLOWED = {
     "closures": set(),
     "io": set(),
     "cluster": set(),
-    "estimators": {"closures", "cluster"},
+    "leidenfrost_parameters": {"closures"},
+    "estimators": {"closures", "cluster", "leidenfrost_parameters"},
     "engine": {"closures"},
     "scenes": BOTTOM | {"estimators", "engine"},
     "ecmc": BOTTOM | {"estimators", "engine"},

@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.special import digamma, erfc
 
-from ..estimators.blocks import block_mean
+from ..estimators.blocks import block_mean, jackknife_error
 from ..closures import NU_C
 
 #: the segments of a centre-of-mass series whose spectra are averaged (the config's
@@ -136,7 +136,7 @@ def oscillation_summary(t, x, n_segments=SEGMENTS, v=None):
     jd = [derived(d) for d in jk]
     for key in [k for k in out if k != "resonance"]:
         vals = np.array([d[key] for d in jd])
-        out[key + "_err"] = float(math.sqrt((K - 1) / K * np.sum((vals - vals.mean()) ** 2)))
+        out[key + "_err"] = jackknife_error(vals)
     M = len(x) // K
     seg_std = np.array([np.std(np.asarray(x[i * M:(i + 1) * M], float)) for i in range(K)])
     out["rms"], out["rms_err"] = (float(v) for v in block_mean(seg_std))
@@ -147,7 +147,7 @@ def oscillation_summary(t, x, n_segments=SEGMENTS, v=None):
         return float(np.mean(xs ** 4) / np.mean(xs ** 2) ** 2)
     out["kurtosis"] = kurt(range(K))
     jk_k = np.array([kurt([j for j in range(K) if j != i]) for i in range(K)])
-    out["kurtosis_err"] = float(math.sqrt((K - 1) / K * np.sum((jk_k - jk_k.mean()) ** 2)))
+    out["kurtosis_err"] = jackknife_error(jk_k)
     if v is not None:
         # model-free check: a noise-driven oscillator has <x'^2> = w0^2 <x^2> (v = x', the measured velocity)
         def f_moment(idx):
@@ -156,7 +156,7 @@ def oscillation_summary(t, x, n_segments=SEGMENTS, v=None):
             return math.sqrt(np.mean(vs * vs) / np.mean(xs * xs)) / (2 * np.pi)
         out["f_moment"] = f_moment(range(K))
         jv = np.array([f_moment([j for j in range(K) if j != i]) for i in range(K)])
-        out["f_moment_err"] = float(math.sqrt((K - 1) / K * np.sum((jv - jv.mean()) ** 2)))
+        out["f_moment_err"] = jackknife_error(jv)
     kp = int(np.argmax(S))
     out["f_peak"] = float(f[kp])
     out["f_peak_err"] = float(f[1] - f[0]) / 2 if len(f) > 1 else math.nan

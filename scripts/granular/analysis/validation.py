@@ -15,12 +15,12 @@ from .. import closures
 from ..closures import NU_C
 from ..cluster import cluster_summary, profile_summary
 from ..estimators import wallfit
-from ..estimators.linefit import line_fit
+from ..estimators.linefit import line, line_fit
 from ..estimators.replicas import chi2_ratio_interval, scatter_summary
+from ..leidenfrost_parameters import heat_loss_parameter
 from . import kappa_fit
 from .combine import combine_points
 from .wallfit import wall_kappa_of_run
-from .runio import open_run
 
 
 def _nominal_nu(ds):
@@ -208,7 +208,7 @@ def conduction_check(runs, window=wallfit.FIT_WINDOW, skip=wallfit.FIT_SKIP):
                      "nu_bulk": float(ds["nu_bulk"]),
                      "T_jump_bottom": Th - T_gas_b, "T_jump_top": Tc - T_gas_t,
                      "T_jump_bottom_rel": (Th - T_gas_b) / Th, "T_jump_top_rel": (Tc - T_gas_t) / Tc,
-                     "R": (1 - float(ds.attrs["r"])) * H * H,
+                     "R": heat_loss_parameter(float(ds.attrs["r"]), H),
                      "energy_balance": f["energy_balance"], "flux_correction_bottom": f["flux_correction_bottom"],
                      "flux_correction_top": f["flux_correction_top"], **_cost(ds)})
     return pd.DataFrame(rows).sort_values(["nu", "N", "r", "seed"], ignore_index=True)
@@ -394,10 +394,6 @@ def _case_of(ds, targets):
     return min(targets, key=lambda c: abs(targets[c]["R"] - R)) if targets else ""
 
 
-def open_runs(paths):
-    return [open_run(p) for p in paths]
-
-
 # ------------------------------------------------------------------------------ error bars
 #: the quantities whose claimed standard errors the replica check tests, per scene
 REPLICA_QUANTITIES = {
@@ -475,7 +471,7 @@ def leidenfrost_at_mean_wall(runs, hydros=None):
     spread = np.ptp(Tw)
     slope = np.nan
     if "com_hydro" in df and np.ptp(F) > 0:
-        slope = float(np.polyfit(F, df["com_hydro"].to_numpy(float), 1)[0])
+        slope = line(F, df["com_hydro"].to_numpy(float))[1]
     dF_dTw = -F.mean() / Tw.mean()
     shift = 0.0 if spread == 0 else slope * dF_dTw * (Tw - Tw.mean())
     df["dcom_dF_hydro"] = slope

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .linefit import line
 from .replicas import scatter_summary
 
 #: the parts of the moment: G = kinetic + collisional; "cross" is twice their covariance
@@ -97,7 +98,7 @@ def fit_window(msd, lags, dt, norm):
     """
     tau = lags * dt
     y = msd[lags]
-    b, a = np.polyfit(tau, y, 1)
+    a, b = line(tau, y)
     kappa = b / norm
     tau0 = -a / b if b != 0 else np.nan
     return float(kappa), float(tau0)
@@ -116,7 +117,7 @@ def growth_law(tau_mid, slope, tau_lo, tau_hi):
     sel = (tau_mid >= tau_lo) & (tau_mid <= tau_hi) & np.isfinite(slope)
     if sel.sum() < 3:
         return np.nan
-    b, _ = np.polyfit(np.log(tau_mid[sel]), slope[sel], 1)
+    _, b = line(np.log(tau_mid[sel]), slope[sel])
     return float(b)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..leidenfrost_parameters import gravity_parameter
 from . import wallfit
 from .blocks import block_mean, jackknife_error, rate_error, split_blocks
 from .profiles import block_profiles, nan_block_mean
@@ -133,7 +134,7 @@ def leidenfrost_state(sub_block_sums, sub_block_samples, groups, edges, width, g
     ok = np.isfinite(Tb_blk)
     Tb, Tb_err = block_mean(Tb_blk[ok]) if ok.sum() >= 2 else (np.nan, np.nan)
     H = float(edges[-1])
-    F = g * H / Tb
+    F = gravity_parameter(g, H, Tb)
     y = 0.5 * (edges[1:] + edges[:-1])
     nu_blk = n_blk * np.pi / 4
     nu_mean, nu_err = block_mean(nu_blk)

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..closures import NU_C
+from .. import leidenfrost_parameters
 from .driver import solve_leidenfrost
 from .problem import LeidenfrostError
 
@@ -53,11 +53,11 @@ def params_from_md_run(run):
         nu = get("nu")
         derived = {}
         if None not in (info["r"], info["H"]):
-            derived["R"] = (1.0 - info["r"]) * info["H"] ** 2
+            derived["R"] = leidenfrost_parameters.heat_loss_parameter(info["r"], info["H"])
         if None not in (info["g"], info["H"], info["T_b"]) and info["T_b"] > 0:
-            derived["F"] = info["g"] * info["H"] / info["T_b"]
+            derived["F"] = leidenfrost_parameters.gravity_parameter(info["g"], info["H"], info["T_b"])
         if nu is not None:
-            derived["f"] = nu / NU_C
+            derived["f"] = leidenfrost_parameters.filling(nu)
         out = {}
         for k in ("R", "F", "f"):
             v = get(k)

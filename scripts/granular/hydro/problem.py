@@ -58,10 +58,6 @@ class Problem:
     def __init__(self, R, F, f):
         self.R, self.F, self.f = float(R), float(F), float(f)
 
-    def with_R(self, R):
-        """The same (F, f) at another R (continuation in R)."""
-        return Problem(R, self.F, self.f)
-
     def rhs(self, Z, p):
         """dZ/ds at every column of Z."""
         return rhs_kernel(np.ascontiguousarray(Z), float(p[0]), self.R, self.F)

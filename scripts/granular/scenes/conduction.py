@@ -15,6 +15,7 @@ run's ``fit_window`` and ``fit_skip``.
 import numpy as np
 
 from .. import closures
+from ..leidenfrost_parameters import gravity_parameter, heat_loss_parameter
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import triangular
 from ..estimators import measures, wallfit
@@ -245,6 +246,6 @@ class HeatConduction(Scene):
         attrs = dict(nu=float(p["nu"]), nu_nominal=system.N * np.pi / 4 / (L * H), H=H, L=L,
                      g_from_rule=int(self.g_from_rule), T_hot=float(p["T_hot"]), T_cold=float(p["T_cold"]),
                      fit_window=float(p["fit_window"]), fit_skip=float(p["fit_skip"]),
-                     R=(1 - float(p["r"])) * H * H, F=self.g * H / float(p["T_hot"]),
+                     R=heat_loss_parameter(float(p["r"]), H), F=gravity_parameter(self.g, H, float(p["T_hot"])),
                      density_contrast_linear=float(abs(b0) * (H - 2 * p["fit_skip"]) / n_bulk))
         return v, attrs

@@ -30,8 +30,9 @@ of independent samples, i.e. with sampling as often as the bin's occupants renew
 """
 import numpy as np
 
+from .. import leidenfrost_parameters
 from ..engine import Boundaries, HardDiskSystem
-from ..engine.initial import NU_C, fill_box, thermal_velocities
+from ..engine.initial import fill_box, thermal_velocities
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
 from ..estimators import measures
@@ -219,13 +220,12 @@ class Leidenfrost(Scene):
         if not 0.0 < f < 1.0:
             raise ParameterError(f"f={p['f']}: the filling nu_mean / nu_c must lie in (0, 1)")
         r = float(p["r"])
-        H = float(np.sqrt(float(p["R"]) / (1.0 - r)))
-        nu = f * NU_C
         if "aspect" in self._given and "N" not in self._given:
             check_positive(p, "aspect")
-            L = H / float(p["aspect"])
-            p["N"] = int(round(nu * H * L / (np.pi / 4)))
-        L = p["N"] * np.pi / 4 / (nu * H)
+            H = leidenfrost_parameters.box_height(float(p["R"]), r)
+            p["N"] = leidenfrost_parameters.disks_for_box(f, H, H / float(p["aspect"]))
+        box = leidenfrost_parameters.box_for_case(float(p["R"]), f, r, p["N"])
+        H, L, nu = box["H"], box["L"], box["nu"]
         if "aspect" in self._given and "N" in self._given:
             if abs(H / L / float(p["aspect"]) - 1.0) > 0.01:
                 raise ParameterError(f"aspect={p['aspect']}: with R, f, r and N = {p['N']} the box has "
@@ -357,7 +357,7 @@ class Leidenfrost(Scene):
         v = profiles.profile_vars(self.edges, n_blk, T_blk)
         Tb, Tb_err, F, F_err = st["T_b"], st["T_b_err"], st["F"], st["F_err"]
         nu_mean = p["N"] * np.pi / 4 / (L * H)
-        R = (1 - float(p["r"])) * H * H
+        R = leidenfrost_parameters.heat_loss_parameter(float(p["r"]), H)
         com = m["com_height"]
         com_mean, com_err = st["com_mean"], st["com_mean_err"]
         v.update(self._comoving_vars(m, per_block, bin_area, float(com_mean)))
@@ -387,7 +387,7 @@ class Leidenfrost(Scene):
             units="1", long_name="standard error of F: the measurement's and the wall feedback's (a replica's spread)"))
         v["F_err_measurement"] = ((), float(F_err), dict(units="1", long_name="standard error of F from the measurement's blocks alone (T_b)"))
         v["feedback_relative_error"] = ((), fb_rel, dict(units="1", long_name="relative error of the feedback's F at the frozen wall (0 without feedback)"))
-        v["f"] = ((), float(nu_mean / NU_C), dict(units="1", long_name="mean area fraction over nu_c"))
+        v["f"] = ((), float(leidenfrost_parameters.filling(nu_mean)), dict(units="1", long_name="mean area fraction over nu_c"))
         v["com_mean"] = ((), float(com_mean), dict(units="d", long_name="mean centre-of-mass height"))
         v["com_mean_err"] = ((), float(com_err), dict(units="d", long_name="standard error of the mean centre-of-mass height"))
         v["com_amplitude"] = ((), float(com.std()), dict(units="d", long_name="standard deviation of the centre-of-mass height over the run"))

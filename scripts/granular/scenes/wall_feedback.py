@@ -34,6 +34,8 @@ import math
 
 import numpy as np
 
+from ..estimators.blocks import jackknife_error
+
 
 #: T_b / T_wall used for the first guess of the wall temperature (measured 0.60-0.69 in
 #: the paper's two cases at N = 3000-10000; the first update corrects the rest)
@@ -72,7 +74,7 @@ def pooled_temperature(sub_blocks):
     jk = np.array([bin_temperature(*(S.sum(axis=0) - S[i])) for i in range(k)])
     if not np.all(np.isfinite(jk)):
         return T, math.nan
-    return T, float(math.sqrt((k - 1) / k * np.sum((jk - jk.mean()) ** 2)))
+    return T, jackknife_error(jk)
 
 
 def fit_local_model(x, y, s):
