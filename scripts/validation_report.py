@@ -25,10 +25,10 @@ from granular.io import write_csv_atomic, write_text_atomic
 from granular.workflow import entry
 # ------------------------------------------------------------------ verdict thresholds
 # Every number a verdict compares against, in one place (docs/validation.md gives the reasons).
-NU_SLACK = 1e-9  # the bands' edges are decimal strings read as floats
 EOS_AHY_BAND = (0.75, 0.905)  # nu where Z is held to the Alder-Hoover-Young solid-branch fit
 EOS_AHY_TOL = 0.002  # ... within this relative deviation or one standard error
 EOS_MELTING_BAND = (0.70, 0.75)  # nu of the melting region (Engel et al.'s phases), lower edge included
+LIU_APART_BELOW = 0.78  # nu under which Liu's refit and AHY differ by more than 0.07% (listed point by point)
 EOS_BIG_N_TOL = 0.002  # Z at the biggest N against the hard-disk reference
 WALL_VIRIAL_PULL = 3  # the wall box's virial against its walls' pressure
 COOLING_BAND = (0.72, 0.90)  # nu where the heat loss is held to Eq. 4
@@ -129,13 +129,6 @@ def verdict(ok, text):
     return f"- **{'met' if ok else 'MISSED'}**: {text}"
 
 
-def _in(series, band, upper_open=False):
-    """Rows of ``series`` inside ``band`` (edges included, but the upper one with ``upper_open``)."""
-    lo, hi = band
-    upper = (series < hi - NU_SLACK) if upper_open else (series <= hi + NU_SLACK)
-    return (series >= lo - NU_SLACK) & upper
-
-
 class Report:
     """What every section shares: the tables' folder, the fit settings, and the runs read so far."""
 
@@ -175,16 +168,14 @@ def eos_section(rep, main_paths, size_paths, walls_paths):
     import pandas as pd
 
     from granular import closures
-    from granular.analysis import validation as V
+    from granular.analysis import validation as V, validation_summary as S
 
     eos_main, eos_size, eos_walls = rep.load(main_paths), rep.load(size_paths), rep.load(walls_paths)
     eos = V.eos_check(eos_main + eos_size)
     rep.save(eos, "eos")
     n0 = int(eos_main[0].attrs["N"])  # the lattice rounds the configured N
-    e0 = eos[eos["N"] == n0]
-    band = e0[_in(e0["nu"], EOS_AHY_BAND)]
-    within = (band["dev_ahy"].abs() <= EOS_AHY_TOL) | (band["pull_ahy"].abs() <= 1.0)
-    trans = e0[_in(e0["nu"], EOS_MELTING_BAND, upper_open=True)]
+    s = S.eos_summary(eos, n0, EOS_AHY_BAND, EOS_AHY_TOL, EOS_MELTING_BAND, LIU_APART_BELOW)
+    e0 = s["table"]
     method = str(eos_main[0].attrs.get("pressure_method", ""))
     lo, hi = EOS_AHY_BAND
     md = ["## Fig. 1: equation of state\n",
@@ -195,25 +186,25 @@ def eos_section(rep, main_paths, size_paths, walls_paths):
           + ", ".join(f"{float(closures.P_engel(x)):.4f}" for x in ENGEL_QUOTED) + " at "
           + ", ".join(f"{x:.3f}" for x in ENGEL_QUOTED)
           + "), Z = P pi / (4 nu T). psi6 = |global bond order| of the final configuration (1: crystal).\n",
-          verdict(bool(within.all()),
+          verdict(s["met"],
                   f"Z within {EOS_AHY_TOL:.1%} of AHY (or within its error bar) for {lo:g} <= nu <= {hi:g}: "
-                  f"{int(within.sum())} of {len(band)} points; deviations {band['dev_ahy'].min():+.3%} to "
-                  f"{band['dev_ahy'].max():+.3%}, pulls {band['pull_ahy'].min():+.1f} to {band['pull_ahy'].max():+.1f}."),
+                  f"{s['within']} of {s['points']} points; deviations {s['dev_ahy'][0]:+.3%} to "
+                  f"{s['dev_ahy'][1]:+.3%}, pulls {s['pull_ahy'][0]:+.1f} to {s['pull_ahy'][1]:+.1f}."),
           "- against H. Liu's refit of the solid branch to modern data (arXiv:2010.10624, 2020; Z = 2/a + 1.9 + a "
-          "- 5.2 a^2 + 114.48 a^4, the same as AHY within 0.07% for nu >= 0.78, 0.52% above it at 0.75): "
-          + ", ".join(f"{r.nu:g} {r.dev_liu:+.3%}" for r in band.itertuples()
-                      if r.nu < 0.78) + (f"; {band['dev_liu'].min():+.3%} to {band['dev_liu'].max():+.3%} "
-                                         "over the band. Near melting the two references differ by more than 0.2%."),
-          f"- Eqs. 1-2 (the paper's closure) over the same points: {band['dev_eq12'].min():+.2%} to "
-          f"{band['dev_eq12'].max():+.2%}.",
+          f"- 5.2 a^2 + 114.48 a^4, the same as AHY within 0.07% for nu >= {LIU_APART_BELOW:g}, 0.52% above it at 0.75): "
+          + ", ".join(f"{r.nu:g} {r.dev_liu:+.3%}" for r in s["liu_apart"].itertuples())
+          + (f"; {s['dev_liu'][0]:+.3%} to {s['dev_liu'][1]:+.3%} "
+             "over the band. Near melting the two references differ by more than 0.2%."),
+          f"- Eqs. 1-2 (the paper's closure) over the same points: {s['dev_eq12'][0]:+.2%} to "
+          f"{s['dev_eq12'][1]:+.2%}.",
           ]
-    if len(trans):
+    if len(s["melting"]):
         md.append("- melting region (Engel et al.'s phase at each nu; Z against their tabulated Z): " + "; ".join(
             f"nu = {r.nu:g} ({r.phase}, psi6 = {r.psi6:.2f}): Z = {r.Z:.4f} +- {r.Z_err:.4f}, "
-            f"{r.dev_engel:+.2%} from {r.Z_engel:.4f}" for r in trans.itertuples()) + ".")
-    if "Z_blocking_plateau" in e0 and (e0["Z_blocking_plateau"] >= 0).any():
+            f"{r.dev_engel:+.2%} from {r.Z_engel:.4f}" for r in s["melting"].itertuples()) + ".")
+    if s["blocking"] is not None:
         md.append(f"- blocking analysis: the 20-block error is on the plateau in "
-                  f"{int((e0['Z_blocking_plateau'] == 1).sum())} of {int((e0['Z_blocking_plateau'] >= 0).sum())} runs "
+                  f"{s['blocking'][0]} of {s['blocking'][1]} runs "
                   "(else the error of the longer blocks is reported).")
     md += ["", markdown_table(e0, ["nu", "seed", "nu_bulk", "phase", "psi6", "Z", "Z_err", "reference", "Z_ref",
                                    "dev_ref", "pull_ref", "Z_ahy", "dev_ahy", "dev_liu", "Z_eq12", "dev_eq12",
@@ -225,7 +216,7 @@ def eos_section(rep, main_paths, size_paths, walls_paths):
                "The same disks between two elastic walls (Z from the walls' momentum at the measured bulk "
                "area fraction), against the periodic virial run at the same nu and N. In the wall box the "
                "virial along x, (N T_xx + W_xx/t)/((Lx - 1) Ly), must equal the walls' pressure.\n",
-               verdict(bool((cross["virial_wall_pull"].abs() < WALL_VIRIAL_PULL).all()),
+               verdict(S.walls_summary(cross, WALL_VIRIAL_PULL)["met"],
                        "virial and wall pressure agree in the wall box: pulls "
                        + ", ".join(f"{r.nu:g}: {r.virial_wall_pull:+.2f}" for r in cross.itertuples()) + "."),
                "- walls against the periodic virial at equal area fraction (each against the hard-disk "
@@ -235,15 +226,14 @@ def eos_section(rep, main_paths, size_paths, walls_paths):
                + " (the wall layers, not N, make the difference).\n", markdown_table(cross), ""]
     eos_fs = None
     if len(eos_size):
-        fs = V.finite_size(eos[eos["nu"].isin(eos[eos["N"] != n0]["nu"])], "Z")
-        fs = fs.merge(eos[["nu", "N", "seed", "dev_ref", "dev_eq12"]].drop_duplicates(["nu", "N"]), on=["nu", "N"])
+        fs = S.eos_finite_size(eos, n0)
         rep.save(fs, "eos_finite_size")
         eos_fs = fs
-        big = eos[eos["N"] == eos["N"].max()]
+        big = S.largest_box(eos, EOS_BIG_N_TOL)
         md += ["### Z at other system sizes\n",
-               verdict(bool((big["dev_ref"].abs() <= EOS_BIG_N_TOL).all()),
-                       f"at N = {int(big['N'].iloc[0])}: Z within {EOS_BIG_N_TOL:.1%} of the hard-disk reference at nu = "
-                       + ", ".join(f"{r.nu:g} ({r.dev_ref:+.3%} +- {r.Z_err / r.Z_ref:.3%})" for r in big.itertuples())
+               verdict(big["met"],
+                       f"at N = {big['N']}: Z within {EOS_BIG_N_TOL:.1%} of the hard-disk reference at nu = "
+                       + ", ".join(f"{r.nu:g} ({r.dev_ref:+.3%} +- {r.rel_err:.3%})" for r in big["rows"].itertuples())
                        + ".\n"),
                markdown_table(fs), ""]
     return md, eos_fs
@@ -254,13 +244,15 @@ def ecmc_section(rep, table_path):
     against each other, and ECMC against the references where EDMD misses them."""
     import pandas as pd
 
+    from granular.analysis import validation_summary as S
     from granular.analysis.eos_ecmc import TOLERANCE
 
     if not table_path:
         return []
     t = pd.read_csv(table_path)
     rep.save(t, "eos_ecmc")
-    both = t[t["Z_md"].notna()] if "Z_md" in t else t.iloc[:0]
+    s = S.ecmc_summary(t)
+    both, ref = s["both"], s["references"]
     md = ["### Fig. 1 by a second algorithm: event-chain Monte Carlo in the same box\n",
           "Straight event chains (Bernard, Krauth and Wilson 2009) sample the same periodic box from the same lattice; Z "
           "comes from the chains' lifts (Michel, Kapfer and Krauth 2014), with no velocities, event calendar or virial "
@@ -268,11 +260,10 @@ def ecmc_section(rep, table_path):
           "total momentum; +0.03-0.05% at N = 2016). ECMC's error is the larger of the seeds' scatter and their "
           "combined block errors; `replica_ratio` = the seeds' scatter over their mean block error.\n"]
     if len(both):
-        md.append(verdict(bool(both["agree"].astype(bool).all()),
+        md.append(verdict(s["met"],
                           f"EDMD and ECMC agree within {TOLERANCE:.1%} or 3 standard errors: "
                           + ", ".join(f"{r.nu:g} {r.md_minus_ecmc:+.3%} (pull {r.pull:+.1f})" for r in both.itertuples())
                           + "."))
-    ref = t[t["reference"].notna() & (t["reference"] != "")] if "reference" in t else t.iloc[:0]
     if len(ref):
         md.append("- ECMC against the hard-disk references: " + "; ".join(
             f"{r.nu:g}: {r.dev_reference:+.3%} from {r.reference}" + (f" ({r.dev_liu:+.3%} from Liu's refit)"
@@ -288,28 +279,29 @@ def ecmc_section(rep, table_path):
 # ------------------------------------------------------------------ Fig. 2
 def cooling_section(rep, main_paths, equilibrium_paths):
     """Heat loss against Eq. 4 and homogeneity. Returns (lines, the main runs)."""
-    from granular.analysis import validation as V
+    from granular.analysis import validation as V, validation_summary as S
 
     cool_main, cool_eq = rep.load(main_paths), rep.load(equilibrium_paths)
     cool = V.cooling_check(cool_main, cool_eq)
     rep.save(cool, "cooling")
-    c0 = cool[cool["r"] == float(cool_main[0].attrs["r"])]  # the sweep's r (not the reference runs')
-    band = c0[_in(c0["nu"], COOLING_BAND)]
+    # the sweep's r (not the reference runs')
+    s = S.cooling_summary(cool, float(cool_main[0].attrs["r"]), COOLING_BAND, COOLING_HAFF_TOL, COOLING_AGREE_SIGMAS,
+                          COOLING_FLUCT_RATIO)
+    c0 = s["table"]
     eq_r = cool_eq[0].attrs["r"] if cool_eq else None
     lo, hi = COOLING_BAND
     md = ["## Fig. 2: free cooling\n",
-          verdict(bool((band["dev_haff"].abs() <= COOLING_HAFF_TOL).all()),
+          verdict(s["haff_met"],
                   f"I (Haff) within {COOLING_HAFF_TOL:.0%} of Eq. 4 for {lo:.2f} <= nu <= {hi:.2f}: deviations "
-                  f"{band['dev_haff'].min():+.2%} to {band['dev_haff'].max():+.2%}."),
-          verdict(bool((band["haff_minus_direct_rel"].abs()
-                        < COOLING_AGREE_SIGMAS * band["I_haff_err"] / band["I_haff"]).all()),
+                  f"{s['dev_haff'][0]:+.2%} to {s['dev_haff'][1]:+.2%}."),
+          verdict(s["agree_met"],
                   f"Haff and direct estimates agree: |I_haff/I_direct - 1| <= "
-                  f"{band['haff_minus_direct_rel'].abs().max():.1e} (their errors ~{band['I_haff_err'].div(band['I_haff']).median():.1e})."),
+                  f"{s['haff_minus_direct_max']:.1e} (their errors ~{s['haff_rel_err_median']:.1e})."),
           ]
-    if "fluct_max_ratio" in c0:
-        md.append(verdict(bool((c0["fluct_max_ratio"] < COOLING_FLUCT_RATIO).all()),
+    if s["fluct"] is not None:
+        md.append(verdict(s["fluct"]["met"],
                           f"homogeneous: the largest coarse-cell density fluctuation during cooling is "
-                          f"{c0['fluct_max_ratio'].min():.2f} to {c0['fluct_max_ratio'].max():.2f} times the largest in "
+                          f"{s['fluct']['ratio'][0]:.2f} to {s['fluct']['ratio'][1]:.2f} times the largest in "
                           f"an equilibrium run (r = {eq_r}) with the same sampling."))
     md += ["", markdown_table(c0, ["nu", "I_haff", "I_haff_err", "I_direct", "I_eq4", "dev_haff", "pull_haff",
                                    "haff_minus_direct_rel", "cooling_fraction", "fluct_max", "fluct_max_equilibrium",
@@ -318,124 +310,131 @@ def cooling_section(rep, main_paths, equilibrium_paths):
 
 
 # ------------------------------------------------------------------ Figs. 3-4
-def conduction_section(rep, main_paths, size_paths, restitution_paths, fit_windows, fit_skips):
-    """kappa at the walls against Eq. 5: the sweep, Eq. 5's dense coefficient, the fit window, kappa along
-    the height, other N. Returns (lines, the table of every run, the sweep's (N, r), the local profiles,
-    the finite-size table, the restitution runs)."""
-    import pandas as pd
+def conduction_data(rep, main_paths, size_paths, restitution_paths):
+    """The conduction runs read and checked, what the sections of Figs. 3-4 and the later ones share:
+    the runs (``main``, ``size``, ``restitution``), every run's wall fit (``table``), the sweep's N and
+    r, kappa along the height (``profiles``) and the finite-size table (None without other N)."""
+    from types import SimpleNamespace
 
-    from granular.analysis import validation as V
+    from granular.analysis import validation as V, validation_summary as S
+
+    main, size, restitution = rep.load(main_paths), rep.load(size_paths), rep.load(restitution_paths)
+    cond = SimpleNamespace(main=main, size=size, restitution=restitution, N=int(main[0].attrs["N"]),
+                           r=float(main[0].attrs["r"]))  # the sweep's r (the restitution runs have others)
+    cond.table = V.conduction_check(main + size + restitution, rep.window, rep.skip)
+    rep.save(cond.table, "conduction")
+    cond.profiles = S.local_profiles(main + size, cond.r, LOCAL_PROFILE_WIDTH, LOCAL_PROFILE_POINTS, rep.skip)
+    rep.save(cond.profiles, "kappa_local_profile")
+    cond.finite_size = S.kappa_finite_size(cond.table, cond.N, cond.r) if size else None
+    if size:
+        rep.save(cond.finite_size, "kappa_finite_size")
+    return cond
+
+
+def conduction_section(rep, cond):
+    """kappa at the walls against Eq. 5: the sweep's points, the walls against each other, the balance."""
+    from granular.analysis import validation_summary as S
 
     window, skip = rep.window, rep.skip
-    cond_main, cond_size, cond_r = rep.load(main_paths), rep.load(size_paths), rep.load(restitution_paths)
-    cond = V.conduction_check(cond_main + cond_size + cond_r, window, skip)
-    rep.save(cond, "conduction")
-    n0 = int(cond_main[0].attrs["N"])
-    r0 = float(cond_main[0].attrs["r"])  # the sweep's r (the restitution runs have others)
-    k0 = cond[(cond["N"] == n0) & (cond["r"] == r0)]
-    ratios = k0["kappa_top"] / k0["kappa_bottom"]
-    ratio_mean, ratio_err = float(ratios.mean()), float(ratios.std(ddof=1) / np.sqrt(len(ratios)))
-    local = k0["kappa_asymmetry_local"]
-    local_mean, local_err = float(local.mean()), float(local.std(ddof=1) / np.sqrt(len(local)))
-    from scipy.stats import chi2 as chi2_dist
+    s = S.conduction_summary(cond.table, cond.N, cond.r, CONDUCTION_MIN_POINTS, CONDUCTION_MAX_CONTRAST,
+                             CONDUCTION_WALL_PULL, WALL_PULLS_MIN_P)
+    local_mean, local_err = s["asymmetry_local"]
+    return ["## Figs. 3-4: thermal conductivity\n",
+            f"kappa at each wall from `wallfit.wall_kappa`, the estimator of Figs. 3-4 and the tables: the wall's "
+            f"flux carried to the centre of a window of {window:g} H next to the wall (after skipping {skip:g} d; "
+            "kappa_fit in the config) over (2/3) |d T^1.5/dy| of a line fitted there; errors by jackknife over "
+            "the run's blocks; kappa = mean of the walls.\n",
+            verdict(s["points_met"], f"{s['points']} area fractions from {s['nu'][0]:g} to {s['nu'][1]:g}, N = {cond.N}."),
+            verdict(s["contrast_met"],
+                    f"density contrast under {CONDUCTION_MAX_CONTRAST:.0%}: largest {s['contrast_max']:.2%}."),
+            verdict(s["walls_met"],
+                    f"both walls agree, each against Eq. 5 at its own window's area fraction: "
+                    f"(kappa_top/Eq5(nu_top))/(kappa_bottom/Eq5(nu_bottom)) = {local_mean:.3f} +- {local_err:.3f} "
+                    f"(mean over {s['runs']} runs, its standard error; within {CONDUCTION_WALL_PULL} of it from 1), "
+                    f"the runs' pulls from 1 give chi2 = {s['pulls_chi2']:.1f} for {s['runs']} (p = {s['pulls_p']:.2f}, "
+                    f"required > {WALL_PULLS_MIN_P}); pulls {s['wall_pull_local'][0]:+.1f} to "
+                    f"{s['wall_pull_local'][1]:+.1f}."),
+            f"- at the nominal area fraction kappa_top/kappa_bottom = {s['asymmetry'][0]:.3f} +- {s['asymmetry'][1]:.3f} "
+            f"(pulls {s['wall_pull'][0]:+.1f} to {s['wall_pull'][1]:+.1f}): the hot window is denser than the cold "
+            f"one by {s['hot_denser_by'][0]:.4f}-{s['hot_denser_by'][1]:.4f}, "
+            "and Eq. 5 rises steeply towards close packing.",
+            f"- energy balance (q_bottom - q_top) / bulk loss (Eq. 4 with the measured T^1.5): "
+            f"{s['energy_balance'][0]:.2f} to {s['energy_balance'][1]:.2f}; fluxes are carried to the "
+            "fit windows' centres through that loss.",
+            f"- deviation from Eq. 5: {s['dev_eq5'][0]:+.1%} to {s['dev_eq5'][1]:+.1%} "
+            f"(mean {s['dev_eq5_mean']:+.1%}); temperature jumps: hot wall {s['T_jump_bottom_rel'][0]:.1%}"
+            f" to {s['T_jump_bottom_rel'][1]:.1%} of T_hot, cold wall {s['T_jump_top_rel'][0]:.1%} to "
+            f"{s['T_jump_top_rel'][1]:.1%} of T_cold.\n",
+            markdown_table(s["table"], ["nu", "seed", "g", "kappa_bottom", "kappa_bottom_err", "kappa_top",
+                                        "kappa_top_err", "kappa", "kappa_err", "kappa_eq5", "dev_eq5", "pull_eq5",
+                                        "dev_eq5_local", "wall_pull", "wall_pull_local", "density_contrast",
+                                        "energy_balance", "T_jump_bottom", "T_jump_top", "collisions", "cpu_seconds"]),
+            ""]
 
-    pulls_chi2 = float((k0["wall_pull_local"] ** 2).sum())
-    pulls_p = float(chi2_dist.sf(pulls_chi2, len(k0)))
-    md = ["## Figs. 3-4: thermal conductivity\n",
-          f"kappa at each wall from `wallfit.wall_kappa`, the estimator of Figs. 3-4 and the tables: the wall's "
-          f"flux carried to the centre of a window of {window:g} H next to the wall (after skipping {skip:g} d; "
-          "kappa_fit in the config) over (2/3) |d T^1.5/dy| of a line fitted there; errors by jackknife over "
-          "the run's blocks; kappa = mean of the walls.\n",
-          verdict(len(k0["nu"].unique()) >= CONDUCTION_MIN_POINTS, f"{len(k0['nu'].unique())} area fractions from "
-                  f"{k0['nu'].min():g} to {k0['nu'].max():g}, N = {n0}."),
-          verdict(bool((k0["density_contrast"] < CONDUCTION_MAX_CONTRAST).all()),
-                  f"density contrast under {CONDUCTION_MAX_CONTRAST:.0%}: largest {k0['density_contrast'].max():.2%}."),
-          verdict(bool(abs(local_mean - 1) < CONDUCTION_WALL_PULL * local_err and pulls_p > WALL_PULLS_MIN_P),
-                  f"both walls agree, each against Eq. 5 at its own window's area fraction: "
-                  f"(kappa_top/Eq5(nu_top))/(kappa_bottom/Eq5(nu_bottom)) = {local_mean:.3f} +- {local_err:.3f} "
-                  f"(mean over {len(k0)} runs, its standard error; within {CONDUCTION_WALL_PULL} of it from 1), "
-                  f"the runs' pulls from 1 give chi2 = {pulls_chi2:.1f} for {len(k0)} (p = {pulls_p:.2f}, "
-                  f"required > {WALL_PULLS_MIN_P}); pulls {k0['wall_pull_local'].min():+.1f} to "
-                  f"{k0['wall_pull_local'].max():+.1f}."),
-          f"- at the nominal area fraction kappa_top/kappa_bottom = {ratio_mean:.3f} +- {ratio_err:.3f} (pulls "
-          f"{k0['wall_pull'].min():+.1f} to {k0['wall_pull'].max():+.1f}): the hot window is denser than the cold "
-          f"one by {(k0['nu_fit_bottom'] - k0['nu_fit_top']).min():.4f}-{(k0['nu_fit_bottom'] - k0['nu_fit_top']).max():.4f}, "
-          "and Eq. 5 rises steeply towards close packing.",
-          f"- energy balance (q_bottom - q_top) / bulk loss (Eq. 4 with the measured T^1.5): "
-          f"{k0['energy_balance'].min():.2f} to {k0['energy_balance'].max():.2f}; fluxes are carried to the "
-          "fit windows' centres through that loss.",
-          f"- deviation from Eq. 5: {k0['dev_eq5'].min():+.1%} to {k0['dev_eq5'].max():+.1%} "
-          f"(mean {k0['dev_eq5'].mean():+.1%}); temperature jumps: hot wall {k0['T_jump_bottom_rel'].min():.1%}"
-          f" to {k0['T_jump_bottom_rel'].max():.1%} of T_hot, cold wall {k0['T_jump_top_rel'].min():.1%} to "
-          f"{k0['T_jump_top_rel'].max():.1%} of T_cold.\n",
-          markdown_table(k0, ["nu", "seed", "g", "kappa_bottom", "kappa_bottom_err", "kappa_top", "kappa_top_err",
-                              "kappa", "kappa_err", "kappa_eq5", "dev_eq5", "pull_eq5", "dev_eq5_local", "wall_pull",
-                              "wall_pull_local", "density_contrast", "energy_balance", "T_jump_bottom", "T_jump_top", "collisions",
-                              "cpu_seconds"]), ""]
-    fit = V.dense_coefficient_fit(k0).assign(N=n0)
-    for n_big in sorted(set(cond["N"]) - {n0}):
-        big = cond[(cond["N"] == n_big) & (cond["r"] == r0)]
-        if big["nu"].nunique() >= 2:  # the bigger boxes: the dense prefactor alone (one parameter)
-            fit = pd.concat([fit, V.dense_coefficient_fit(big).iloc[:1].assign(N=n_big)], ignore_index=True)
+
+def dense_coefficient_section(rep, cond):
+    """Eq. 5's dense coefficients fitted to the sweep's points (and the prefactor at bigger N)."""
+    from granular.analysis import validation_summary as S
+
+    fit = S.dense_coefficient_fits(cond.table, cond.N, cond.r)
     rep.save(fit, "kappa_dense_coefficient")
-    md += ["### Eq. 5's dense coefficient fitted to these points\n", markdown_table(fit), ""]
-    sens = V.fit_window_sensitivity(cond_main, fit_windows or [window], fit_skips or [skip], window, skip)
-    sens = sens.merge(k0[["nu", "seed"]], on=["nu", "seed"])
+    return ["### Eq. 5's dense coefficient fitted to these points\n", markdown_table(fit), ""]
+
+
+def fit_window_section(rep, cond, fit_windows, fit_skips):
+    """kappa at each wall for other fit windows and skips, against the configured ones."""
+    from granular.analysis import validation as V, validation_summary as S
+
+    window, skip = rep.window, rep.skip
+    sweep = S.sweep_rows(cond.table, cond.N, cond.r)
+    sens, summ = S.fit_window_summary(
+        V.fit_window_sensitivity(cond.main, fit_windows or [window], fit_skips or [skip], window, skip), sweep)
     rep.save(sens, "kappa_fit_windows")
-    summ = (sens.groupby(["window", "skip"])[["ratio_bottom", "ratio_top"]]
-            .agg(["mean", "min", "max"]).reset_index())
-    summ.columns = ["_".join(c).strip("_") for c in summ.columns]
-    md += ["### Wall-fit window\n",
-           f"kappa at each wall for other windows (fraction of H) and skips (d), as the ratio to the "
-           f"default ({window:g}, {skip:g}); mean, min and max over the {len(k0)} runs "
-           f"(per run: `{rep.tables}/kappa_fit_windows.csv`).\n", markdown_table(summ), ""]
-    prof = pd.concat([V.local_kappa_profile(d, width=LOCAL_PROFILE_WIDTH, points=LOCAL_PROFILE_POINTS, skip=skip)
-                      for d in cond_main + cond_size if float(d.attrs["r"]) == r0], ignore_index=True)
-    rep.save(prof, "kappa_local_profile")
-    pos = (prof.assign(position=prof.groupby(["nu", "N", "seed"]).cumcount())
-           .groupby(["N", "position"])[["y_over_H", "kappa_over_eq5"]].agg(["mean", "std", "count"]).reset_index())
-    pos.columns = ["_".join(c).strip("_") for c in pos.columns]
-    pos["kappa_over_eq5_stderr"] = pos["kappa_over_eq5_std"] / np.sqrt(pos["kappa_over_eq5_count"])
-    md += ["### kappa along the height\n",
-           f"Slopes of T^1.5 in windows of {LOCAL_PROFILE_WIDTH:g} H at "
-           f"{_WORDS.get(LOCAL_PROFILE_POINTS, LOCAL_PROFILE_POINTS)} heights, flux there (the nearer wall's flux carried "
-           "through the bulk loss), over Eq. 5 at the smoothed local area fraction; mean and scatter over the runs of "
-           f"each size (per run: `{rep.tables}/kappa_local_profile.csv`). The wall fits use the end windows.\n",
-           markdown_table(pos[["N", "y_over_H_mean", "kappa_over_eq5_mean", "kappa_over_eq5_stderr",
-                               "kappa_over_eq5_std", "kappa_over_eq5_count"]]), ""]
-    kappa_fs = None
-    if len(cond_size):
-        sized_nu = cond[(cond["N"] != n0)]["nu"].unique()
-        fs = V.finite_size(cond[cond["nu"].isin(sized_nu) & (cond["r"] == r0)], "kappa")
-        fs = fs.merge(cond[["nu", "N", "kappa_eq5", "dev_eq5", "density_contrast", "H"]].drop_duplicates(["nu", "N"]),
-                      on=["nu", "N"])
-        rep.save(fs, "kappa_finite_size")
-        kappa_fs = fs
-        nmax = int(fs["N"].max())
-        top = fs[fs["N"] == nmax]
-        md += ["### Finite size: kappa at several system sizes\n",
-               f"- kappa(N = {n0}) / kappa(N = {nmax}): "
-               + ", ".join(f"{r.nu:g}: {getattr(r, f'ratio_to_N{nmax}'):.3f}" for r in fs[fs['N'] == n0].itertuples())
-               + f"; at N = {nmax} against Eq. 5: "
-               + ", ".join(f"{r.nu:g}: {r.dev_eq5:+.1%} +- {r.kappa_err / r.kappa_eq5:.1%}" for r in top.itertuples())
-               + ".\n", markdown_table(fs), ""]
-    return md, cond, (n0, r0), prof, kappa_fs, cond_r
+    return ["### Wall-fit window\n",
+            f"kappa at each wall for other windows (fraction of H) and skips (d), as the ratio to the "
+            f"default ({window:g}, {skip:g}); mean, min and max over the {len(sweep)} runs "
+            f"(per run: `{rep.tables}/kappa_fit_windows.csv`).\n", markdown_table(summ), ""]
 
 
-def restitution_section(rep, cond, n0, cond_r, cool_main, cooling_restitution_paths):
-    """kappa and the heat loss at other r against the sweep's r (the quasi-elastic limit)."""
-    from granular.analysis import validation as V
+def local_profile_section(rep, cond):
+    """kappa / Eq. 5 along the height, per system size."""
+    from granular.analysis import validation_summary as S
 
-    if not cond_r:
+    pos = S.local_profile_by_height(cond.profiles)
+    return ["### kappa along the height\n",
+            f"Slopes of T^1.5 in windows of {LOCAL_PROFILE_WIDTH:g} H at "
+            f"{_WORDS.get(LOCAL_PROFILE_POINTS, LOCAL_PROFILE_POINTS)} heights, flux there (the nearer wall's flux "
+            "carried through the bulk loss), over Eq. 5 at the smoothed local area fraction; mean and scatter over the "
+            f"runs of each size (per run: `{rep.tables}/kappa_local_profile.csv`). The wall fits use the end windows.\n",
+            markdown_table(pos[["N", "y_over_H_mean", "kappa_over_eq5_mean", "kappa_over_eq5_stderr",
+                                "kappa_over_eq5_std", "kappa_over_eq5_count"]]), ""]
+
+
+def kappa_finite_size_section(rep, cond):
+    """kappa at several system sizes: the sweep's N over the largest, and the largest against Eq. 5."""
+    from granular.analysis import validation_summary as S
+
+    if cond.finite_size is None:
         return []
-    # each study's point is its restitution runs' own (nu, seed); the sweep's run there is the reference
-    nu_k, seed_k = float(cond_r[0].attrs["nu"]), int(cond_r[0].attrs["seed"])
-    rr = V.restitution(cond[(cond["N"] == n0) & cond["nu"].isin([nu_k]) & (cond["seed"] == seed_k)], "kappa")
-    cool_r = rep.load(cooling_restitution_paths)
-    nu_c, seed_c = float(cool_r[0].attrs["nu"]), int(cool_r[0].attrs["seed"])
-    cr = V.cooling_check(cool_r + [d for d in cool_main if abs(float(d.attrs["nu"]) - nu_c) < NU_SLACK
-                                   and int(d.attrs["seed"]) == seed_c])
-    ir = V.restitution(cr, "I_haff")
+    fs = cond.finite_size
+    s = S.kappa_finite_size_summary(fs, cond.N)
+    nmax = s["N_max"]
+    return ["### Finite size: kappa at several system sizes\n",
+            f"- kappa(N = {cond.N}) / kappa(N = {nmax}): "
+            + ", ".join(f"{r.nu:g}: {r.ratio:.3f}" for r in s["ratios"].itertuples())
+            + f"; at N = {nmax} against Eq. 5: "
+            + ", ".join(f"{r.nu:g}: {r.dev_eq5:+.1%} +- {r.rel_err:.1%}" for r in s["largest"].itertuples())
+            + ".\n", markdown_table(fs), ""]
+
+
+def restitution_section(rep, cond, cool_main, cooling_restitution_paths):
+    """kappa and the heat loss at other r against the sweep's r (the quasi-elastic limit)."""
+    from granular.analysis import validation_summary as S
+
+    if not cond.restitution:
+        return []
+    rr, ir = S.restitution_checks(cond.table, cond.N, cond.restitution, cool_main,
+                                  rep.load(cooling_restitution_paths))
     rep.save(rr, "restitution_kappa")
     rep.save(ir, "restitution_cooling")
     return ["### Restitution: the quasi-elastic limit\n", markdown_table(rr), "", markdown_table(ir), ""]
@@ -445,7 +444,7 @@ def restitution_section(rep, cond, n0, cond_r, cool_main, cooling_restitution_pa
 def helfand_section(rep, paths, walls, prof):
     """Equilibrium kappa (Einstein-Helfand) against Eq. 5 and the thermal walls; the split of the walls' deficit."""
     from granular import closures
-    from granular.analysis import collect, helfand as HF
+    from granular.analysis import collect, helfand as HF, validation_summary as S
 
     if not paths:
         return []
@@ -455,6 +454,7 @@ def helfand_section(rep, paths, walls, prof):
     rep.save(pts, "kappa_helfand")
     chk = HF.error_check(pts)
     mean = HF.mean_over_eq5(pts)
+    s = S.helfand_summary(pts, chk, HELFAND_PULL, HELFAND_SPREAD_SIGMAS)
     lag_min, lag_max = float(runs[0].attrs["lag_min_collisions"]), float(runs[0].attrs["lag_max_collisions"])
     n_seeds = len({int(d.attrs["seed"]) for d in runs})
     md = ["## Fig. 4, second method: equilibrium kappa (Einstein-Helfand moment)\n",
@@ -462,11 +462,11 @@ def helfand_section(rep, paths, walls, prof):
           f"mean-squared increment in lags of {lag_min:g}-{lag_max:g} collisions per particle; "
           f"error: the larger of the {n_seeds} seeds' scatter and their block errors, each / sqrt(n) "
           f"(`{rep.tables}/kappa_helfand.csv`).\n",
-          verdict(bool(np.all(np.abs(pts["pull_eq5"]) < HELFAND_PULL)) if len(pts) else False,
+          verdict(s["pull_met"],
                   f"against Eq. 5 within {HELFAND_PULL} sigma at every point: deviations "
-                  f"{pts['dev_eq5'].min():+.1%} to {pts['dev_eq5'].max():+.1%}, pulls {pts['pull_eq5'].min():+.1f} "
-                  f"to {pts['pull_eq5'].max():+.1f}." if len(pts) else "no runs."),
-          verdict(abs(chk["ratio_rms"] - 1) < HELFAND_SPREAD_SIGMAS * chk["expected_spread"] if chk["points"] else False,
+                  f"{s['dev_eq5'][0]:+.1%} to {s['dev_eq5'][1]:+.1%}, pulls {s['pull_eq5'][0]:+.1f} "
+                  f"to {s['pull_eq5'][1]:+.1f}." if len(pts) else "no runs."),
+          verdict(s["spread_met"],
                   f"block errors against the replicas' scatter: rms(scatter / claimed) = {chk['ratio_rms']:.2f} over "
                   f"{chk['points']} points (1 +- {chk['expected_spread']:.2f} expected if the block errors are right)."),
           f"- mean kappa / Eq. 5 over the {mean['points']} points: {mean['mean']:.3f} +- {mean['err']:.3f} (from the "
@@ -478,10 +478,8 @@ def helfand_section(rep, paths, walls, prof):
                                "kappa_cross", "growth_kinetic", "growth_kinetic_err", "tau0_collisional",
                                "collisions", "cpu_seconds"]), ""]
     # the thermal walls' own error bars against their replicas (the representative point has several seeds)
-    rep_walls = walls.groupby(["nu", "N"]).filter(lambda g: len(g) >= 2)
-    if len(rep_walls):
-        rows = [HF.replica_summary(g["kappa"], g["kappa_err"]) | {"nu": nu, "N": n}
-                for (nu, n), g in rep_walls.groupby(["nu", "N"])]
+    rows = S.wall_replicas(walls)
+    if rows:
         md += ["- thermal walls, points with several seeds: " + "; ".join(
             f"nu = {r['nu']:g}, N = {r['N']}: scatter / claimed = {r['ratio']:.2f} over {r['n']} seeds" for r in rows)
             + " (the replicas' combined error takes the larger of the two).\n"]
@@ -499,7 +497,7 @@ def helfand_section(rep, paths, walls, prof):
 # ------------------------------------------------------------------ Figs. 5 and 7
 def leidenfrost_section(rep, paths, hydro_paths, cases, targets, tc_case):
     """Each Leidenfrost run against the hydrodynamic solution for its measured (R, F, f)."""
-    from granular.analysis import validation as V
+    from granular.analysis import validation as V, validation_summary as S
     from granular.analysis.runio import open_run
 
     if not (len(paths) == len(hydro_paths) == len(cases)):
@@ -514,15 +512,11 @@ def leidenfrost_section(rep, paths, hydro_paths, cases, targets, tc_case):
           "Hydrodynamic solution for each run's measured (R, F, f). Heights in units of H, T in units of T_b; "
           "cluster top/bottom = height where nu falls to half its maximum.\n"]
     for case in sorted(set(cases)):
-        sub = lt[(lt["case"] == case) & (lt["tc"] == 0)
-                 & (lt["N"] == int(lf[cases.index(case)].attrs["N"]))]
-        if len(sub) == 0:
+        F = S.leidenfrost_F(lt, case, int(lf[cases.index(case)].attrs["N"]), targets[case]["F"], LEIDENFROST_F_TOL)
+        if F is None:
             continue
-        w = 1 / sub["F_err"] ** 2
-        Fm, eF = float((w * sub["F"]).sum() / w.sum()), float(w.sum() ** -0.5)
-        md.append(verdict(abs(Fm / targets[case]["F"] - 1) <= LEIDENFROST_F_TOL,
-                          f"{case}: F = {Fm:.4f} +- {eF:.4f} over {len(sub)} run(s) against the paper's "
-                          f"{targets[case]['F']:g} ({Fm / targets[case]['F'] - 1:+.1%})."))
+        md.append(verdict(F["met"], f"{case}: F = {F['F']:.4f} +- {F['F_err']:.4f} over {F['runs']} run(s) against the "
+                                    f"paper's {targets[case]['F']:g} ({F['dev']:+.1%})."))
     if tc_case:
         n_case = int(lf[cases.index(tc_case)].attrs["N"])
         sub = lt[(lt["case"] == tc_case) & (lt["N"] == n_case)]
@@ -611,12 +605,14 @@ def main(argv=None):
     md += ecmc_section(rep, args.ecmc_table)
     lines, cool_main = cooling_section(rep, args.cooling, args.cooling_equilibrium)
     md += lines
-    lines, cond, (n0, r0), prof, kappa_fs, cond_r = conduction_section(
-        rep, args.conduction, args.conduction_finite_size, args.conduction_restitution, args.fit_windows,
-        args.fit_skips)
-    md += lines
-    md += restitution_section(rep, cond, n0, cond_r, cool_main, args.cooling_restitution)
-    md += helfand_section(rep, args.helfand, cond[cond["r"] == r0], prof)
+    cond = conduction_data(rep, args.conduction, args.conduction_finite_size, args.conduction_restitution)
+    md += conduction_section(rep, cond)
+    md += dense_coefficient_section(rep, cond)
+    md += fit_window_section(rep, cond, args.fit_windows, args.fit_skips)
+    md += local_profile_section(rep, cond)
+    md += kappa_finite_size_section(rep, cond)
+    md += restitution_section(rep, cond, cool_main, args.cooling_restitution)
+    md += helfand_section(rep, args.helfand, cond.table[cond.table["r"] == cond.r], cond.profiles)
     md += leidenfrost_section(rep, args.leidenfrost, args.hydro, args.cases, json.loads(args.targets), args.tc_case)
     md += replicas_section(rep, {scene: getattr(args, f"replicas_{scene}") for scene in
                                  ("eos", "eos_walls", "cooling", "conduction", "leidenfrost")},
@@ -624,7 +620,7 @@ def main(argv=None):
     if args.figure:
         from granular.plotting.validation import plot_finite_size
 
-        plot_finite_size(eos_fs, kappa_fs, [args.figure])
+        plot_finite_size(eos_fs, cond.finite_size, [args.figure])
         md += [f"Finite-size figure: `{args.figure}`.\n"]
     md += appendix(rep)
     write_atomic(args.out, "\n".join(md))
