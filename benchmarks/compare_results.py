@@ -13,7 +13,8 @@ against a SLURM run, tests/slurm/run_slurm_test.sh). What is compared, by file t
 - CSV/TSV tables: the same columns, each value by value;
 - JSON: equal after dropping the keys below;
 - Markdown reports: line by line, with the numbers masked in lines that speak of time or the
-  machine and each tree's own folder written ``<results>``;
+  machine, the columns of a table that measure them left out, and each tree's own folder
+  written ``<results>``;
 - figures (they embed timestamps), logs and benchmarks (they measure the machine), HTML and
   plain text: presence and size only; any other file byte by byte.
 
@@ -37,7 +38,7 @@ MACHINE = re.compile(
     r"seconds?($|_)|(cpu|wall)_?time|walltime|time_s($|_)|rate_per|per_cpu|per_s($|_)|"
     r"(^|_)(elapsed|runtime|run_time|solve_time|hostname|host|created|command|timestamp|date|pid|"
     r"version|git|python|numba|platform|checkpoint|progress|resumed)(_|$)|"
-    r"^md_run$|(^|_)path$",  # where an input file lay: the two trees sit in different folders
+    r"^md_run$|(^|_)path$|^(source_)?files?$",  # where an input file lay: the trees sit in different folders
     re.IGNORECASE,
 )
 # Lines of a Markdown report whose numbers measure the machine or the clock.
@@ -174,12 +175,24 @@ def compare_json(ref: Path, other: Path) -> tuple[list[str], list[str]]:
     return ([] if a == b else ["contents differ (after dropping timing keys)"]), []
 
 
+def _cells(line):
+    return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
 def _report_lines(path: Path, root: Path):
     folders = sorted({str(root), str(root.resolve())}, key=len, reverse=True)
+    keep = None  # in a table: the columns that do not measure the machine
     for line in path.read_text().splitlines():
         for folder in folders:
             line = line.replace(folder, "<results>")
-        yield _NUMBER.sub("#", line) if MARKDOWN_TIMELIKE.search(line) else line
+        if not line.startswith("|"):
+            keep = None
+            yield _NUMBER.sub("#", line) if MARKDOWN_TIMELIKE.search(line) else line
+            continue
+        cells = _cells(line)
+        if keep is None:  # the header
+            keep = [i for i, name in enumerate(cells) if not machine_name(name)]
+        yield "| " + " | ".join(cells[i] for i in keep if i < len(cells)) + " |"
 
 
 def compare_markdown(ref: Path, other: Path, ref_root: Path, other_root: Path) -> tuple[list[str], list[str]]:

@@ -24,7 +24,8 @@ def _tree(root, kappa=1.5, cpu=2.0, attr="0.25", line="kappa = 1.500", path_attr
                     attrs={"fit_window": attr, "created": f"{cpu}", "md_run": path_attr})
     ds.to_netcdf(root / "runs" / "a.nc")
     (root / "table.csv").write_text(f"nu,kappa,cpu_seconds\n0.8,{kappa},{cpu}\n")
-    (root / "report.md").write_text(f"# Report\n\nMade on 2026-01-0{int(cpu)} in {cpu} CPU s, tables in {root}/t.\n{line}\n")
+    (root / "report.md").write_text(f"# Report\n\nMade on 2026-01-0{int(cpu)} in {cpu} CPU s, tables in {root}/t.\n{line}\n\n"
+                                    f"| nu | kappa | cpu_seconds |\n|---|---|---|\n| 0.8 | {kappa:.4g} | {cpu} |\n")
     (root / "figures" / "fig.png").write_bytes(b"png" * int(cpu))
     (root / "logs" / "run.log").write_text(f"took {cpu} s\n")
 
@@ -41,6 +42,7 @@ def test_trees_that_differ_only_in_time_and_folders_agree(cr, tmp_path):
     (dict(kappa=1.5000001), "runs/a.nc: variable kappa values differ"),
     (dict(attr="0.3"), "attribute @fit_window"),
     (dict(line="kappa = 1.501"), "report.md: line 4"),
+    (dict(kappa=1.25), "report.md: line 8"),  # a table's number (its CPU seconds are not compared)
 ])
 def test_a_changed_number_attribute_or_report_line_is_a_difference(cr, tmp_path, change, where):
     _tree(tmp_path / "a")
