@@ -650,7 +650,7 @@ def test_local_kappa_profile_of_an_exact_linear_profile():
                      "n_smooth": ("y", np.full_like(y, 4 * nu / np.pi)), "nu_bulk": ((), nu),
                      "heat_flux_bottom": ((), q), "heat_flux_top": ((), -q)}, coords={"y": y})
     ds.attrs.update(Ly=H, r=1.0, nu=nu, N=100, seed=1)
-    prof = local_kappa_profile(ds)
+    prof = local_kappa_profile(ds, width=0.15, points=7, skip=2.0)
     np.testing.assert_allclose(prof["kappa_over_eq5"], 1.0, rtol=1e-9)
     assert len(prof) == 7 and prof["y_over_H"].is_monotonic_increasing
 
