@@ -94,12 +94,6 @@ def write_text_atomic(path, text):
         fh.write(text)
 
 
-def write_bytes_atomic(path, data):
-    """Write the bytes ``data`` to ``path`` atomically."""
-    with atomic_output(path) as tmp, open(tmp, "wb") as fh:
-        fh.write(data)
-
-
 def write_netcdf_atomic(ds, path):
     """Write an xarray Dataset to ``path`` atomically (:func:`atomic_output`)."""
     with atomic_output(path) as tmp:
@@ -113,7 +107,7 @@ def write_csv_atomic(df, path, float_format="%.6g"):
         df.to_csv(tmp, index=False, float_format=float_format)
 
 
-def write_figure_atomic(fig, path, dpi=150):
+def write_figure_atomic(fig, path, dpi):
     """Save a matplotlib figure to ``path`` atomically, the format from the extension."""
     with atomic_output(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=os.path.splitext(path)[1].lstrip("."))

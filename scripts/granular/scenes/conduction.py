@@ -15,6 +15,7 @@ run's ``fit_window`` and ``fit_skip``.
 import numpy as np
 
 from .. import closures
+from ..leidenfrost_parameters import gravity_parameter, heat_loss_parameter
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import triangular
 from ..estimators import measures, wallfit
@@ -42,7 +43,7 @@ class HeatConduction(Scene):
     lattice_walls = "y"
     fine_bins_per_d = 1.0 / profiles.FINE_BIN
     defaults = dict(nu=None, r=0.99999, g=None, T_hot=3.0, T_cold=1.0, aspect=1.0,
-                    fit_window=0.25, fit_skip=2.0, bin_width=1.0, resample_tangential=False)
+                    fit_window=wallfit.FIT_WINDOW, fit_skip=wallfit.FIT_SKIP, bin_width=1.0, resample_tangential=False)
 
     def validate(self):
         p = self.p
@@ -245,6 +246,6 @@ class HeatConduction(Scene):
         attrs = dict(nu=float(p["nu"]), nu_nominal=system.N * np.pi / 4 / (L * H), H=H, L=L,
                      g_from_rule=int(self.g_from_rule), T_hot=float(p["T_hot"]), T_cold=float(p["T_cold"]),
                      fit_window=float(p["fit_window"]), fit_skip=float(p["fit_skip"]),
-                     R=(1 - float(p["r"])) * H * H, F=self.g * H / float(p["T_hot"]),
+                     R=heat_loss_parameter(float(p["r"]), H), F=gravity_parameter(self.g, H, float(p["T_hot"])),
                      density_contrast_linear=float(abs(b0) * (H - 2 * p["fit_skip"]) / n_bulk))
         return v, attrs
