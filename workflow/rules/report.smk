@@ -85,7 +85,8 @@ rule paper_comparison:
     benchmark:
         benchfile("paper_comparison", "paper_comparison")
     params:
-        results=OUT,
+        # the results root, from the output path (<root>/report/paper_comparison.md)
+        results=lambda wildcards, output: os.path.dirname(os.path.dirname(output[0])),
     threads: 1
     resources:
         **SMALL_JOB,
