@@ -139,10 +139,12 @@ def test_isothermal_limit_of_a_strongly_stratified_column():
         return solve_ivp(lambda y, u: [-F * n_of_P(math.exp(u[0])) / math.exp(u[0]), -n_of_P(math.exp(u[0]))],
                          (1.0, 0.0), [lp_lid, 0.0], rtol=1e-10, atol=1e-12, dense_output=True, method="DOP853")
 
-    lp = brentq(lambda a: shoot(a).y[1, -1] - f, sol.log_P_lid - 1.0, sol.log_P_lid + 1.0, xtol=1e-11)
-    log_P_ref = shoot(lp).sol(sol.y)[0]
+    # one integration from the solver's own lid pressure: it must hold the column's mass f (a lid
+    # pressure off by d would miss it by about f d) and reproduce the profile
+    ref = shoot(sol.log_P_lid)
+    log_P_ref = ref.sol(sol.y)[0]
     n_ref = n_of_P(np.exp(log_P_ref))
-    assert sol.log_P_lid < -50 and abs(lp - sol.log_P_lid) < 1e-8
+    assert sol.log_P_lid < -50 and abs(ref.y[1, -1] - f) < 1e-8
     assert np.max(np.abs(sol.n - n_ref)) < 1e-8 and np.max(np.abs(sol.log_P - log_P_ref)) < 1e-8
 
 
