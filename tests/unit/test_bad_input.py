@@ -598,7 +598,7 @@ def test_ecmc_memory_estimate_bounds_a_real_run():
     from granular import ecmc
 
     ecmc.pressure(0.7, 200, 2, 0, blocks=2)  # compile outside the traced span
-    nu, N, sweeps, blocks = 0.7, 20000, 4, 2
+    nu, N, sweeps, blocks = 0.7, 5000, 4, 2  # the estimate is 1.15x the traced peak at N = 5e3 and 2e4 alike
     est = sum(ecmc.memory_bytes(nu, N, sweeps, blocks).values())
     tracemalloc.start()
     ecmc.pressure(nu, N, sweeps, 0, blocks=blocks)

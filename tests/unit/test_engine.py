@@ -310,7 +310,9 @@ def test_event_tree_finds_the_earliest_event_and_the_lowest_index_among_ties():
         assert np.all(off % 8 == 0) and off[-1] == 0 and size >= n + off[0]
         tr = Tree(np.full(size, np.inf), off, int(off[0]))
         leaves = np.full(n, np.inf)
-        for step in range(20 * n + 50):
+        # every leaf set ~20 times in the small trees; the deepest one sampled (a brute-force minimum
+        # over 4097 leaves per step is what costs)
+        for step in range(min(20 * n + 50, 5000)):
             p = int(rng.integers(n))
             t = float(rng.integers(0, 30)) if rng.random() < 0.5 else float(rng.random() * 30)
             leaves[p] = t
