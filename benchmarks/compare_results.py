@@ -35,7 +35,7 @@ from pathlib import Path
 
 # Names of quantities that depend on the machine, the clock or the invocation.
 MACHINE = re.compile(
-    r"seconds?($|_)|(cpu|wall)_?time|walltime|time_s($|_)|rate_per|per_cpu|per_s($|_)|"
+    r"seconds?($|_)|(cpu|wall)_?time|walltime|time_s($|_)|rate_per|per_cpu|per_s($|_)|(^|_)cpu(_|$)|(^|_)wall_s(_|$)|"
     r"(^|_)(elapsed|runtime|run_time|solve_time|hostname|host|created|command|timestamp|date|pid|"
     r"version|git|python|numba|platform|checkpoint|progress|resumed)(_|$)|"
     r"^md_run$|(^|_)path$|^(source_)?files?$",  # where an input file lay: the trees sit in different folders
@@ -49,8 +49,9 @@ SIZE_ONLY_DIRS = {"logs", "benchmarks", "log", "benchmark"}
 
 
 def machine_name(name) -> bool:
-    """True for the name of a quantity that measures the machine, the clock or the invocation."""
-    return bool(MACHINE.search(str(name)))
+    """True for the name of a quantity that measures the machine, the clock or the invocation. A
+    report's column header ("engine CPU s") is read as the identifier it would be (engine_cpu_s)."""
+    return bool(MACHINE.search(re.sub(r"[^0-9A-Za-z.%]+", "_", str(name).strip())))
 
 
 def same_values(a, b, rtol=0.0) -> bool:

@@ -100,7 +100,7 @@ def main(argv=None):
         inside = rep[(rep["scene"] == r["scene"]) & (rep["quantity"] == r["quantity"])] if len(rep) else rep
         check = f"; replicas inside {int(inside['inside'].sum())}/{len(inside)}" if len(inside) else ""
         print(f"{r['scene']:11s} {r['quantity']:12s} rel. error {r['rel_err_run']:.3g} at {r['cpu_seconds_run']:.3g} CPU s, "
-              f"alpha = {r.get('alpha', np.nan):.3f} +- {r.get('alpha_err', np.nan):.3f}, "
+              f"alpha = {r.get('alpha_cpu', np.nan):.3f} +- {r.get('alpha_cpu_err', np.nan):.3f}, "
               f"1% at {r.get('cpu_to_1pct', np.nan):.3g} s, 0.1% at {r.get('cpu_to_0.1pct', np.nan):.3g} s{check}")
 
 

@@ -66,3 +66,16 @@ def test_rtol_missing_and_empty_files(cr, tmp_path):
     assert cr.compare_trees(tmp_path / "a", tmp_path / "c", out=lines.append) == 2
     assert any("table.csv: only in" in x for x in lines) and any("fig.png: empty" in x for x in lines)
     assert cr.main([str(tmp_path / "a"), str(tmp_path / "nowhere")]) == 2
+
+
+def test_columns_named_for_cpu_or_wall_seconds_are_machine_but_a_wall_temperature_is_not(cr, tmp_path):
+    for name, cpu in (("a", 2.0), ("b", 7.0)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "laws.csv").write_text(f"quantity,A_cpu,alpha_cpu,cpu_to_1pct,T_wall\nF,{cpu},0.5,{cpu},1.5\n")
+        (tmp_path / name / "cost.md").write_text("| rule | jobs | job wall s | engine CPU s | M coll / engine CPU-s |\n"
+                                                f"|---|---|---|---|---|\n| run_eos | 3 | {cpu} | {cpu} | {1 / cpu:.3f} |\n")
+    assert cr.compare_trees(tmp_path / "a", tmp_path / "b", out=lambda _: None) == 0
+    (tmp_path / "b" / "laws.csv").write_text("quantity,A_cpu,alpha_cpu,cpu_to_1pct,T_wall\nF,7.0,0.5,7.0,1.6\n")
+    lines = []
+    assert cr.compare_trees(tmp_path / "a", tmp_path / "b", out=lines.append) == 1
+    assert any("'T_wall' differs" in x for x in lines), lines

@@ -327,7 +327,7 @@ def test_tiny_fits_and_tables(tiny_run):
     assert set(md["scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
     assert (evt["kind"] == "solver").any()
     # what precision costs: a fitted law per quantity, and the seeds checked along the curve
-    assert np.isfinite(md["alpha"]).any() and (md["replica_lengths"] >= 2).any()
+    assert np.isfinite(md["alpha_cpu"]).any() and (md["replica_lengths"] >= 2).any()
 
 
 @pytest.mark.slow

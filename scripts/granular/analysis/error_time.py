@@ -212,7 +212,7 @@ def cost_laws(rows, targets=None, overhead=None):
         except precision.PrecisionError:
             law = None
         if law is not None:
-            row.update(A=law["A"], alpha=law["alpha"], alpha_err=law["alpha_err"])
+            row.update(A_cpu=law["A"], alpha_cpu=law["alpha"], alpha_cpu_err=law["alpha_err"])
         # the same law in collisions (N x collisions per particle), which does not depend on the machine:
         # the workflow prices runs measured to a target with it (budget.precision_laws)
         try:

@@ -44,14 +44,14 @@ def _panel(ax, scene, md, replicas, laws):
                         ecolor=colour, ms=5, lw=0.8, capsize=2,
                         label=f"{int(rep['n'].max())} seeds' scatter (95%)" if q == qs[0] else None)
         law = laws[(laws["scene"] == scene) & (laws["quantity"] == q)] if len(laws) else laws
-        if len(law) and np.isfinite(law["alpha"].iloc[0]):
+        if len(law) and np.isfinite(law["alpha_cpu"].iloc[0]):
             L = law.iloc[0]
             t = np.geomspace(rows["cpu_seconds"].min(), rows["cpu_seconds"].max() * 3, 30)
-            ax.loglog(t, L["A"] * t ** -L["alpha"], ":", color=colour, lw=1.0)
+            ax.loglog(t, L["A_cpu"] * t ** -L["alpha_cpu"], ":", color=colour, lw=1.0)
             if q == qs[0]:
                 # what a tenfold smaller error would cost, and the scene's own target: the law extrapolated
-                tenth = (L["A"] / (0.1 * L["rel_err_run"])) ** (1.0 / L["alpha"]) if L["alpha"] > 0 else np.nan
-                txt = rf"err $\propto t^{{-\alpha}}$, $\alpha$ = {L['alpha']:.2f} $\pm$ {L['alpha_err']:.2f}" + \
+                tenth = (L["A_cpu"] / (0.1 * L["rel_err_run"])) ** (1.0 / L["alpha_cpu"]) if L["alpha_cpu"] > 0 else np.nan
+                txt = rf"err $\propto t^{{-\alpha}}$, $\alpha$ = {L['alpha_cpu']:.2f} $\pm$ {L['alpha_cpu_err']:.2f}" + \
                       f"\nerror / 10: {tenth:.3g} CPU s"
                 if np.isfinite(L.get("cpu_to_own", np.nan)):
                     txt += f"\ntarget {L['target_own']:.2g}: {L['cpu_to_own']:.3g} CPU s"
