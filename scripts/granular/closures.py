@@ -210,6 +210,84 @@ def kappa(nu):
 
 
 # ----------------------------------------------------------------------------------
+# viscosities (not in the paper: needed by the time-dependent hydrodynamics, docs/hydrodynamics.md)
+#: Chapman-Enskog dilute shear viscosity of hard disks over sqrt(m T) / d: eta0 = 1 / (2 sqrt(pi))
+ETA0 = 0.5 / np.sqrt(np.pi)
+_ETA_COLL = 1.0 + 8.0 / np.pi       # collisional shear term of Enskog for disks, in units of eta0
+_MU_PRE = 8.0 / np.pi**1.5          # Enskog bulk viscosity of disks: mu = (8/pi^1.5) nu^2 g sqrt(T)
+
+
+def _viscosities_enskog(nu, g, inv_g):
+    # Enskog for elastic disks, first Sonine approximation (Gass 1971; the d = 2 case of the
+    # d-dimensional Enskog results): eta/eta0 = 1/g + 2 nu + (1 + 8/pi) nu^2 g, mu = (8/pi^1.5) nu^2 g.
+    # ``inv_g`` is 1/g passed separately so that g -> inf (close packing) stays exact.
+    return ETA0 * (inv_g + 2.0 * nu + _ETA_COLL * nu * nu * g), _MU_PRE * nu * nu * g
+
+
+def _viscosities(nu, delta):
+    # (1 - m) Enskog(g) + m Enskog(g_dense): g_dense = (nu_c + nu)/(2 nu delta) is Luding's dense
+    # contact value (Eq. 2), which makes both viscosities diverge as 1/delta like Eq. (5)
+    g = (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
+    m = expit((nu - NU_BAR) / M0)
+    eta_d, mu_d = _viscosities_dense(nu, delta)
+    eta_e, mu_e = _viscosities_enskog(nu, g, 1.0 / g)
+    return eta_e + m * (eta_d - eta_e), mu_e + m * (mu_d - mu_e)
+
+
+def _viscosities_dense(nu, delta):
+    # Enskog with the dense contact value; nu^2 g_dense = nu (nu_c + nu) / (2 delta), 1/g_dense = 2 nu delta/(nu_c + nu)
+    nu2g = nu * (NU_C + nu) / (2.0 * delta)
+    inv_g = 2.0 * nu * delta / (NU_C + nu)
+    return ETA0 * (inv_g + 2.0 * nu + _ETA_COLL * nu2g), _MU_PRE * nu2g
+
+
+def shear_viscosity_enskog(nu):
+    """Enskog shear viscosity of elastic disks over sqrt(m T)/d with Henderson's g (0 <= nu < 1):
+    eta0 [1/g + 2 nu + (1 + 8/pi) nu^2 g], eta0 = 1/(2 sqrt(pi)); -> eta0 dilute."""
+    nu = _as_nu(nu, upper=1.0)
+    g = (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
+    return _out(_viscosities_enskog(nu, g, 1.0 / g)[0])
+
+
+def bulk_viscosity_enskog(nu):
+    """Enskog bulk viscosity of elastic disks over sqrt(m T)/d with Henderson's g: (8/pi^1.5) nu^2 g; -> 0 dilute."""
+    nu = _as_nu(nu, upper=1.0)
+    g = (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
+    return _out(_viscosities_enskog(nu, g, 1.0 / g)[1])
+
+
+def shear_viscosity(nu):
+    """Shear viscosity eta over sqrt(m T)/d: Enskog with g, switched by m(nu) to Enskog with the dense
+    contact value (nu_c + nu)/(2 nu (nu_c - nu)) of Eq. (2).
+
+    eta = eta_E(g) + m [eta_E(g_dense) - eta_E(g)]; dilute eta0 = 1/(2 sqrt(pi)) (Chapman-Enskog for
+    hard disks), dense (nu_c - nu) eta -> eta0 (1 + 8/pi) nu_c^2 = 0.822. Elastic disks: the
+    inelastic corrections are O(1 - r) and left out, as in the paper's other closures.
+    """
+    nu = _as_nu(nu)
+    return _out(_viscosities(nu, NU_C - nu)[0])
+
+
+def bulk_viscosity(nu):
+    """Bulk viscosity mu over sqrt(m T)/d, switched like :func:`shear_viscosity`.
+
+    mu = mu_E(g) + m [mu_E(g_dense) - mu_E(g)], mu_E = (8/pi^1.5) nu^2 g; -> 0 as (8/pi^1.5) nu^2
+    dilute; dense (nu_c - nu) mu -> (8/pi^1.5) nu_c^2 = 1.18.
+    """
+    nu = _as_nu(nu)
+    return _out(_viscosities(nu, NU_C - nu)[1])
+
+
+def viscosities_from_logit(chi):
+    """(shear, bulk) viscosities at chi = ln(nu/(nu_c - nu)) (any real chi), with the gap taken from chi
+    so that they keep full relative precision where nu_c - nu is below what nu can resolve."""
+    chi = np.asarray(chi, dtype=float)
+    nu, delta = NU_C * expit(chi), NU_C * expit(-chi)
+    eta, mu = _viscosities(nu, delta)
+    return _out(eta), _out(mu)
+
+
+# ----------------------------------------------------------------------------------
 # Grossman-Zhou-Ben-Naim forms (Appendix)
 def Z_gzb(nu):
     """GZB compressibility factor, P = n T (n_c + n)/(n_c - n): Z = (nu_c + nu)/(nu_c - nu)."""

@@ -288,3 +288,52 @@ def test_sound_speed_limits():
     assert C.sound_speed(nu) / C.Z(nu) == pytest.approx(math.sqrt(1.5), rel=1e-5)
     with pytest.raises(ValueError, match="T"):
         C.sound_speed(0.5, 0.0)
+
+
+# ---------------------------------------------------------------- viscosities
+def test_dilute_shear_viscosity_is_chapman_enskog_for_hard_disks():
+    """eta0 = (1/(2 d)) sqrt(m T / pi): the first Chapman-Enskog approximation for hard disks."""
+    eta0 = 0.5 * math.sqrt(1.0 / math.pi)
+    for f in (C.shear_viscosity, C.shear_viscosity_enskog):
+        assert f(0.0) == pytest.approx(eta0, rel=1e-15)
+        # first density correction of Enskog with Henderson's g: 1/g + 2 nu -> 1 + (7/16) nu
+        nu = 1e-5
+        assert (f(nu) / eta0 - 1.0) / nu == pytest.approx(7.0 / 16.0, rel=1e-3)
+
+
+def test_bulk_viscosity_vanishes_in_the_dilute_limit():
+    for f in (C.bulk_viscosity, C.bulk_viscosity_enskog):
+        assert f(0.0) == 0.0
+        for nu in (1e-8, 1e-6):
+            assert f(nu) / nu**2 == pytest.approx(8.0 / math.pi**1.5, rel=1e-5)
+
+
+@pytest.mark.parametrize("gap", [1e-4, 1e-7, 1e-10])
+def test_viscosities_diverge_like_the_conductivity(gap):
+    """(nu_c - nu) times each viscosity tends to the Enskog collisional term with Luding's contact value
+    (times m(nu_c) = 1 - 8e-9: the dilute branch's weight never vanishes exactly)."""
+    chi = math.log((NU_C - gap) / gap)
+    eta, mu = C.viscosities_from_logit(chi)
+    m_c = 1.0 / (1.0 + math.exp((0.70 - NU_C) / 0.0111))
+    eta_lim = (1.0 + 8.0 / math.pi) / (2.0 * math.sqrt(math.pi)) * NU_C**2 * m_c
+    mu_lim = 8.0 / math.pi**1.5 * NU_C**2 * m_c
+    assert eta * gap == pytest.approx(eta_lim, rel=3 * gap + 1e-12)
+    assert mu * gap == pytest.approx(mu_lim, rel=3 * gap + 1e-12)
+
+
+def test_viscosities_switch_with_m():
+    """Below the switch they are Enskog's with Henderson's g; the logit form agrees with the literal one."""
+    nu = np.array([0.2, 0.5, 0.6])
+    assert np.allclose(C.shear_viscosity(nu), C.shear_viscosity_enskog(nu), rtol=1e-4)
+    assert np.allclose(C.bulk_viscosity(nu), C.bulk_viscosity_enskog(nu), rtol=1e-4)
+    nu = np.array([0.1, 0.69, 0.7, 0.71, 0.85, 0.9])
+    eta, mu = C.viscosities_from_logit(np.log(nu / (NU_C - nu)))
+    assert np.allclose(eta, C.shear_viscosity(nu), rtol=1e-12)
+    assert np.allclose(mu, C.bulk_viscosity(nu), rtol=1e-12)
+
+
+@pytest.mark.parametrize("bad", [-0.1, NU_C, float("nan")])
+def test_viscosities_name_bad_nu(bad):
+    for f in (C.shear_viscosity, C.bulk_viscosity):
+        with pytest.raises(ValueError, match="nu"):
+            f(np.array([0.3, bad]))
