@@ -55,16 +55,21 @@ Jacobian and driver):
   form (hydrostatics, heat balance, mass, boundary conditions);
 * :mod:`.solution`, :mod:`.driver` -- the result object and ``solve_leidenfrost`` (error
   estimated from a solve on the mesh with every interval halved);
-* :mod:`.mdrun`, :mod:`.output` -- (R, F, f) of an MD run, and the netCDF dataset of a solution.
+* :mod:`.mdrun`, :mod:`.output` -- (R, F, f) of an MD run, and the netCDF dataset of a solution;
+* :mod:`.background`, :mod:`.modes` -- the linear modes of a static solution (the linearised
+  time-dependent equations, shift-invert on their sparse operator, the centre-of-mass mode).
 
 docs/hydrodynamics.md has the details and the measured error against run time.
 """
+from .background import Background, background_from_solution, uniform_background
 from .collocation import collocation_residual, newton_collocation
 from .continuation import ContinuationInfo, continuation_in_R
 from .driver import refine_solution, solve_leidenfrost
 from .isothermal import isothermal_profile
 from .kernels import ICHI, IG, IMU, ITH, IY, NPAR, NVAR
 from .mdrun import open_md_run, params_from_md_run, solve_md_run
+from .modes import Mode, ModeOperator, centre_of_mass_mode, com_response, epsilon, modes_near, shift_invert, \
+    solution_com_mode
 from .mesh import adapt_mesh, estimate_mesh_error, solve_on_mesh
 from .output import solution_to_dataset
 from .problem import LeidenfrostError, Problem, validate_parameters
@@ -77,4 +82,6 @@ __all__ = [
     "adapt_mesh", "solve_on_mesh", "continuation_in_R", "ContinuationInfo", "verify_solution",
     "solve_leidenfrost", "refine_solution", "params_from_md_run", "open_md_run", "solve_md_run",
     "solution_to_dataset", "profile_difference", "NVAR", "NPAR", "IY", "ITH", "ICHI", "IG", "IMU",
+    "Background", "background_from_solution", "uniform_background", "Mode", "ModeOperator", "epsilon",
+    "shift_invert", "modes_near", "com_response", "centre_of_mass_mode", "solution_com_mode",
 ]
