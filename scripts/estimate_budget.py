@@ -3,6 +3,7 @@
     python scripts/estimate_budget.py config/config.yaml [--rate 6e5] [--cores 2]
     python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
     python scripts/estimate_budget.py config/paper.yaml --from-benchmark results/benchmarks/engine_speed.json [MORE.json]
+    python scripts/estimate_budget.py config/paper.yaml --out results/report/paper_estimate.md
 
 The rate (collisions per CPU second) of each scene is the config's
 ``budget.scene_collisions_per_cpu_second`` (measured by benchmarks/engine_speed.py or by a
@@ -15,14 +16,16 @@ The workflow's own cost comes on top: ``budget.job_startup_seconds`` per MD job 
 imports, numba cache, writing) and ``budget.postprocessing_cpu_seconds`` for the collect, fit,
 table and plot jobs (both measured from a default run's benchmark files; ``--from-runs`` measures
 the start-up too when the results folder holds the jobs' benchmarks/). Wall time assumes the jobs
-spread evenly over ``--cores`` (no run is split, so one long run can set it instead).
+spread evenly over ``--cores`` (no run is split, so one long run can set it instead). ``--out``
+writes the same as a markdown page (the workflow's results/report/paper_estimate.md).
 """
 import argparse
 import glob
 import os
+import sys
 
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 
 def parser():
@@ -35,13 +38,14 @@ def parser():
     p.add_argument("--size", choices=("default", "paper"), default="paper",
                    help="which of the benchmark's sizes to take (with --from-benchmark)")
     p.add_argument("--cores", type=int, default=2)
+    p.add_argument("--out", help="write a markdown page with the command and its output instead of printing")
     return p
 
 
 def measured_rates(folder):
     """Per run kind: collisions per CPU second of the finished runs under ``folder`` (results/runs)."""
     import xarray as xr
-    from granular.analysis import sweep
+    from granular.workflow import sweep
 
     rates = {}
     for kind in sweep.SWEEP_SCENES:
@@ -58,7 +62,7 @@ def measured_rates(folder):
 def measured_startup(folder):
     """Median (job wall time - engine CPU time) over the MD jobs whose Snakemake benchmark file
     (``<results>/benchmarks/run_<kind>/<run>.tsv``) sits beside the run file; None if there are none."""
-    from granular.analysis.jobcost import job_costs
+    from granular.workflow.jobcost import job_costs
 
     jobs = job_costs(os.path.dirname(os.path.abspath(folder)))
     md = jobs[jobs["engine_cpu_s"] > 0]
@@ -73,15 +77,40 @@ def benchmark_rates(path, size):
         data = json.load(fh)
     got = data.get("scene_rates", {}).get(size)
     if not got:
-        raise SystemExit(f"estimate_budget.py: error: --from-benchmark {path} has no scene rates for --size {size}")
+        raise entry.BadInput(f"--from-benchmark {path} has no scene rates for --size {size}")
     return {k: float(v) for k, v in got.items()}
 
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    from granular.analysis import sweep
+    if not args.out:
+        return estimate(args)
+    import contextlib
+    import io
+    import shlex
+    import sys
 
-    from granular.analysis import configs
+    from granular.io import write_text_atomic
+
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text):
+        estimate(args)
+    given = sys.argv[1:] if argv is None else list(argv)
+    i = given.index("--out") if "--out" in given else None
+    shown = given[:i] + given[i + 2:] if i is not None else given  # the command that prints the same
+    command = " ".join(shlex.quote(a) for a in ["python", "scripts/estimate_budget.py", *shown])
+    write_text_atomic(args.out, f"# Cost estimate of {args.config}\n\n    {command}\n\nEach row says where its rate "
+                      "came from: the config's `budget` section, finished runs (`--from-runs`) or "
+                      "`benchmarks/engine_speed.py` (`--from-benchmark`; the workflow's `engine_speed` target "
+                      f"writes one).\n\n```\n{text.getvalue()}```\n")
+    print(text.getvalue(), end="")
+
+
+def estimate(args):
+    """Print the estimate's table and totals for the parsed arguments."""
+    from granular.workflow import sweep
+
+    from granular.workflow import configs
     config = configs.load(args.config)  # with its extends: chain
     rate = args.rate or float(config["budget"]["collisions_per_cpu_second"])
     rates = measured_rates(args.from_runs) if args.from_runs else {}
@@ -121,4 +150,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), lambda smk: [])
+    sys.exit(entry.run(main, globals(), lambda smk: []))

@@ -4,7 +4,7 @@
         --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc \
         --table results/tables/kappa_fit.csv --html results/tables/kappa_fit.html
 
-1. Each run: kappa at each wall from the one estimator, granular.analysis.wallfit.wall_kappa
+1. Each run: kappa at each wall from the one estimator, granular.estimators.wallfit.wall_kappa
    (the wall's flux carried to the centre of a window of ``--window`` H next to the wall, the
    first ``--skip`` diameters left out, over (2/3)|slope of T^1.5| there; jackknife errors).
 2. Replicas combined per point; Eq. (5)'s form fitted with its dense-branch
@@ -12,20 +12,23 @@
    paper's fixed form compared, with residuals (granular.analysis.kappa_fit).
 """
 import argparse
+import sys
 
 import numpy as np
 import pandas as pd
 import xarray as xr
 
-from granular.analysis import entry
+from granular.workflow import entry
 from granular.io import write_csv_atomic, write_text_atomic
 
 
 def parser():
+    from granular.estimators.wallfit import FIT_SKIP, FIT_WINDOW
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--dataset", required=True, help="collected conduction dataset")
-    p.add_argument("--window", type=float, default=0.25, help="fit window next to each wall, fraction of H")
-    p.add_argument("--skip", type=float, default=2.0, help="diameters next to each wall left out")
+    p.add_argument("--window", type=float, default=FIT_WINDOW, help="fit window next to each wall, fraction of H")
+    p.add_argument("--skip", type=float, default=FIT_SKIP, help="diameters next to each wall left out")
     p.add_argument("--walls", required=True, help="output: per-run wall fits (netCDF)")
     p.add_argument("--fit", required=True, help="output: per-point Eq. (5) comparison and fit (netCDF)")
     p.add_argument("--table", required=True, help="output: CSV of the fit per point")
@@ -38,7 +41,7 @@ def main(argv=None):
     args = parser().parse_args(argv)
     from granular import closures
     from granular.analysis import collect, kappa_fit, tables, wallfit
-    from granular.analysis.replicas import combine_points
+    from granular.analysis.combine import combine_points
     from granular.closures import NU_C
 
     with xr.open_dataset(args.dataset) as ds:
@@ -113,4 +116,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

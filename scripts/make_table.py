@@ -14,10 +14,11 @@ leidenfrost, ``--hydro`` lists one solver file per run, in the dataset's run ord
 """
 import argparse
 import json
+import sys
 
 import xarray as xr
 
-from granular.analysis import entry
+from granular.workflow import entry
 
 TITLES = {"eos": "Fig. 1 - equation of state: Z = P/(nT) against Eqs. (1)-(2)",
           "eos_ecmc": "Fig. 1 by a second algorithm - event-chain Monte Carlo in the eos box, against the EDMD "
@@ -25,14 +26,16 @@ TITLES = {"eos": "Fig. 1 - equation of state: Z = P/(nT) against Eqs. (1)-(2)",
           "cooling": "Fig. 2 - rescaled heat loss I/((1-r)T^1.5) against Eq. (4)",
           "conduction": "Figs. 3-4 - kappa(nu) from both walls against Eq. (5)",
           "leidenfrost": "Figs. 5-7 - measured (R, F, f) against the paper, profiles against hydrodynamics",
-          "error_vs_time": "Standard error against CPU time (MD) and solver error against solve time"}
+          "error_vs_time": "What precision costs: the cost law of each headline quantity, the CPU time per target, "
+                           "the replica checks; the solver error against solve time"}
 
 
 def parser():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scene", required=True, choices=sorted(TITLES))
     p.add_argument("--dataset", help="collected dataset (wall fits for conduction)")
-    p.add_argument("--md-csv", help="error_vs_time: output of scripts/error_vs_time.py")
+    p.add_argument("--laws-csv", help="error_vs_time: the cost laws of scripts/error_vs_time.py")
+    p.add_argument("--replicas-csv", help="error_vs_time: the replica checks of scripts/error_vs_time.py")
     p.add_argument("--solver-csv", help="error_vs_time: output of scripts/solver_convergence.py")
     p.add_argument("--hydro", nargs="*", default=[], help="leidenfrost: solver file per run")
     p.add_argument("--runs", nargs="*", default=[], help="eos_ecmc: the event-chain Monte Carlo files")
@@ -48,12 +51,12 @@ def main(argv=None):
     from granular.analysis import tables
 
     if args.scene == "error_vs_time":
-        df = tables.error_vs_time_table(args.md_csv, args.solver_csv)
+        df = tables.error_vs_time_table(args.laws_csv, args.replicas_csv, args.solver_csv)
         tables.write_table(df, args.csv, args.html, TITLES[args.scene])
         print(df.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
         return
     if not args.dataset:
-        raise SystemExit(f"--dataset is required for scene {args.scene}")
+        raise entry.BadInput(f"--dataset is required for scene {args.scene}")
     with xr.open_dataset(args.dataset) as ds:
         ds = ds.load()
     if args.scene == "eos":
@@ -62,7 +65,7 @@ def main(argv=None):
         from granular.analysis import eos_ecmc
 
         if not args.runs:
-            raise SystemExit("--runs: scene eos_ecmc needs the ECMC files")
+            raise entry.BadInput("--runs: scene eos_ecmc needs the ECMC files")
         df = eos_ecmc.compare(eos_ecmc.read_runs(args.runs), ds)
     elif args.scene == "cooling":
         df = tables.cooling_table(ds, closures)
@@ -70,7 +73,7 @@ def main(argv=None):
         df = tables.conduction_table(ds, closures)
     else:
         if len(args.hydro) != ds.sizes["run"]:
-            raise SystemExit(f"--hydro: {len(args.hydro)} solver files for {ds.sizes['run']} runs")
+            raise entry.BadInput(f"--hydro: {len(args.hydro)} solver files for {ds.sizes['run']} runs")
         hydros = []
         for path in args.hydro:
             with xr.open_dataset(path) as h:
@@ -86,7 +89,8 @@ def main(argv=None):
 def from_snakemake(smk):
     argv = ["--scene", smk.params.scene, "--csv", smk.output.csv, "--html", smk.output.html]
     if smk.params.scene == "error_vs_time":
-        return argv + ["--md-csv", smk.input.md_csv, "--solver-csv", smk.input.solver_csv]
+        return argv + ["--laws-csv", smk.input.laws, "--replicas-csv", smk.input.replicas,
+                       "--solver-csv", smk.input.solver_csv]
     argv += ["--dataset", smk.input.dataset]
     if smk.params.scene == "leidenfrost":
         argv += ["--targets", json.dumps(smk.params.targets), "--hydro", *smk.input.hydro]
@@ -96,4 +100,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

@@ -4,9 +4,12 @@
     python scripts/plot_figure.py fig2 --dataset results/datasets/cooling.nc --out ...
     python scripts/plot_figure.py fig3 --runs results/runs/conduction/nu0.870_grule_N4000_s1.nc --nu 0.870 --window 0.2 --skip 1 --out ...
     python scripts/plot_figure.py fig4 --walls results/fits/kappa_walls.nc --fit results/fits/kappa_fit.nc [--helfand results/datasets/helfand.nc] --out ...
-    python scripts/plot_figure.py fig5 --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case fig5 --targets '{"R": .., "F": .., "f": ..}' --out ...
+    python scripts/plot_figure.py leidenfrost --runs RUN.nc [RUN2.nc ...] --hydro HYD.nc [HYD2.nc ...] --case CASE --targets '{"R": .., "F": .., "f": ..}' [--label "Fig. 5"] --out ...
+    python scripts/plot_figure.py fig5 ...      (the same, labelled Fig. 5; fig7 likewise)
     python scripts/plot_figure.py fig6 --runs RUN.nc --out ...
-    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv --solver-csv results/error_vs_time/solver.csv --out ...
+    python scripts/plot_figure.py error_vs_time --md-csv results/error_vs_time/md.csv \
+        --replicas-csv results/error_vs_time/replicas.csv --laws-csv results/error_vs_time/laws.csv \
+        --solver-csv results/error_vs_time/solver.csv --out ...
     python scripts/plot_figure.py leidenfrost_sweep --dataset results/sweeps/leidenfrost_F.nc --out ...
     python scripts/plot_figure.py oscillation --runs RUN5.nc RUN7.nc --hydro HYD5.nc HYD7.nc --cases fig5 fig7 --out ...
 
@@ -14,16 +17,22 @@
 """
 import argparse
 import json
+import os
+import sys
 
 import pandas as pd
 import xarray as xr
 
-from granular.analysis import entry
+from granular.workflow import entry
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_sweep", "oscillation")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "leidenfrost", "error_vs_time", "leidenfrost_sweep",
+           "oscillation")
 
 
 def parser():
+    from granular.analysis.oscillation import SEGMENTS
+    from granular.estimators.wallfit import FIT_SKIP, FIT_WINDOW
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("figure", choices=FIGURES)
     p.add_argument("--out", nargs="+", required=True, help="output files (format from the extension)")
@@ -34,22 +43,26 @@ def parser():
     p.add_argument("--ecmc", help="fig1: tables/eos_ecmc.csv, the same box by event-chain Monte Carlo, drawn beside MD")
     p.add_argument("--helfand", help="fig4: collected equilibrium (Einstein-Helfand) runs, drawn beside the walls' kappa")
     p.add_argument("--nu", help="fig3: area fraction of the run to draw")
-    p.add_argument("--window", type=float, default=0.25, help="fig3: kappa fit window (fraction of H)")
-    p.add_argument("--skip", type=float, default=2.0, help="fig3: diameters next to each wall left out")
+    p.add_argument("--window", type=float, default=FIT_WINDOW, help="fig3: kappa fit window (fraction of H)")
+    p.add_argument("--skip", type=float, default=FIT_SKIP, help="fig3: diameters next to each wall left out")
     p.add_argument("--runs", nargs="*", default=[])
     p.add_argument("--hydro", nargs="*", default=[])
     p.add_argument("--case", default="")
+    p.add_argument("--label", help="leidenfrost: the paper's figure this case is, e.g. 'Fig. 5' (default: none; "
+                                   "fig5, fig7: theirs)")
     p.add_argument("--cases", nargs="*", default=[], help="oscillation: case label per run")
-    p.add_argument("--segments", type=int, default=6, help="oscillation: segments of the centre-of-mass series")
-    p.add_argument("--targets", default="{}", help="figs 5, 7: JSON of the paper's R, F, f")
-    p.add_argument("--md-csv")
+    p.add_argument("--segments", type=int, default=SEGMENTS, help="oscillation: segments of the centre-of-mass series")
+    p.add_argument("--targets", default="{}", help="leidenfrost: JSON of the case's requested R, F, f")
+    p.add_argument("--md-csv", help="error_vs_time: the prefix curves of scripts/error_vs_time.py")
+    p.add_argument("--replicas-csv", help="error_vs_time: the replica checks along the curves")
+    p.add_argument("--laws-csv", help="error_vs_time: the fitted cost laws")
     p.add_argument("--solver-csv")
     return p
 
 
 def _load(path, what):
     if not path:
-        raise SystemExit(f"this figure needs --{what}")
+        raise entry.BadInput(f"this figure needs --{what}")
     with xr.open_dataset(path) as ds:
         return ds.load()
 
@@ -57,7 +70,9 @@ def _load(path, what):
 def main(argv=None):
     args = parser().parse_args(argv)
     opts = json.loads(args.options)
-    dpi = int(opts.get("dpi", 150))
+    from granular.plotting import style
+
+    dpi = int(opts.get("dpi", style.DPI))
     fig = args.figure
     if fig == "fig1":
         from granular import closures
@@ -69,10 +84,10 @@ def main(argv=None):
         from granular.plotting import cooling
         cooling.plot_fig2(_load(args.dataset, "dataset"), closures, opts, args.out, dpi)
     elif fig == "fig3":
-        from granular.analysis import collect, wallfit
+        from granular.analysis import collect, wallfit  # kappa_wall_fits: collected datasets
         from granular.plotting import conduction
         if not args.nu or not args.runs:
-            raise SystemExit("fig3 needs --runs and --nu")
+            raise entry.BadInput("fig3 needs --runs and --nu")
         ds = collect.collect_runs(args.runs[:1], "conduction")
         walls = wallfit.kappa_wall_fits(ds, window=args.window, skip=args.skip)
         shown = conduction.plot_fig3(ds, walls, args.nu, opts, args.out, dpi)
@@ -86,18 +101,19 @@ def main(argv=None):
         for _, p in pts.iterrows():
             print(f"fig4: nu = {p['nu']:g}: " + ", ".join(f"{q} = {p[q]:.10g} +- {p[q + '_err']:.3g}"
                                                       for q in ("kappa_bottom", "kappa_top", "kappa")))
-    elif fig in ("fig5", "fig7"):
+    elif fig in ("fig5", "fig7", "leidenfrost"):
         from granular.plotting import leidenfrost
         if not args.runs or len(args.runs) != len(args.hydro):
-            raise SystemExit(f"{fig} needs --runs and one --hydro file per run")
+            raise entry.BadInput(f"{fig} needs --runs and one --hydro file per run")
         runs = [_load(p, "runs") for p in args.runs]
         hydros = [_load(p, "hydro") for p in args.hydro]
+        label = args.label if args.label is not None else ("" if fig == "leidenfrost" else f"Fig. {fig[-1]}")
         leidenfrost.plot_profiles(runs, hydros, args.case, json.loads(args.targets), opts, args.out, dpi,
-                                  fig_label=f"Fig. {fig[-1]}:")
+                                  fig_label=label)
     elif fig == "fig6":
         from granular.plotting import leidenfrost
         if not args.runs:
-            raise SystemExit("fig6 needs --runs")
+            raise entry.BadInput("fig6 needs --runs")
         leidenfrost.plot_snapshot(_load(args.runs[0], "runs"), opts, args.out, dpi)
     elif fig == "leidenfrost_sweep":
         from granular.plotting import leidenfrost_sweep
@@ -105,14 +121,15 @@ def main(argv=None):
     elif fig == "oscillation":
         from granular.plotting import oscillation
         if not args.runs or len(args.runs) != len(args.hydro):
-            raise SystemExit("oscillation needs --runs and one --hydro file per run")
+            raise entry.BadInput("oscillation needs --runs and one --hydro file per run")
         oscillation.plot_oscillation([_load(p, "runs") for p in args.runs], [_load(p, "hydro") for p in args.hydro],
                                      args.cases or args.runs, args.segments, opts, args.out, dpi)
     else:
         from granular.plotting import error_time
-        md = pd.read_csv(args.md_csv)
+        frames = {k: pd.read_csv(v) if v and os.path.getsize(v) > 1 else pd.DataFrame()
+                  for k, v in (("md", args.md_csv), ("replicas", args.replicas_csv), ("laws", args.laws_csv))}
         solver = pd.read_csv(args.solver_csv) if args.solver_csv else None
-        error_time.plot_error_vs_time(md, solver, opts, args.out, dpi)
+        error_time.plot_error_vs_time(frames["md"], frames["replicas"], frames["laws"], solver, opts, args.out, dpi)
     print(f"{fig} -> {', '.join(args.out)}")
 
 
@@ -122,7 +139,8 @@ def from_snakemake(smk):
     inp = smk.input
     for key, flag in (("dataset", "--dataset"), ("walls", "--walls"), ("fit", "--fit"), ("helfand", "--helfand"),
                       ("ecmc", "--ecmc"),
-                      ("md_csv", "--md-csv"), ("solver_csv", "--solver-csv")):
+                      ("md_csv", "--md-csv"), ("replicas", "--replicas-csv"), ("laws", "--laws-csv"),
+                      ("solver_csv", "--solver-csv")):
         val = getattr(inp, key, None) if hasattr(inp, key) else None
         if val is not None and not isinstance(val, str):  # an optional input given as a (possibly empty) list
             val = val[0] if len(val) else None
@@ -132,7 +150,7 @@ def from_snakemake(smk):
         if hasattr(inp, key):
             vals = getattr(inp, key)
             argv += [f"--{key}", *([vals] if isinstance(vals, str) else vals)]
-    for key in ("nu", "case", "window", "skip", "segments"):
+    for key in ("nu", "case", "label", "window", "skip", "segments"):
         if hasattr(smk.params, key):
             argv += [f"--{key}", str(getattr(smk.params, key))]
     if hasattr(smk.params, "cases"):
@@ -143,4 +161,4 @@ def from_snakemake(smk):
 
 
 if __name__ == "__main__":
-    entry.run(main, globals(), from_snakemake)
+    sys.exit(entry.run(main, globals(), from_snakemake))

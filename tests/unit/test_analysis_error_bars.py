@@ -3,8 +3,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granular.analysis import sweep, validation as V
-from granular.scenes.stats import blocking_analysis, plateau_test
+from granular.analysis import validation as V
+from granular.workflow import sweep
+from granular.estimators.blocks import blocking_analysis, plateau_test
 
 
 def test_blocking_of_white_noise_is_flat_and_right():
@@ -39,6 +40,10 @@ def test_chi2_interval_of_the_ratio():
     assert lo2 > lo and hi2 < hi  # more replicas, narrower
 
 
+#: the band a replica ratio is held to (the validation report's thresholds are its own; any band does here)
+BAND = dict(band=(0.7, 1.4), band_min_n=8)
+
+
 def _replicas(n, true_err, claimed_err, seed=0):
     v = 10 + np.random.default_rng(seed).normal(scale=true_err, size=n)
     return pd.DataFrame({"seed": range(n), "Z": v, "Z_err": np.full(n, claimed_err),
@@ -46,18 +51,18 @@ def _replicas(n, true_err, claimed_err, seed=0):
 
 
 def test_replica_check_accepts_right_errors_and_rejects_inflated_ones():
-    ok = V.replica_check("eos", _replicas(400, 0.01, 0.01)).iloc[0]
+    ok = V.replica_check("eos", _replicas(400, 0.01, 0.01), **BAND).iloc[0]
     assert ok["consistent"] and ok["met"] and ok["ratio"] == pytest.approx(1, abs=0.1)
-    bad = V.replica_check("eos", _replicas(8, 0.01, 0.25)).iloc[0]  # claimed 25x too large
+    bad = V.replica_check("eos", _replicas(8, 0.01, 0.25), **BAND).iloc[0]  # claimed 25x too large
     assert not bad["consistent"] and not bad["met"] and bad["ratio"] < 0.2
-    small = V.replica_check("eos", _replicas(8, 0.01, 0.0025)).iloc[0]  # claimed 4x too small
+    small = V.replica_check("eos", _replicas(8, 0.01, 0.0025), **BAND).iloc[0]  # claimed 4x too small
     assert not small["met"] and small["ratio"] > 2
 
 
 def test_replica_runs_reuse_the_sweeps_seeds_and_extend_them():
-    from granular.analysis import configs
+    from granular.workflow import configs
 
-    cfg = configs.load(sweep.__file__.replace("scripts/granular/analysis/sweep.py", "config/config.yaml"))
+    cfg = configs.load(sweep.__file__.replace("scripts/granular/workflow/sweep.py", "config/config.yaml"))
     cfg["validation"]["replicas"] = {"eos": {"point": "0.885", "n": 5}, "leidenfrost": {"case": "fig7", "n": 3}}
     runs = sweep.replica_runs(cfg, "eos")
     assert [p for p, *_ in runs] == [f"runs/eos/nu0.885_N{cfg['eos']['N']}_s{s}.nc" for s in range(1, 6)]
@@ -77,7 +82,7 @@ def _walk_plus_vibration(rng, n=200, T=100.0, D=0.5, A=30.0, omega=None):
 
 
 def test_rate_error_separates_the_walk_from_a_bounded_vibration():
-    from granular.scenes.stats import rate_error, split_blocks
+    from granular.estimators.blocks import rate_error, split_blocks
 
     rng = np.random.default_rng(7)
     T, D, A = 100.0, 0.5, 30.0
@@ -96,7 +101,7 @@ def test_rate_error_separates_the_walk_from_a_bounded_vibration():
 
 
 def test_rate_error_of_a_pure_walk_is_the_block_error():
-    from granular.scenes.stats import rate_error
+    from granular.estimators.blocks import rate_error
 
     rng = np.random.default_rng(8)
     errs, rates = [], []
@@ -108,7 +113,7 @@ def test_rate_error_of_a_pure_walk_is_the_block_error():
 
 
 def test_rate_per_block_is_each_blocks_slope_per_unit():
-    from granular.scenes.stats import rate_per_block, split_blocks
+    from granular.estimators.blocks import rate_per_block, split_blocks
 
     # a counter growing at 2 per unit time up to t = 2.5 and 7 per unit time after, sampled unevenly
     t = np.array([0.0, 1.0, 2.5, 5.0, 6.0, 9.0])
@@ -147,7 +152,7 @@ def test_leidenfrost_replicas_at_different_wall_temperatures_are_compared_at_the
     runs, hydros = _leidenfrost_replicas(400, com_noise=0.5)
     v = V.replica_values("leidenfrost", runs, hydros=hydros)
     assert v["dcom_dF_hydro"].iloc[0] == pytest.approx(-500.0, rel=1e-3)  # the hydrodynamic slope
-    chk = V.replica_check("leidenfrost", v).set_index("quantity")
+    chk = V.replica_check("leidenfrost", v, **BAND).set_index("quantity")
     # the raw centre of mass scatters with the wall temperature, far beyond its claimed error ...
     assert chk.loc["com_mean", "ratio"] > 1.5
     # ... referred to the mean wall temperature it scatters as claimed

@@ -121,7 +121,7 @@ def test_comparison_table_matches_the_same_box_and_refers_md_to_the_canonical_en
 def test_config_check_names_a_misplaced_ecmc_point():
     import copy
 
-    from granular.analysis import config_check, configs
+    from granular.workflow import config_check, configs
 
     cfg = configs.load(str(Path(__file__).resolve().parents[2] / "config" / "config.yaml"))  # with the defaults
     bad = copy.deepcopy(cfg)
@@ -135,4 +135,5 @@ def test_config_check_names_a_misplaced_ecmc_point():
     ok = copy.deepcopy(cfg)
     ok["eos"]["ecmc"]["nu"] = ["0.777"]
     ok["eos"]["ecmc"]["by_nu"] = {}
+    ok["error_vs_time"]["points"]["ecmc"] = "0.777"  # the error-against-time point follows the sweep
     assert any("eos.ecmc" in w for w in config_check.check(ok))

@@ -102,12 +102,110 @@ def test_lint_reports_only_missing_conda_environments(tmp_path):
     ({"leidenfrost.cases.fig7.f": "0.97"}, "leidenfrost.cases.fig7 (N = 300, tc = '0'): N=300: the disks do not fit"),
     ({"leidenfrost.cases.fig5.r": "1.5"}, "leidenfrost.cases.fig5.r = '1.5' must satisfy 0 < r < 1"),
     ({"conduction.nu": [0.87]}, "0.87 is not of type 'string'"),
+    ({"leidenfrost.cases.sweep": {"R": "20", "F": "0.3", "f": "0.5", "r": "0.99", "N": 300, "tc": ["0"], "seeds": [1]}},
+     "leidenfrost.cases.sweep: the case's figure would be named leidenfrost_sweep"),
 ])
 def test_bad_config_stops_with_a_message_naming_it(tmp_path, changes, message):
     cfg = write_config(tmp_path / "bad.yaml", **changes)
     res = snakemake(tmp_path, "-n", "--configfile", cfg)
     assert res.returncode != 0
     assert message in res.stdout + res.stderr, res.stdout + res.stderr
+
+
+def _lines(res):
+    """Snakemake's output lines without the note a second checkout of the package prints."""
+    return [line for line in (res.stdout + res.stderr).splitlines()
+            if line.strip() and not line.startswith("checkout note:")]
+
+
+@pytest.mark.parametrize("changes,message", [
+    # a sweep value far beyond the levitation range: stopped here, not after its MD runs
+    ({"leidenfrost.sweeps.F.values": ["0.3", "1000"]}, "leidenfrost.sweeps.F value '1000' (N = 200): F=1000: the gas"),
+    ({"results": "/etc/passwd"}, "config error: results = '/etc/passwd' is a regular file, not a folder"),
+    ({"results": "/etc/passwd/results"}, "config error: results = '/etc/passwd/results': /etc/passwd is a regular file"),
+    ({"leidenfrost.cases.fig5.F": "100"}, "leidenfrost.cases.fig5 (N = 300, tc = '0'): F=100: the gas"),
+    ({"leidenfrost.bins": 1}, "config error: leidenfrost.bins: 1 is less than the minimum of 8"),
+])
+def test_bad_config_is_one_line_with_the_status_of_bad_input(tmp_path, changes, message):
+    cfg = write_config(tmp_path / "bad.yaml", **changes)
+    res = snakemake(tmp_path, "-n", "--configfile", cfg)
+    assert res.returncode == 2, res.stdout + res.stderr  # every entry point's status for bad input
+    lines = _lines(res)
+    assert len(lines) == 1 and message in lines[0], lines
+
+
+def test_fixed_wall_with_a_requested_F_warns_at_the_start(tmp_path):
+    res = snakemake(tmp_path, "-n", "--configfile", CONFIGS["tiny"])
+    warn = [line for line in _lines(res) if line.startswith("config warning:")]
+    assert res.returncode == 0 and len(warn) == 1, warn
+    assert "leidenfrost.cases.fig5" in warn[0] and "T_wall=60 fixes the wall temperature" in warn[0]
+
+
+def test_malformed_yaml_is_named_by_the_config_check(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("eos:\n  nu: [0.7\n  N: 3\n")
+    res = snakemake(tmp_path, "-n", "--configfile", bad)
+    # Snakemake reads --configfile before the workflow starts: its own message, without the line
+    assert res.returncode != 0 and "not valid JSON or YAML" in res.stdout + res.stderr
+    check = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "check_config.py"), str(bad)],
+                           capture_output=True, text=True, timeout=120)
+    assert check.returncode == 2 and check.stderr.strip() == (
+        f"check_config.py: error: {bad}:3:4: not valid YAML (expected ',' or ']', but got ':')"), check.stderr
+    base = tmp_path / "base.yaml"  # a base a config extends is read by the workflow: named there
+    base.write_text("eos: [\n")
+    child = tmp_path / "child.yaml"
+    child.write_text("extends: base.yaml\n")
+    res = snakemake(tmp_path, "-n", "--configfile", child)
+    assert res.returncode == 2 and f"config error: {base}:2:1: not valid YAML" in _lines(res)[0], _lines(res)
+
+
+def _eos_run_files(workdir, damaged=None):
+    """The tiny config's eos run files, made by one short run (collect reads scene and variables),
+    the one named ``damaged`` truncated."""
+    from granular.scenes import make_scene, runner
+    from granular.workflow import configs, sweep
+
+    paths = [workdir / "results" / p for p in sweep.run_paths(configs.load(CONFIGS["tiny"]), "eos")]
+    ds = runner.run_scene(make_scene("eos", nu=0.75, N=100, collisions=4, equilibrate=2, blocks=4, samples=4),
+                          progress=False)
+    paths[0].parent.mkdir(parents=True, exist_ok=True)
+    for p in paths:
+        ds.to_netcdf(p)
+    if damaged is not None:
+        data = paths[damaged].read_bytes()
+        paths[damaged].write_bytes(data[: len(data) // 2])
+    return paths
+
+
+def test_script_rules_run_the_checkout_and_a_damaged_run_is_named_and_remade(tmp_path):
+    """A decoy package first on PYTHONPATH (it raises on import): the script: rule collect_eos still
+    imports this checkout's code. A truncated run file stops it with one line naming the file and
+    the command that remakes it, and once deleted the run is planned again."""
+    decoy = tmp_path / "decoy" / "granular"
+    decoy.mkdir(parents=True)
+    (decoy / "__init__.py").write_text("raise ImportError('the decoy package was imported')\n")
+    env = dict(os.environ, PYTHONPATH=str(decoy.parent))
+    work = tmp_path / "work"
+    work.mkdir()
+    paths = _eos_run_files(work, damaged=1)
+    target = "results/datasets/eos.nc"
+    exe = shutil.which("snakemake")
+    base = ([exe] if exe else [sys.executable, "-m", "snakemake"]) + [
+        "--snakefile", SNAKEFILE, "--directory", str(work), "--configfile", CONFIGS["tiny"], "--rerun-triggers", "mtime"]
+    res = subprocess.run(base + ["--cores", "1", target], capture_output=True, text=True, env=env, timeout=600)
+    assert res.returncode != 0, res.stdout + res.stderr
+    log = (work / "results" / "logs" / "collect_eos" / "eos.log").read_text()
+    assert "decoy" not in log and "Traceback" not in log, log
+    rel = os.path.relpath(paths[1], work)
+    errors = [line for line in log.splitlines() if "error:" in line]
+    assert len(errors) == 1 and f"'{rel}' is truncated or damaged" in errors[0], log
+    assert f"snakemake --cores 1 --force {rel}" in errors[0]
+    paths[1].unlink()
+    res = subprocess.run(base + ["-n", target], capture_output=True, text=True, env=env, timeout=300)
+    assert job_counts(res.stdout) == {"run_eos": 1, "collect_eos": 1}, res.stdout + res.stderr
+    _eos_run_files(work)  # the run remade (here by hand: a short one): the step runs this checkout's code
+    res = subprocess.run(base + ["--cores", "1", target], capture_output=True, text=True, env=env, timeout=600)
+    assert res.returncode == 0 and (work / target).exists(), res.stdout + res.stderr
 
 
 def test_misspelt_section_is_one_short_message(tmp_path):
@@ -127,6 +225,29 @@ def test_figure_target_needs_only_its_scene(tmp_path):
                          "plot_fig4", "fig4"}, jobs
     res = snakemake(tmp_path, "fig3", "-n", "--configfile", CONFIGS["tiny"])
     assert job_counts(res.stdout) == {"run_conduction": 1, "plot_fig3": 1, "fig3": 1}
+
+
+def test_every_leidenfrost_case_draws_its_profile_figure(tmp_path):
+    third = {"R": "20", "F": "0.3", "f": "0.5", "r": "0.99", "N": 300, "tc": ["0"], "seeds": [1]}
+    cfg = write_config(tmp_path / "third.yaml", **{"leidenfrost.cases.dense": third})
+    res = snakemake(tmp_path, "leidenfrost_dense", "-n", "--configfile", cfg)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert job_counts(res.stdout) == {"run_leidenfrost": 1, "solve_leidenfrost": 1, "plot_leidenfrost_dense": 1,
+                                      "leidenfrost_dense": 1}, res.stdout
+    assert "results/figures/leidenfrost_dense.png" in res.stdout
+    # `all` draws it beside the paper's two, which keep their names, and gives it a row of the oscillation
+    res = snakemake(tmp_path, "-n", "--configfile", cfg)
+    jobs = job_counts(res.stdout)
+    assert res.returncode == 0 and jobs["plot_leidenfrost_dense"] == jobs["plot_fig5"] == jobs["plot_fig7"] == 1
+    oscillation = res.stdout[res.stdout.index("rule plot_oscillation:"):]
+    assert "runs/leidenfrost/dense_N300_tc0_s1.nc" in oscillation.split("output:")[0]
+
+
+def test_all_writes_the_run_cost_and_the_paper_estimate(tmp_path):
+    res = snakemake(tmp_path, "-n", "--configfile", CONFIGS["tiny"])
+    jobs = job_counts(res.stdout)
+    assert jobs.get("report_cost") == 1 and jobs.get("paper_estimate") == 1, jobs
+    assert "engine_speed" not in jobs   # it times every run kind on a quiet machine: its own target
 
 
 # ------------------------------------------------------------------ tiny config end to end
@@ -202,8 +323,11 @@ def test_tiny_fits_and_tables(tiny_run):
     assert np.isfinite(mc[["Z_ecmc", "Z_ecmc_err", "Z_md", "Z_md_canonical", "pull", "dev_ahy"]]).all().all()
     assert mc["Z_ecmc_err"].iloc[0] > 0 and mc["cpu_seconds"].iloc[0] > 0
     evt = pd.read_csv(res / "tables" / "error_vs_time.csv")
-    assert set(evt.loc[evt["kind"] == "MD", "scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
+    md = evt[evt["kind"] == "MD"]
+    assert set(md["scene"]) == {"eos", "cooling", "conduction", "leidenfrost"}
     assert (evt["kind"] == "solver").any()
+    # what precision costs: a fitted law per quantity, and the seeds checked along the curve
+    assert np.isfinite(md["alpha"]).any() and (md["replica_lengths"] >= 2).any()
 
 
 @pytest.mark.slow
@@ -255,6 +379,30 @@ def test_tiny_leidenfrost_feedback_override_sweep_and_oscillation(tiny_run):
 
 
 @pytest.mark.slow
+def test_tiny_report_pages_give_the_run_cost_and_the_paper_estimate(tiny_run):
+    report = tiny_run / "results" / "report"
+    cost = (report / "run_cost.md").read_text()
+    comparison = (report / "paper_comparison.md").read_text()
+    assert "### Fig. 1" in comparison and "Eq. 5" in comparison and "fig7" in comparison
+    rows = {line.split("|")[1].strip(): line for line in cost.splitlines() if line.startswith("| ")}
+    assert {"run_eos", "run_leidenfrost", "plot_fig1", "all"} <= set(rows), cost
+    assert float(rows["run_eos"].split("|")[6]) > 0  # its rate, M collisions per engine CPU second
+    assert "Measured on " in cost
+    estimate = (report / "paper_estimate.md").read_text()
+    assert "config/paper.yaml" in estimate and "total MD CPU" in estimate and "conduction" in estimate
+
+
+@pytest.mark.slow
+def test_the_workflow_guides_xarray_snippet_runs_on_the_tiny_results(tiny_run):
+    with open(os.path.join(REPO, "docs", "workflow.md")) as fh:
+        guide = fh.read()
+    snippet = guide[guide.index("## Opening the datasets"):].split("```python\n", 1)[1].split("```", 1)[0]
+    res = subprocess.run([sys.executable, "-c", snippet], cwd=tiny_run, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "Z_err" in res.stdout and "seed" in res.stdout
+
+
+@pytest.mark.slow
 def test_tiny_rerun_does_nothing_and_report_builds(tiny_run):
     res = snakemake(tiny_run, "-n", "--configfile", CONFIGS["tiny"])
     assert res.returncode == 0 and not job_counts(res.stdout), res.stdout
@@ -275,14 +423,15 @@ def test_sweep_extension_reruns_only_the_new_point(tiny_run):
     assert {r: n for r, n in jobs.items() if r.startswith(("run_", "solve_"))} == {"run_eos": 1}, jobs
     assert "nu0.820_N200_s1.nc" in res.stdout
     # the Monte Carlo table sets the eos dataset beside its own runs: it is redone, its runs are not
-    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "all"}, jobs
+    assert set(jobs) == {"run_eos", "collect_eos", "table_eos", "table_eos_ecmc", "plot_fig1", "report_cost",
+                         "paper_comparison", "all"}, jobs
 
 
 @pytest.mark.slow
 def test_plot_option_change_reruns_only_the_plot(tiny_run):
     cfg = write_config(tiny_run / "plotopt.yaml", **{"plots.fig7": {"logT": False, "inset": True}})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
-    assert job_counts(res.stdout) == {"plot_fig7": 1, "all": 1}, res.stdout
+    assert job_counts(res.stdout) == {"plot_fig7": 1, "report_cost": 1, "paper_comparison": 1, "all": 1}, res.stdout
     cfg = write_config(tiny_run / "fitopt.yaml", **{"kappa_fit.window": 0.35})
     res = snakemake(tiny_run, "-n", "--configfile", cfg)
     jobs = job_counts(res.stdout)

@@ -2,8 +2,10 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: granular-leidenfrost workflow configuration
 description: >
   Structure, types and defaults of config/*.yaml. Every object forbids unknown keys, so a
-  typo in a key stops the workflow naming the key. The defaults here are the only ones:
-  the Snakefile's validation and granular.analysis.configs.load fill them in. Sweep values are decimal
+  typo in a key stops the workflow naming the key. Each default is written once: here
+  (`default:`) when only the workflow uses it, else in the code, which `default_from:` names
+  (a scene's, an estimator's or a command's default); granular.workflow.configs.load and the
+  Snakefile's validation fill both in. Sweep values are decimal
   strings (stable file names); their physical ranges (nu < nu_c, 0 < r <= 1, ...)
   are checked after this schema by granular.analysis.config_check with messages
   naming the offending entry.
@@ -29,6 +31,22 @@ $defs:
     description: collisions per particle
     type: number
     exclusiveMinimum: 0
+  target_error:
+    description: "measure each run until the headline's relative standard error is at most this, instead of a fixed length (collisions); max_collisions is then required (docs/precision.md)"
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+  cost_law:
+    type: object
+    additionalProperties: false
+    required: [A, alpha]
+    properties:
+      A: {type: number, exclusiveMinimum: 0}
+      alpha: {type: number, exclusiveMinimum: 0}
+  equilibration:
+    description: "fixed: equilibrate for `equilibrate`; detect: until the scene's stationarity test passes, at most `equilibrate` (docs/precision.md)"
+    enum: [fixed, detect]
+    default_from: granular.scenes.base.COMMON_DEFAULTS.equilibration
   seeds:
     type: array
     items: {type: integer, minimum: 0}
@@ -55,7 +73,7 @@ $defs:
     required: [point, n]
     properties:
       point: {$ref: "#/$defs/decimal"}
-      n: {type: integer, minimum: 2, description: "replicas (at least 8 for a verdict within 0.7-1.4)"}
+      n: {type: integer, minimum: 2, description: "replicas (enough for the report's band of scatter over claimed error: docs/validation.md)"}
   leidenfrost_sweep_common: &lf_sweep
     type: object
     additionalProperties: false
@@ -71,6 +89,7 @@ $defs:
         items: {$ref: "#/$defs/decimal"}
         uniqueItems: true
       equilibrate: {type: number, minimum: 0, description: "collisions per particle (default: leidenfrost.equilibrate)"}
+      equilibration: {enum: [fixed, detect], description: "default: leidenfrost.equilibration"}
       collisions: {$ref: "#/$defs/length"}
       samples: {type: integer, minimum: 1, description: "samples per block (default: leidenfrost.samples, else md.samples)"}
       seeds: {$ref: "#/$defs/seeds", default: [1]}
@@ -124,8 +143,27 @@ properties:
           leidenfrost: {type: number, exclusiveMinimum: 0}
           helfand: {type: number, exclusiveMinimum: 0}
           leidenfrost_sweep: {type: number, exclusiveMinimum: 0}
+      precision_laws:
+        description: "each scene's measured cost law, relative error = A (N x collisions per particle)^-alpha at its representative point (scripts/error_vs_time.py's laws table, column A_collisions / alpha_collisions): prices the runs measured to a target error (estimate_budget.py, SLURM runtime requests)"
+        type: object
+        additionalProperties: false
+        properties:
+          eos: {$ref: "#/$defs/cost_law"}
+          cooling: {$ref: "#/$defs/cost_law"}
+          conduction: {$ref: "#/$defs/cost_law"}
+          helfand: {$ref: "#/$defs/cost_law"}
+      detected_equilibration:
+        description: "the share of its cap a detected equilibration used in a measured run, per scene (the run's equilibration_collisions_per_particle over its cap): prices detect-mode runs in estimate_budget.py; a scheduler's request keeps the whole cap"
+        type: object
+        additionalProperties: false
+        properties:
+          eos: {type: number, exclusiveMinimum: 0, maximum: 1}
+          cooling: {type: number, exclusiveMinimum: 0, maximum: 1}
+          conduction: {type: number, exclusiveMinimum: 0, maximum: 1}
+          leidenfrost: {type: number, exclusiveMinimum: 0, maximum: 1}
+          helfand: {type: number, exclusiveMinimum: 0, maximum: 1}
       ecmc_lifts_per_cpu_second:
-        description: speed of the event-chain Monte Carlo runs (eos.ecmc) for estimate_budget.py (measured 3.5e6-3.9e6 at N = 2016)
+        description: speed of the event-chain Monte Carlo runs (eos.ecmc) for estimate_budget.py (measured 3.5e6-3.9e6 at N = 2016, nu = 0.75-0.885)
         type: number
         exclusiveMinimum: 0
         default: 3.5e+6
@@ -143,27 +181,31 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      blocks: {type: integer, minimum: 2, default: 20}
-      samples: {type: integer, minimum: 1, default: 10}
+      blocks: {type: integer, minimum: 2, default_from: granular.scenes.base.COMMON_DEFAULTS.blocks}
+      samples: {type: integer, minimum: 1, default_from: granular.scenes.base.COMMON_DEFAULTS.samples}
       checkpoint_every: {type: number, exclusiveMinimum: 0, default: 300}
       threads: {type: integer, minimum: 1, default: 1}
   eos:
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds]
+    required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
-      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      aspect: {$ref: "#/$defs/decimal", default_from: granular.scenes.eos.EquationOfState.defaults.aspect}
       boundary:
         description: "periodic: Z from the collisional virial in a periodic box (Fig. 1); walls: from the momentum given to two elastic walls"
         enum: [periodic, walls]
-        default: periodic
+        default_from: granular.scenes.eos.EquationOfState.defaults.boundary
       start:
         description: "initial positions of the periodic runs: triangular (the strain-free crystal) or square (a square lattice in the same box, which melts at once: the state approached from the disordered side)"
         enum: [triangular, square]
-        default: triangular
+        default_from: granular.scenes.eos.EquationOfState.defaults.start
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
       by_nu:
@@ -185,10 +227,10 @@ properties:
         required: [nu]
         properties:
           nu: {$ref: "#/$defs/decimal_list"}
-          sweeps: {type: number, exclusiveMinimum: 0, default: 100, description: "measured sweeps per run"}
-          equilibrate: {type: integer, minimum: 0, default: 50, description: "sweeps discarded first"}
-          blocks: {type: integer, minimum: 2, default: 20}
-          seeds: {$ref: "#/$defs/seeds"}
+          sweeps: {type: number, exclusiveMinimum: 0, default_from: granular.ecmc.SWEEPS, description: "measured sweeps per run"}
+          equilibrate: {type: integer, minimum: 0, default_from: granular.ecmc.EQUILIBRATE, description: "sweeps discarded first"}
+          blocks: {type: integer, minimum: 2, default_from: granular.ecmc.BLOCKS}
+          seeds: {$ref: "#/$defs/seeds", default: [1]}
           by_nu:
             description: "per-point sweeps, equilibrate or seeds: {nu: {...}}, each nu written as in eos.ecmc.nu"
             type: object
@@ -204,27 +246,35 @@ properties:
   cooling:
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds]
+    required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
-      r: {$ref: "#/$defs/decimal", default: "0.99999"}
-      T0: {$ref: "#/$defs/decimal", default: "1"}
+      r: {$ref: "#/$defs/decimal", default_from: granular.scenes.cooling.FreeCooling.defaults.r}
+      T0: {$ref: "#/$defs/decimal", default_from: granular.scenes.cooling.FreeCooling.defaults.T0}
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
   conduction:
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds, fig3_nu]
+    required: [N, nu, seeds, fig3_nu]
     properties:
       N: {$ref: "#/$defs/count"}
-      r: {$ref: "#/$defs/decimal", default: "0.99999"}
-      T_hot: {$ref: "#/$defs/decimal", default: "3"}
-      T_cold: {$ref: "#/$defs/decimal", default: "1"}
-      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      r: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.r}
+      T_hot: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.T_hot}
+      T_cold: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.T_cold}
+      aspect: {$ref: "#/$defs/decimal", default_from: granular.scenes.conduction.HeatConduction.defaults.aspect}
       equilibrate: {type: number, minimum: 0, default: 2000}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
       bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
       seeds: {$ref: "#/$defs/seeds"}
@@ -250,39 +300,44 @@ properties:
     description: "Fig. 4, second method: equilibrium kappa from the energy's Einstein-Helfand moment (elastic periodic box)"
     type: object
     additionalProperties: false
-    required: [N, nu, collisions, seeds]
+    required: [N, nu, seeds]
     properties:
       N: {$ref: "#/$defs/count"}
-      aspect: {$ref: "#/$defs/decimal", default: "1"}
+      aspect: {$ref: "#/$defs/decimal", default_from: granular.scenes.helfand.EquilibriumConduction.defaults.aspect}
       equilibrate: {type: number, minimum: 0, default: 100}
       collisions: {$ref: "#/$defs/length"}
+      target_error: {$ref: "#/$defs/target_error"}
+      min_collisions: {$ref: "#/$defs/length", description: "with target_error: the shortest measurement (default 2% of max_collisions)"}
+      max_collisions: {$ref: "#/$defs/length", description: "with target_error: the longest measurement"}
+      equilibration: {$ref: "#/$defs/equilibration"}
       blocks: {type: integer, minimum: 2, description: "pieces of a run for its own (block) error; each must exceed lag_max"}
       samples: {type: integer, minimum: 1, description: "samples of G per block"}
-      lag_min: {type: number, exclusiveMinimum: 0, default: 10, description: "start of the lag window, collisions per particle"}
-      lag_max: {type: number, exclusiveMinimum: 0, default: 50, description: "end of the lag window, collisions per particle"}
+      lag_min: {type: number, exclusiveMinimum: 0, default_from: granular.scenes.helfand.EquilibriumConduction.defaults.lag_min, description: "start of the lag window, collisions per particle"}
+      lag_max: {type: number, exclusiveMinimum: 0, default_from: granular.scenes.helfand.EquilibriumConduction.defaults.lag_max, description: "end of the lag window, collisions per particle"}
       seeds: {$ref: "#/$defs/seeds"}
       nu: {$ref: "#/$defs/decimal_list"}
   kappa_fit:
     type: object
     additionalProperties: false
     properties:
-      window: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.25}
-      skip: {type: number, minimum: 0, default: 2.0}
+      window: {type: number, exclusiveMinimum: 0, maximum: 0.5, default_from: granular.estimators.wallfit.FIT_WINDOW}
+      skip: {type: number, minimum: 0, default_from: granular.estimators.wallfit.FIT_SKIP}
   leidenfrost:
     type: object
     additionalProperties: false
     required: [cases, collisions, snapshot_case]
     properties:
       equilibrate: {type: number, minimum: 0, default: 5000}
+      equilibration: {$ref: "#/$defs/equilibration"}
       collisions: {$ref: "#/$defs/length"}
       samples: {type: integer, minimum: 1, description: "samples per block (overrides md.samples): T_b is a few particles per sample"}
       bins: {type: integer, minimum: 8, description: "profile bins (overrides bin_width)"}
       bin_width: {type: number, exclusiveMinimum: 0, description: "profile bin width in d"}
-      F_tol: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01,
+      F_tol: {type: number, exclusiveMinimum: 0, maximum: 0.5, default_from: granular.scenes.leidenfrost.Leidenfrost.defaults.F_tol,
               description: "the wall-temperature feedback's relative tolerance on F"}
       probe_samples: {type: integer, minimum: 20, description: "feedback samples of T_b per equilibration chunk"}
       snapshot_case: {type: string}
-      oscillation_segments: {type: integer, minimum: 2, default: 6,
+      oscillation_segments: {type: integer, minimum: 2, default_from: granular.analysis.oscillation.SEGMENTS,
                              description: "segments of the centre-of-mass series for its spectrum"}
       cases:
         type: object
@@ -310,18 +365,19 @@ properties:
           F: {$ref: "#/$defs/leidenfrost_sweep_F"}
           R: {$ref: "#/$defs/leidenfrost_sweep_R"}
   error_vs_time:
+    description: "the standard error of each scene's headline quantities against CPU time at one representative point, from the tables' own estimators on growing prefixes of its runs; replica checks along the curves; the cost law err = A t^-alpha and the CPU time per target (docs/precision.md)"
     type: object
     additionalProperties: false
     required: [points]
     properties:
-      blocks: {type: integer, minimum: 3, default: 10}
       fractions:
+        description: prefix lengths (fractions of each run's measurement)
         type: array
         items: {type: number, exclusiveMinimum: 0, maximum: 1}
-        minItems: 2
-        default: [0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
+        minItems: 3
+        default_from: granular.estimators.precision.PREFIX_FRACTIONS
       replicas:
-        description: independent seeds at each representative point (one number, or per scene)
+        description: independent seeds at each representative point (one number, or per scene); the helfand and ecmc points use their sweep's seeds
         default: 1
         oneOf:
           - {type: integer, minimum: 1}
@@ -340,7 +396,11 @@ properties:
           eos: {$ref: "#/$defs/decimal"}
           cooling: {$ref: "#/$defs/decimal"}
           conduction: {$ref: "#/$defs/decimal"}
-          leidenfrost: {type: string}
+          helfand: {$ref: "#/$defs/decimal", description: "a point of helfand.nu (none: no helfand curve)"}
+          ecmc: {$ref: "#/$defs/decimal", description: "a point of eos.ecmc.nu (none: no ECMC curve)"}
+          leidenfrost:
+            description: "a case of leidenfrost.cases, or a point of a Leidenfrost sweep written SWEEP=VALUE (e.g. F=0.4: cheap replicas)"
+            type: string
       solver_levels: {type: integer, minimum: 2, default: 6}
   validation:
     description: the validation report (`snakemake validation`, docs/validation.md); its extra MD runs
@@ -385,6 +445,7 @@ properties:
         required: [nu]
         properties:
           nu: {$ref: "#/$defs/decimal_list"}
+          collisions: {$ref: "#/$defs/length", default: 1000, description: "measured collisions per particle (the wall measurement has a fixed length even where eos is measured to a precision)"}
       replicas:
         description: "independent replicas (seeds) at one point per scene: replica scatter against the claimed standard errors"
         type: object
@@ -411,9 +472,9 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          dpi: {type: integer, minimum: 30, default: 150}
-          width: {type: number, exclusiveMinimum: 0, default: 6.0}
-          height: {type: number, exclusiveMinimum: 0, default: 4.5}
+          dpi: {type: integer, minimum: 30, default_from: granular.plotting.style.DPI}
+          width: {type: number, exclusiveMinimum: 0, default_from: granular.plotting.style.WIDTH}
+          height: {type: number, exclusiveMinimum: 0, default_from: granular.plotting.style.HEIGHT}
       fig1: {$ref: "#/$defs/plot_options"}
       fig2: {$ref: "#/$defs/plot_options"}
       fig3: {$ref: "#/$defs/plot_options"}

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..analysis.replicas import combine_points
+from ..analysis.combine import combine_points
 from ..closures import NU_C
 from . import style
 
@@ -27,7 +27,7 @@ def cooling_points(ds, which):
     return pts
 
 
-def plot_fig2(ds, closures, options, paths, dpi=150):
+def plot_fig2(ds, closures, options, paths, dpi=style.DPI):
     """Draw Fig. 2 from the collected cooling dataset."""
     fig, ax = style.new_figure(options)
     nu = np.linspace(0.68, NU_C - 1e-4, 600)
@@ -47,6 +47,7 @@ def plot_fig2(ds, closures, options, paths, dpi=150):
     ax.set_ylabel(r"$I\,(\nu_c - \nu)\,/\,[(1-r)\,T^{3/2}]$   [$d = m = 1$]")
     ax.set_title(f"Inelastic heat losses, r = {r:g}" if np.isfinite(r) else "Inelastic heat losses", fontsize=10)
     style.apply_limits(ax, options)
-    ax.legend(loc=options.get("legend_loc", "best"))
+    # Eq. (4) and the MD points run along the top, GZB along the bottom: no corner is free at every r
+    style.legend(ax, options)
     style.save(fig, paths, dpi)
     return haff, direct

@@ -1,6 +1,7 @@
 """Figs. 5-7: the granular Leidenfrost state.
 
-Figs. 5 and 7: temperature T(y)/T_b and (inset) density n(y)/n_c from MD
+The profiles of a Leidenfrost case (Figs. 5 and 7 are the paper's two; every case of the
+config gets one): temperature T(y)/T_b and (inset) density n(y)/n_c from MD
 (squares with error bars) against the static hydrodynamic solution (dashed)
 computed with the (R, F, f) measured in that run, printed on the figure.
 Further runs of the same case (other t_c or seeds) are drawn with small
@@ -50,8 +51,9 @@ def _label(run):
     return rf"$t_c = {float(run.attrs.get('tc', 0)):g}$, seed {int(run.attrs['seed'])}"
 
 
-def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_label=""):
-    """Fig. 5 or 7: ``runs`` are the case's MD datasets (first = main), ``hydros`` their solutions.
+def plot_profiles(runs, hydros, case, targets, options, paths, dpi=style.DPI, fig_label=""):
+    """The profiles of one case: ``runs`` are its MD datasets (first = main), ``hydros`` their solutions,
+    ``targets`` the case's requested R, F, f, ``fig_label`` the paper's figure it is ("Fig. 5"; "" for none).
 
     With ``inset`` (the paper's layout) n(y) is an inset of the T(y) axes; without it (default,
     easier to read when T spans decades) T(y) and n(y) are side by side.
@@ -79,29 +81,31 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
     ax.set_ylabel(r"temperature $T/T_b$")
     converged = bool(int(hyd.attrs.get("converged", 0))) if "converged" in hyd.attrs else None
     meas = {q: float(main[q]) for q in ("R", "F", "f")}
-    lines = [f"{fig_label} case '{case}': N = {int(main.attrs['N'])}, r = {float(main.attrs['r']):g}, "
+    lines = [f"{fig_label + ': ' if fig_label else ''}case '{case}': N = {int(main.attrs['N'])}, r = {float(main.attrs['r']):g}, "
              f"g = {float(main.attrs['g']):g}",
              rf"solved with measured $R = {meas['R']:.4g}$, $F = {meas['F']:.4g}$, $f = {meas['f']:.4g}$"]
     if targets:
-        lines.append(rf"paper: $R = {targets['R']}$, $F = {targets['F']}$, $f = {targets['f']}$")
+        lines.append(rf"requested: $R = {targets['R']}$, $F = {targets['F']}$, $f = {targets['f']}$")
     lines.append(rf"$T_b = {float(main['T_b']):.4g} \pm {float(main['T_b_err']):.2g}$, "
                  rf"$H = {float(main.attrs['Ly']):.2f}$, $L = {float(main.attrs['Lx']):.2f}$")
     if converged is False:
         lines.append("SOLVER DID NOT CONVERGE")
-    style.param_box(ax, "\n".join(lines), loc="upper right")
+    # the paper's layout: n(y) inset at the upper right, where T(y) has fallen far below the wall's
+    # value; the parameters then go above the axes
+    style.param_box(ax, "\n".join(lines), loc="above" if inset else "upper right")
     style.apply_limits(ax, options)
     ax.legend(loc=options.get("legend_loc", "lower left"))
     if inset:
-        axn = ax.inset_axes([0.62, 0.3, 0.35, 0.33])
-        axn.tick_params(labelsize=6.5)
+        axn = ax.inset_axes([0.56, 0.5, 0.41, 0.46])
+        axn.tick_params(labelsize=7)
     axn.errorbar(y, n, yerr=ne, **{**style.MD_STYLE, "ms": 2.5 if inset else 3.5, "capsize": 1.5})
     if co is not None:
         axn.plot(co[0], co[2], **{**CO_STYLE, "ms": 2 if inset else 3})
     axn.plot(hyd["y"].values, hyd["n"].values, **style.CURVE["hydro"])
     for yy, nn, mk in extra:
         axn.plot(yy, nn, **mk)
-    axn.set_xlabel(r"height $y/H$", fontsize=7 if inset else None)
-    axn.set_ylabel(r"density $n/n_c$", fontsize=7 if inset else None)
+    axn.set_xlabel(r"height $y/H$", fontsize=7.5 if inset else None, labelpad=1 if inset else None)
+    axn.set_ylabel(r"density $n/n_c$", fontsize=7.5 if inset else None, labelpad=1 if inset else None)
     axn.set_ylim(bottom=0)
     if not inset:
         axn.set_title("density", fontsize=10)
@@ -110,7 +114,7 @@ def plot_profiles(runs, hydros, case, targets, options, paths, dpi=150, fig_labe
     style.save(fig, paths, dpi)
 
 
-def plot_snapshot(run, options, paths, dpi=150):
+def plot_snapshot(run, options, paths, dpi=style.DPI):
     """Fig. 6: disks (d = 1) at the run's final positions, thermal wall in red, gravity arrow."""
     from matplotlib.collections import EllipseCollection
 
@@ -122,7 +126,7 @@ def plot_snapshot(run, options, paths, dpi=150):
     x = np.concatenate([x, x[x > L - 0.5] - L, x[x < 0.5] + L])
     y = np.concatenate([y, y[run["snapshot_x"].values > L - 0.5], y[run["snapshot_x"].values < 0.5]])
     keep = y <= top + 1
-    height = min(max(options.get("height", 4.5) * 1.8, 6.0), 11.0)
+    height = min(max(options.get("height", style.HEIGHT) * 1.8, 6.0), 11.0)
     width = max(height * L / top * 1.05, 1.6)
     fig, ax = style.new_figure(options, width=width + 1.2, height=height)
     coll = EllipseCollection(np.ones(keep.sum()), np.ones(keep.sum()), np.zeros(keep.sum()), units="xy",

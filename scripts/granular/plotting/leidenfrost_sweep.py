@@ -17,13 +17,13 @@ PANELS = (("y_top", r"cluster top $y_{1/2}/H$", False),
           ("T_jump", r"wall jump $1 - T_b/T_{wall}$", False))
 
 
-def plot_sweep(ds, options, paths, dpi=150):
+def plot_sweep(ds, options, paths, dpi=style.DPI):
     import matplotlib.pyplot as plt
 
     p = str(ds.attrs["sweep"])
     fixed = json.loads(ds.attrs["fixed"])
-    w = options.get("width", 6.0)
-    fig, axes = plt.subplots(2, 2, figsize=(w * 1.5, options.get("height", 4.5) * 1.4), sharex=True)
+    w = options.get("width", style.WIDTH)
+    fig, axes = plt.subplots(2, 2, figsize=(w * 1.5, options.get("height", style.HEIGHT) * 1.4), sharex=True)
     x_md = ds["md_F"].values if p == "F" else ds["md_R"].values
     xerr = ds["md_F_err"].values if p == "F" else None
     xh = ds[f"hydro_{p}"].values
@@ -44,8 +44,12 @@ def plot_sweep(ds, options, paths, dpi=150):
                 if br and br[1] / br[0] > 1.02:  # solves failed next to it: the bracket is its uncertainty
                     ax.axvspan(br[0], br[1], color="0.85", zorder=0)
         ax.set_xscale("log")
+        style.plain_log_ticks(ax.xaxis)  # a sweep spans about a decade
         if logy:
             ax.set_yscale("log")
+        if q == "y_top":  # a height in the box: show at least its top tenth, up to the lid
+            lo, hi = ax.get_ylim()
+            ax.set_ylim(min(lo, 0.9), max(hi, 1.02))
         ax.set_ylabel(label)
     for ax in axes[1]:
         ax.set_xlabel(rf"${p}$" + (r" $= m g H / T_b$" if p == "F" else r" $= (1 - r) H^2 / d^2$"))

@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 
-from .style import MD_STYLE, plt, save
+from .style import DPI, MD_STYLE, plt, save
 
 
-def plot_finite_size(eos_fs, kappa_fs, out, dpi=150):
+def plot_finite_size(eos_fs, kappa_fs, out, dpi=DPI):
     """Two panels: Z / hard-disk reference and kappa / Eq. 5 against N (log axis), one series per nu, error bars
     from each run's standard error. ``eos_fs``, ``kappa_fs``: the report's finite-size tables (rows per
     (nu, N) with ``Z``/``kappa``, their ``_err`` and ``dev_ref`` (Z over the hard-disk reference)/``dev_eq5``); either may be empty."""
@@ -33,7 +33,8 @@ def plot_finite_size(eos_fs, kappa_fs, out, dpi=150):
             ax.set_xlim(ns[0] / 1.5, ns[-1] * 1.5)
         ax.set_xlabel("number of disks $N$")
         ax.set_ylabel(label)
-        ax.legend(loc="lower right")
+        if df is not None and len(df):
+            ax.legend(loc="best")  # the error bars of few points reach any fixed corner
     axes[0].set_title("equation of state (periodic box, virial)", fontsize=10)
     axes[1].set_title("thermal conductivity (mean of the walls, H/L = 1)", fontsize=10)
     save(fig, out, dpi)

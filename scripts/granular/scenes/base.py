@@ -10,7 +10,25 @@ from ..engine import Boundaries, footprint
 from ..engine.initial import NU_C, lattice_shape, triangular, validate_area_fraction
 
 COMMON_DEFAULTS = dict(N=2000, seed=1, collisions=200.0, equilibrate=50.0, blocks=20, samples=10,
-                       tc=0.0, bins=None)
+                       tc=0.0, bins=None, equilibration="fixed", target_error=None, min_collisions=None,
+                       max_collisions=None)
+#: how an equilibration ends: after its length, or when the scene's stationarity test passes (its length the cap)
+EQUILIBRATIONS = ("fixed", "detect")
+#: with a target error: the longest measurement when none is given (collisions per particle), and the
+#: fraction of the maximum measured at least when no minimum is given
+DEFAULT_MAX_COLLISIONS = 1.0e4
+MIN_FRACTION_OF_MAX = 0.02
+
+
+def measurement_samples_max(p):
+    """Samples a measurement may take: ``blocks x samples``, or with a target error as many as
+    ``max_collisions`` needs at the sampling interval that ``collisions`` (the minimum) sets."""
+    n = p["blocks"] * p["samples"]
+    if p.get("target_error") is None:
+        return n
+    return int(np.ceil(n * float(p["max_collisions"]) / float(p["collisions"])))
+
+
 
 
 MIN_N = 16
@@ -40,9 +58,58 @@ def check_positive(params, name, integer=False, allow_zero=False):
         raise ParameterError(f"{name}={v!r}: must be an integer")
 
 
-def check_restitution(r):
+def check_restitution(r, scene=""):
+    """r in (0, 1]; ParameterError naming r (also when it is missing: a scene without a default)."""
+    if r is None:
+        raise ParameterError(f"r: the {scene + ' ' if scene else ''}scene needs --r, the restitution coefficient "
+                             "in (0, 1]")
+    try:
+        r = float(r)
+    except (TypeError, ValueError):
+        raise ParameterError(f"r={r!r}: must be a number") from None
     if not (np.isfinite(r) and 0.0 < r <= 1.0):
         raise ParameterError(f"r={r}: the restitution coefficient must lie in (0, 1]")
+
+
+#: the engine counts pair collisions and events in 64-bit integers (2^63 = 9.2e18); a run plans
+#: at most this many pair collisions, leaving room for the several events each one costs
+MAX_PAIR_COLLISIONS = 1e18
+
+
+def check_run_length(p):
+    """Refuse a run whose planned pair collisions, N x (equilibrate + collisions, or max_collisions
+    with a target error), the engine's 64-bit counters cannot hold (names the longer length)."""
+    length = "max_collisions" if p.get("target_error") is not None else "collisions"  # a target: its longest
+    planned = p["N"] * (float(p["equilibrate"]) + float(p[length]))
+    if planned <= MAX_PAIR_COLLISIONS:
+        return
+    name = length if float(p[length]) >= float(p["equilibrate"]) else "equilibrate"
+    raise ParameterError(
+        f"{name}={p[name]:g}: N x (equilibrate + collisions) = {planned:.3g} pair collisions, beyond the "
+        f"{MAX_PAIR_COLLISIONS:.0e} the engine's 64-bit counters hold; "
+        f"--collisions and --equilibrate count collisions per particle")
+
+
+#: hard disks have no energy scale: a temperature only sets the time unit, so nothing is lost by
+#: keeping it near 1; beyond this range T^1.5 and T^-1/2 (heat loss, event times, Haff's law) leave
+#: the double-precision range in a run's sums
+TEMPERATURE_RANGE = (1e-100, 1e100)
+TEMPERATURES = ("T0", "T_hot", "T_cold", "T_wall", "T_wall_start")
+
+
+def check_temperature_range(p):
+    """A positive temperature parameter outside TEMPERATURE_RANGE is refused, naming it (the
+    scenes' own checks refuse zero, negative and non-finite values)."""
+    lo, hi = TEMPERATURE_RANGE
+    for name in TEMPERATURES:
+        try:
+            v = float(p.get(name))
+        except (TypeError, ValueError):
+            continue
+        if np.isfinite(v) and v > 0 and not lo <= v <= hi:
+            raise ParameterError(f"{name}={v:g}: a temperature must lie in [{lo:g}, {hi:g}] (hard disks have no "
+                                 "energy scale: it only sets the time unit, and far from 1 the run's sums of "
+                                 "T^1.5 leave the floating-point range); use a value near 1")
 
 
 def check_area_fraction(nu, name="nu"):
@@ -70,7 +137,7 @@ def estimate_memory(scene):
     area = _mean_area(p)
     if area is None:
         return None
-    n_samples = p["blocks"] * p["samples"]
+    n_samples = measurement_samples_max(p)
     per_sample = SERIES_BYTES_PER_SAMPLE
     if scene.records_profiles:
         try:
@@ -137,6 +204,17 @@ def check_lattice_size(scene):
         + ("; " + " or ".join(hints) if hints else ""))
 
 
+def virial_probe(system):
+    """The stationarity probe of an elastic periodic box with moments (eos, helfand): time, virial, T."""
+    wxx, wyy = system.virial()
+    return dict(t=float(system.time), W=0.5 * float(wxx + wyy), T=float(system.temperature()))
+
+
+def virial_chunk_Z(before, after, N):
+    """Z of an equilibration chunk from the virial's increment, 1 + dW / (N T dt) (``virial_probe``s)."""
+    return {"Z": 1.0 + (after["W"] - before["W"]) / ((after["t"] - before["t"]) * N * after["T"])}
+
+
 class Scene:
     """Base class. Subclasses set ``name``, ``defaults`` and implement the hooks."""
     name = ""
@@ -158,7 +236,10 @@ class Scene:
 
     def __init__(self, check_memory_here=True, **params):
         """Validate ``params`` (ParameterError naming the first bad one); ``check_memory_here=False``
-        skips the comparison with this machine's free memory (a config checked for other machines)."""
+        skips the comparison with this machine's free memory (a config checked for other machines).
+        Options that one scene lets win over another by design leave a line in ``warnings``, which
+        the command line prints before the run starts."""
+        self.warnings = []
         unknown = set(params) - set(self.allowed())
         if unknown:
             raise ParameterError(f"unknown parameter(s) for scene {self.name}: {', '.join(sorted(unknown))}")
@@ -175,23 +256,90 @@ class Scene:
             raise ParameterError(f"N={p['N']}: the engine indexes disks with 32-bit integers (need N <= 2^30 = {MAX_N})")
         if p["blocks"] < 2:
             raise ParameterError(f"blocks={p['blocks']}: need at least 2 blocks for an error bar")
-        check_positive(p, "collisions")
+        self._check_lengths(params)
         check_positive(p, "equilibrate", allow_zero=True)
         check_positive(p, "tc", allow_zero=True)
         check_positive(p, "seed", integer=True, allow_zero=True)
         p["seed"] = int(p["seed"])
         if p["seed"] >= 2 ** 63:
             raise ParameterError(f"seed={p['seed']}: must be below 2^63 (it is stored as a 64-bit integer)")
-        check_restitution(float(p["r"]))
+        check_run_length(p)
+        check_restitution(p["r"], self.name)
         if p.get("bins") is not None:
             check_positive(p, "bins", integer=True)
             p["bins"] = int(p["bins"])
         self.validate()
+        check_temperature_range(p)
+        self._warn_bins_override(params)
         # before lay_out(): building the lattice there already allocates arrays of N
         check_lattice_size(self)
         if check_memory_here:
             check_memory(self)
         self.lay_out()
+
+    def _warn_bins_override(self, given):
+        """--bins with --bin-width: the count wins by design (the width is left unused); say so."""
+        if given.get("bins") is not None and given.get("bin_width") is not None and self.records_profiles:
+            self.warnings.append(f"bins={self.p['bins']} sets the profile bins, so bin_width={given['bin_width']:g} "
+                                 "is not used; give one of the two")
+
+    def _check_lengths(self, given):
+        """A fixed measurement (``collisions``) or a target error with a maximum length (``max_collisions``;
+        ``collisions`` is then the minimum), not a fixed length and a target at once; how equilibration ends."""
+        p = self.p
+        if p["equilibration"] not in EQUILIBRATIONS:
+            raise ParameterError(f"equilibration={p['equilibration']!r}: choose one of {', '.join(EQUILIBRATIONS)}")
+        given = {k for k, v in given.items() if v is not None}
+        if p["target_error"] is None:
+            for k in ("min_collisions", "max_collisions"):
+                if p[k] is not None:
+                    raise ParameterError(f"{k}={p[k]}: a minimum or maximum length is for a run with a target "
+                                         "error (--target-error); a fixed run takes --collisions")
+            check_positive(p, "collisions")
+            return
+        check_positive(p, "target_error")
+        if not float(p["target_error"]) < 1.0:
+            raise ParameterError(f"target_error={p['target_error']}: a relative standard error below 1")
+        if "collisions" in given:
+            raise ParameterError(f"collisions={p['collisions']}: give a fixed length (--collisions) or a target "
+                                 "error (--target-error, with --max-collisions and optionally --min-collisions), not both")
+        if p["max_collisions"] is None:
+            p["max_collisions"] = DEFAULT_MAX_COLLISIONS
+        check_positive(p, "max_collisions")
+        if p["min_collisions"] is None:
+            p["min_collisions"] = MIN_FRACTION_OF_MAX * float(p["max_collisions"])
+        check_positive(p, "min_collisions")
+        if float(p["min_collisions"]) > float(p["max_collisions"]):
+            raise ParameterError(f"min_collisions={p['min_collisions']}: above max_collisions={p['max_collisions']}")
+        # the measurement's sampling interval and its first blocks are those of a run of the minimum length
+        p["collisions"] = float(p["min_collisions"])
+        if not self.has_headline():
+            raise ParameterError(f"target_error={p['target_error']}: the {self.name} scene has no headline "
+                                 "estimator to stop on (docs/precision.md)")
+
+    def has_headline(self):
+        """Whether this scene (with these parameters) can stop on its headline's error (``headline``)."""
+        return type(self).headline is not Scene.headline
+
+    def headline(self, m, n, blocks):
+        """(value, standard error) of the scene's headline quantity from the first ``n`` samples of
+        measurement ``m`` in ``blocks``: the estimator of its output (``estimators.measures``)."""
+        raise NotImplementedError
+
+    # -- detected equilibration (runner.Plan) ----------------------------------------------------
+    def stationarity_probe(self, system):
+        """A snapshot of the counters at the end of an equilibration chunk (a dict of floats, kept in
+        the checkpoint), or None for a scene without a stationarity test."""
+        return None
+
+    def stationarity_values(self, before, after):
+        """{name: value} for one chunk from the probes at its start and end: the series whose drift
+        the runner tests."""
+        return {}
+
+    def stationarity_ready(self, values):
+        """The scene's own condition besides the drift tests (``values``: every series so far)."""
+        return bool(values)
 
     @classmethod
     def allowed(cls):

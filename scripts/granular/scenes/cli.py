@@ -8,6 +8,8 @@ import argparse
 import math
 
 from .base import ParameterError
+from .leidenfrost import Leidenfrost
+from .wall_feedback import INITIAL_RATIO
 
 #: options of the runner, not of the scene
 RUNNER_OPTIONS = ("scene", "out", "checkpoint", "checkpoint_every", "progress_every", "quiet")
@@ -32,7 +34,18 @@ def build_parser(description=None, raising=False):
     ap.add_argument("--r", type=float, help="restitution coefficient in (0, 1]")
     ap.add_argument("--seed", type=int, help="random seed")
     ap.add_argument("--collisions", type=float, help="measurement length, collisions per particle")
-    ap.add_argument("--equilibrate", type=float, help="equilibration length, collisions per particle")
+    ap.add_argument("--equilibrate", type=float, help="equilibration length, collisions per particle (with "
+                    "--equilibration detect: the cap)")
+    ap.add_argument("--equilibration", choices=("fixed", "detect"),
+                    help="fixed: equilibrate for --equilibrate; detect: until the scene's stationarity test passes "
+                         "(at most --equilibrate; docs/precision.md)")
+    ap.add_argument("--target-error", dest="target_error", type=float,
+                    help="measure until the headline quantity's relative standard error is at most this "
+                         "(instead of --collisions; docs/precision.md)")
+    ap.add_argument("--min-collisions", dest="min_collisions", type=float,
+                    help="with --target-error: measure at least this long (collisions per particle; default 2%% of the maximum)")
+    ap.add_argument("--max-collisions", dest="max_collisions", type=float,
+                    help="with --target-error: measure at most this long (collisions per particle; default 10000)")
     ap.add_argument("--blocks", type=int, help="number of blocks for standard errors")
     ap.add_argument("--samples", type=int, help="samples per block")
     ap.add_argument("--bins", type=int, help="number of profile bins")
@@ -46,11 +59,11 @@ def build_parser(description=None, raising=False):
     ap.add_argument("--R", type=float, help="leidenfrost: heat-loss parameter (1 - r) H^2 (with --f: the box)")
     ap.add_argument("--F", type=float, help="leidenfrost: requested F = g H / T_b (T_wall found by feedback)")
     ap.add_argument("--f", type=float, help="leidenfrost: filling nu_mean / nu_c (with --R: the box)")
-    ap.add_argument("--F-tol", dest="F_tol", type=float, help="leidenfrost: feedback tolerance on F (0.01)")
+    ap.add_argument("--F-tol", dest="F_tol", type=float, help=f"leidenfrost: feedback tolerance on F ({Leidenfrost.defaults['F_tol']:g})")
     ap.add_argument("--T-wall-start", dest="T_wall_start", type=float,
-                    help="leidenfrost: the feedback's starting wall temperature (default T_b / 0.65)")
+                    help=f"leidenfrost: the feedback's starting wall temperature (default T_b / {INITIAL_RATIO:g})")
     ap.add_argument("--probe-samples", dest="probe_samples", type=int,
-                    help="leidenfrost: feedback samples of T_b per equilibration chunk (400)")
+                    help=f"leidenfrost: feedback samples of T_b per equilibration chunk ({Leidenfrost.defaults['probe_samples']})")
     ap.add_argument("--T0", type=float, help="eos/cooling/helfand: initial temperature")
     ap.add_argument("--lag-min", dest="lag_min", type=float, help="helfand: start of the lag window (collisions per particle)")
     ap.add_argument("--lag-max", dest="lag_max", type=float, help="helfand: end of the lag window (collisions per particle)")

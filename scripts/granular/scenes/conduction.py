@@ -8,19 +8,23 @@ given, g follows the paper's rule, hydrostatic balance for a linear T profile at
 uniform density: g = Z(nu) (T_hot - T_cold) / (m H), H = Ly.
 
 The scene records the raw data per block (T^1.5 profile, each wall's heat flux, the
-bulk area fraction); kappa at each wall is ``granular.analysis.wallfit.wall_kappa`` on
+bulk area fraction); kappa at each wall is ``granular.estimators.wallfit.wall_kappa`` on
 them (the one estimator Figs. 3-4, the tables and the validation report use too), at the
 run's ``fit_window`` and ``fit_skip``.
 """
 import numpy as np
 
 from .. import closures
+from ..leidenfrost_parameters import gravity_parameter, heat_loss_parameter
 from ..engine import Boundaries, HardDiskSystem
 from ..engine.initial import triangular
-from ..analysis import wallfit
+from ..estimators import measures, wallfit
+from ..estimators.blocks import block_mean
+from ..estimators.profiles import nan_block_mean
+from ..estimators.linefit import line
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import add_scalar, block_mean, linear_fit, rate_per_block
+from .variables import add_scalar
 
 
 def gravity_rule(nu, T_hot, T_cold, H):
@@ -28,6 +32,8 @@ def gravity_rule(nu, T_hot, T_cold, H):
     return float(closures.Z(nu)) * (T_hot - T_cold) / H
 
 
+#: the fewest bins in a wall's fit window (a line and its error; ``estimators.linefit``)
+MIN_FIT_BINS = 3
 #: Gaussian width (d) that averages out the crystal's layering in the density profile
 SMOOTH_SIGMA = 2.0
 
@@ -37,7 +43,7 @@ class HeatConduction(Scene):
     lattice_walls = "y"
     fine_bins_per_d = 1.0 / profiles.FINE_BIN
     defaults = dict(nu=None, r=0.99999, g=None, T_hot=3.0, T_cold=1.0, aspect=1.0,
-                    fit_window=0.25, fit_skip=2.0, bin_width=1.0, resample_tangential=False)
+                    fit_window=wallfit.FIT_WINDOW, fit_skip=wallfit.FIT_SKIP, bin_width=1.0, resample_tangential=False)
 
     def validate(self):
         p = self.p
@@ -77,6 +83,25 @@ class HeatConduction(Scene):
                     "ratio" if p["fit_window"] < 0.5 else "leaves no room for fit_skip > 0")
             raise ParameterError(f"fit_skip={p['fit_skip']}: the wall fit windows overlap in a box of height {self.Ly:.3g} "
                                  f"(N={p['N']}, aspect={p['aspect']}; fit_window={p['fit_window']} {room})")
+        self._check_fit_bins()
+
+    def _check_fit_bins(self):
+        """Each wall's T^1.5 line needs at least MIN_FIT_BINS bins in its window: refuse bins so wide
+        (``bins``, ``bin_width``) that the run's kappa could not be fitted at its end."""
+        p = self.p
+        y = 0.5 * (self.edges[1:] + self.edges[:-1])
+        width = self.edges[1] - self.edges[0]
+        window = p["fit_window"] * self.Ly
+        counts = [int(wallfit.wall_window(y, self.Ly, wall, p["fit_window"], p["fit_skip"]).sum())
+                  for wall in ("bottom", "top")]
+        if min(counts) >= MIN_FIT_BINS:
+            return
+        name = f"bins={p['bins']}" if p["bins"] else f"bin_width={p['bin_width']:g}"
+        raise ParameterError(
+            f"{name}: bins {width:.3g} d wide put {min(counts)} bin(s) in a wall's fit window ({window:.3g} d: "
+            f"fit_window={p['fit_window']:g} of H = {self.Ly:.3g} beyond fit_skip={p['fit_skip']:g} d), and the "
+            f"wall fit of kappa needs {MIN_FIT_BINS}; use --bin-width <= {window / MIN_FIT_BINS:.3g} (without "
+            "--bins) or a wider --fit-window")
 
     def build(self):
         p = self.p
@@ -89,6 +114,36 @@ class HeatConduction(Scene):
         v -= v.mean(axis=0)
         return HardDiskSystem(pos, v, self.Lx, self.Ly, self.boundaries, g=self.g, r=float(p["r"]),
                               tc=p["tc"], seed=p["seed"])
+
+    def headline(self, m, n, blocks):
+        y = 0.5 * (self.edges[1:] + self.edges[:-1])
+        bin_area = (self.edges[1] - self.edges[0]) * self.Lx
+        r = measures.conduction_kappa(y, {f: m[f] for f in profiles.FIELDS}, m["time"], m["energy_bottom"],
+                                      m["energy_top"], blocks, self.Ly, self.Lx, bin_area, float(self.p["r"]),
+                                      float(self.p["nu"]), self.p["fit_window"], self.p["fit_skip"])
+        return r["kappa"], r["kappa_err"]
+
+    def stationarity_probe(self, system):
+        return dict(t=float(system.time), bottom=float(system.wall_energy(2)), top=float(system.wall_energy(3)),
+                    lost=float(system.dissipated_energy))
+
+    def stationarity_values(self, before, after):
+        """Each wall's heat flux per unit length over the chunk, and the energy balance: what the walls
+        gave minus what collisions dissipated, over the bottom wall's input (0 in a steady state)."""
+        dt = (after["t"] - before["t"]) * self.Lx
+        qb, qt = (after["bottom"] - before["bottom"]) / dt, (after["top"] - before["top"]) / dt
+        loss = (after["lost"] - before["lost"]) / dt
+        return {"flux_bottom": qb, "flux_top": qt, "balance": (qb + qt - loss) / qb if qb else np.nan}
+
+    def stationarity_ready(self, values):
+        """Both walls' fluxes balance the bulk loss within their errors (last half of the chunks)."""
+        from ..estimators.precision import PrecisionError, balance_test
+
+        b = values.get("balance", [])
+        try:
+            return balance_test(b[len(b) // 2:])["balanced"]
+        except PrecisionError:
+            return False
 
     def start_measurement(self, system, n):
         m = profiles.allocate(n, len(self.edges) - 1)
@@ -125,22 +180,20 @@ class HeatConduction(Scene):
         p = self.p
         t = m["time"]
         H, L = self.Ly, self.Lx
-        qb = rate_per_block(t, m["energy_bottom"], blocks, per=L)
-        qt = rate_per_block(t, m["energy_top"], blocks, per=L)
         bin_area = (self.edges[1] - self.edges[0]) * L
-        n_blk, T_blk = profiles.block_profiles(m, blocks, bin_area)
-        T15_blk = T_blk ** 1.5
         y = 0.5 * (self.edges[1:] + self.edges[:-1])
         nu_b_blk, nu_t_blk, nu_bulk_blk, smooth_blk, y_fine, interior = self._smooth_densities(m, blocks)
-        T15, T15_err = profiles._nanblock(T15_blk)
+        kap = measures.conduction_kappa(y, {f: m[f] for f in profiles.FIELDS}, t, m["energy_bottom"], m["energy_top"],
+                                        blocks, H, L, bin_area, float(p["r"]), float(nu_bulk_blk.mean()),
+                                        p["fit_window"], p["fit_skip"])
+        qb, qt, n_blk, T_blk, T15_blk = (kap[k] for k in ("flux_bottom_blk", "flux_top_blk", "n_blk", "T_blk", "T15_blk"))
+        T15, T15_err = nan_block_mean(T15_blk)
         n_mean, _ = block_mean(n_blk)
-        kap = wallfit.wall_kappa(y, T15_blk, qb, qt, H, float(p["r"]), float(nu_bulk_blk.mean()),
-                                 window=p["fit_window"], skip=p["fit_skip"])
         fit_b = (kap["intercept_bottom"], kap["slope_bottom"])
         fit_t = (kap["intercept_top"], kap["slope_top"])
         # the linear trend of n(y) misses the U shape that constant g and a linear T^1.5 give
         bulk = (y >= p["fit_skip"]) & (y <= H - p["fit_skip"])
-        a0, b0 = linear_fit(y[bulk], n_mean[bulk])
+        a0, b0 = line(y[bulk], n_mean[bulk])
         n_bulk = n_mean[bulk].mean()
         smooth = smooth_blk.mean(axis=0)
         inner = smooth[interior]
@@ -184,10 +237,15 @@ class HeatConduction(Scene):
         v["fit_top"] = (("coef",), np.array(fit_t), dict(units="T^1.5, T^1.5/d", long_name="intercept and slope of the T^1.5 fit at the top wall"))
         v["time"] = (("time",), t, dict(units="tau", long_name="time since the start of measurement"))
         v["energy_bottom"] = (("time",), m["energy_bottom"], dict(units="m d^2 / tau^2", long_name="cumulative energy given to the gas by the bottom wall"))
+        # per-sample profile sums: the estimator refits any prefix of the run (error against run time)
+        for f in profiles.FIELDS:
+            v[f"sample_{f}"] = (("time", "y"), m[f].astype(np.float64), dict(
+                units="1" if f == "count" else "d / tau" if f != "sum_v2" else "d^2 / tau^2",
+                long_name=f"{f.replace('_', ' of ')} of the disks in each bin at each sample"))
         v["energy_top"] = (("time",), m["energy_top"], dict(units="m d^2 / tau^2", long_name="cumulative energy given to the gas by the top wall"))
         attrs = dict(nu=float(p["nu"]), nu_nominal=system.N * np.pi / 4 / (L * H), H=H, L=L,
                      g_from_rule=int(self.g_from_rule), T_hot=float(p["T_hot"]), T_cold=float(p["T_cold"]),
                      fit_window=float(p["fit_window"]), fit_skip=float(p["fit_skip"]),
-                     R=(1 - float(p["r"])) * H * H, F=self.g * H / float(p["T_hot"]),
+                     R=heat_loss_parameter(float(p["r"]), H), F=gravity_parameter(self.g, H, float(p["T_hot"])),
                      density_contrast_linear=float(abs(b0) * (H - 2 * p["fit_skip"]) / n_bulk))
         return v, attrs

@@ -4,7 +4,7 @@ The engine accumulates the energy's Einstein-Helfand moment G (kinetic transport
 the energy carried across the contact at every collision, minimum-image separations;
 ``HardDiskSystem(moments=True)``). The scene samples its kinetic and collisional parts on
 both axes at a fixed spacing; kappa is the slope of the mean-squared increment of G in a
-lag window given in collision times (``granular.analysis.helfand``: fit MSD = 2 A T^2 kappa
+lag window given in collision times (``granular.estimators.helfand``: fit MSD = 2 A T^2 kappa
 (tau - tau0)), reported as kappa / sqrt(T) to compare with Eq. (5). Total momentum is
 zero (``thermal_velocities``), so the energy current is the heat current. No gravity,
 no walls, no temperature gradient: what this kappa lacks against the thermal-wall one
@@ -12,10 +12,10 @@ is the wall layers and gravity; the box size enters only through the periodic im
 """
 import numpy as np
 
-from ..analysis import helfand as H
+from ..estimators import helfand as H
 from ..engine import HardDiskSystem
 from ..engine.initial import thermal_velocities
-from .base import ParameterError, Scene, check_area_fraction, check_positive
+from .base import ParameterError, Scene, check_area_fraction, check_positive, virial_chunk_Z, virial_probe
 
 T_UNIT = "m d^2 / tau^2"
 K_UNIT = "1"  # kappa / sqrt(T): d = m = k_B = 1, the paper's kappa(nu) in units of T^1/2 / d
@@ -24,7 +24,7 @@ G_UNIT = "m d^3 / tau^3 * tau"  # energy x length, integrated over time
 
 class EquilibriumConduction(Scene):
     name = "helfand"
-    defaults = dict(nu=None, r=1.0, aspect=1.0, T0=1.0, lag_min=10.0, lag_max=50.0)
+    defaults = dict(nu=None, r=1.0, aspect=1.0, T0=1.0, lag_min=10, lag_max=50)
     moments = True
 
     def validate(self):
@@ -56,9 +56,26 @@ class EquilibriumConduction(Scene):
         return HardDiskSystem(self.lattice.positions, v, self.Lx, self.Ly, self.boundaries,
                               r=1.0, tc=self.p["tc"], seed=self.p["seed"], moments=True)
 
+    def headline(self, m, n, blocks):
+        t = m["time"]
+        coll = float(m["collisions"][n] - m["collisions"][0])
+        if coll <= 0:
+            return np.nan, np.nan
+        t_coll = t[n] * self.lattice.N / coll
+        a = H.analyse(m["kinetic"][:n + 1], m["collisional"][:n + 1], float(t[1] - t[0]), self.Lx * self.Ly,
+                      float(m["temperature"][:n + 1].mean()), t_coll, float(self.p["lag_min"]),
+                      float(self.p["lag_max"]), blocks=len(blocks))
+        return a["kappa_total"], a["kappa_total_err"]
+
+    def stationarity_probe(self, system):
+        return virial_probe(system)
+
+    def stationarity_values(self, before, after):
+        return virial_chunk_Z(before, after, self.lattice.N)
+
     def start_measurement(self, system, n):
         m = dict(time=np.zeros(n + 1), temperature=np.zeros(n + 1), kinetic=np.zeros((n + 1, 2)),
-                 collisional=np.zeros((n + 1, 2)))
+                 collisional=np.zeros((n + 1, 2)), collisions=np.zeros(n + 1))
         return self.first_sample(system, m, c_start=float(system.pair_collisions))
 
     def sample(self, system, m, k):
@@ -67,6 +84,7 @@ class EquilibriumConduction(Scene):
         m["temperature"][k] = system.temperature()
         m["kinetic"][k] = kx, ky
         m["collisional"][k] = cx, cy
+        m["collisions"][k] = system.pair_collisions
 
     def finish(self, system, m, blocks):
         p = self.p

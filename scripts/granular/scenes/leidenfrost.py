@@ -30,12 +30,15 @@ of independent samples, i.e. with sampling as often as the bin's occupants renew
 """
 import numpy as np
 
+from .. import leidenfrost_parameters
 from ..engine import Boundaries, HardDiskSystem
-from ..engine.initial import NU_C, fill_box, thermal_velocities
+from ..engine.initial import fill_box, thermal_velocities
 from . import profiles
 from .base import ParameterError, Scene, check_area_fraction, check_positive
-from .stats import block_mean, split_blocks
-from .runner import EQUILIBRATION_CHUNKS
+from ..estimators import measures
+from ..estimators.blocks import block_mean, split_blocks
+from ..estimators.profiles import block_profiles, nan_block_mean
+from .runner import DETECT_CHUNKS, EQUILIBRATION_CHUNKS, Plan
 from .wall_feedback import INITIAL_RATIO, WallFeedback
 
 #: fraction of an equilibration chunk run before the feedback's samples start (the gas next to
@@ -43,10 +46,17 @@ from .wall_feedback import INITIAL_RATIO, WallFeedback
 PROBE_START = 0.05
 #: sub-blocks per chunk for the feedback's error of T_b
 PROBE_BLOCKS = 10
+#: sub-blocks per measurement block at most (see Leidenfrost.sub_blocks_per_block)
+SUB_BLOCKS = 10
 #: the co-moving profiles extend this far (in H) below 0 and above H: the shifted positions
 COMOVING_MARGIN = 0.25
 
 FEEDBACK_SIDE = "y_low"
+#: T_b is measured in the first bin: it must be thin next to the gas layer it samples, at most this
+#: fraction of the box (the scene's own default has at least this many bins) ...
+MIN_BINS = 8
+#: ... and at most this fraction of the gas's scale height at the wall, T_b / (m g) = H / F
+MAX_FIRST_BIN_PER_SCALE_HEIGHT = 0.5
 
 
 class Leidenfrost(Scene):
@@ -102,16 +112,22 @@ class Leidenfrost(Scene):
             if p["T_wall_start"] is not None:  # a warm start, e.g. the value a previous run found
                 check_positive(p, "T_wall_start")
                 T0 = float(p["T_wall_start"])
-            self.feedback = WallFeedback(self.T_b_target, T0, tol=float(p["F_tol"]),
-                                         n_chunks=EQUILIBRATION_CHUNKS)
+            chunks = DETECT_CHUNKS if p["equilibration"] == "detect" else EQUILIBRATION_CHUNKS
+            # the transient (the lattice's melt and the cluster's first rise) is the first fifth of the
+            # equilibration however it is chunked: 2 of 10 chunks, 8 of 40
+            self.feedback = WallFeedback(self.T_b_target, T0, tol=float(p["F_tol"]), n_chunks=chunks,
+                                         skip=max(2, chunks // 5))
         else:
             raise ParameterError("T_wall: the leidenfrost scene needs --T-wall, or --F to find it by feedback")
         if p["T_wall_start"] is not None and self.feedback is None:
             raise ParameterError(f"T_wall_start={p['T_wall_start']}: a start value is for the feedback "
                                  "(with --F and without --T-wall)")
         self._set_wall(T0)
-        nb = p["bins"] or max(8, int(round(self.Ly / p["bin_width"])))
+        nb = p["bins"] or max(MIN_BINS, int(round(self.Ly / p["bin_width"])))
         self.edges = np.linspace(0.0, self.Ly, nb + 1)
+        self._check_first_bin()
+        self._check_probe_samples()
+        self._warn_fixed_wall()
         dy = self.edges[1] - self.edges[0]
         extra = int(np.ceil(COMOVING_MARGIN * self.Ly / dy))
         self.edges_co = np.linspace(-extra * dy, self.Ly + extra * dy, nb + 2 * extra + 1)
@@ -119,6 +135,64 @@ class Leidenfrost(Scene):
             self._positions = fill_box(p["N"], self.Lx, self.Ly)
         except ValueError as e:
             raise ParameterError(f"N={p['N']}: {e}") from None
+
+    # -- checks of what the options mean together ----------------------------------
+    def _check_first_bin(self):
+        """T_b, the gas temperature next to the wall (the hydrodynamic boundary condition and what the
+        feedback steers), is the first bin's: refuse a bin wider than H / MIN_BINS, or than
+        MAX_FIRST_BIN_PER_SCALE_HEIGHT of the gas's scale height T_b / (m g) = H / F (a larger F leaves
+        no gas layer under the cluster for the bin to measure)."""
+        p = self.p
+        width = self.edges[1] - self.edges[0]
+        if not p["bins"] and float(p["bin_width"]) > width * (1 + 1e-9):
+            self.warnings.append(f"bin_width={float(p['bin_width']):g} is wider than H/{MIN_BINS}: the profiles use "
+                                 f"{MIN_BINS} bins of {width:.4g} d (the first, T_b's, must stay thin next to the gas)")
+        if len(self.edges) - 1 < MIN_BINS:
+            raise ParameterError(
+                f"bins={p['bins']}: T_b is the temperature of the first bin above the thermal wall, the gas's "
+                f"boundary condition; a first bin of {width:.3g} d (H/{len(self.edges) - 1}) mixes it with the gas "
+                f"and the cluster above, where T falls by orders of magnitude (one bin makes T_b the whole box's "
+                f"temperature); use at least {MIN_BINS} bins")
+        if self.F_target is None:
+            return
+        scale = self.Ly / self.F_target
+        if width > MAX_FIRST_BIN_PER_SCALE_HEIGHT * scale:
+            F_max = MAX_FIRST_BIN_PER_SCALE_HEIGHT * self.Ly / width
+            raise ParameterError(
+                f"F={p['F']:g}: the gas next to the wall would have a scale height T_b/(m g) = H/F = {scale:.3g} d "
+                f"(H = {self.Ly:.3g} d), less than twice the first bin that measures T_b ({width:.3g} d): no gas "
+                f"layer is left to lift the cluster, beyond the levitation range; use F <= {F_max:.3g} at this "
+                "bin width (--bin-width), or a taller box (R)")
+
+    def _check_probe_samples(self):
+        """The feedback's samples of T_b per equilibration chunk: at most one per pair collision of
+        the chunk's sampled part (closer samples see the same gas again, and each costs O(N))."""
+        p = self.p
+        if self.feedback is None:
+            return
+        chunk = int(round(Plan(self).per_chunk))  # the runner's equilibration chunk (fixed or detected)
+        room = chunk - max(1, int(round(PROBE_START * chunk)))
+        if int(p["probe_samples"]) > room and "probe_samples" not in self._given and room >= 2 * PROBE_BLOCKS:
+            # the default is for the workflow's long equilibrations: a short run samples each collision
+            self.warnings.append(f"probe_samples={p['probe_samples']} (the default) is more than the {room} pair "
+                                 f"collisions of an equilibration chunk's sampled part: the feedback takes {room}")
+            p["probe_samples"] = room
+        if int(p["probe_samples"]) > room:
+            raise ParameterError(
+                f"probe_samples={p['probe_samples']}: more feedback samples of T_b per equilibration chunk than "
+                f"the chunk's sampled part has pair collisions ({room} of {chunk}); closer samples see the same gas "
+                f"and each costs a pass over the N disks; use at most {room}, or a longer --equilibrate")
+
+    def _warn_fixed_wall(self):
+        """--T-wall with --F: the fixed wall wins (no feedback); F is only the value the run's F is
+        compared with (and sets g = F / H where g is not given)."""
+        p = self.p
+        if self.feedback is None and self.F_target is not None:
+            self.warnings.append(
+                f"T_wall={p['T_wall']:g} fixes the wall temperature, so F={p['F']:g} is not steered: the run "
+                "reports the F it reaches and its deviation from this request"
+                + ("" if p["g"] is not None else f" (F sets g = F/H = {self.g:.4g})")
+                + "; leave out --T-wall to find the wall temperature by feedback")
 
     # -- the box ------------------------------------------------------------------
     def _box_from_nu(self):
@@ -146,13 +220,12 @@ class Leidenfrost(Scene):
         if not 0.0 < f < 1.0:
             raise ParameterError(f"f={p['f']}: the filling nu_mean / nu_c must lie in (0, 1)")
         r = float(p["r"])
-        H = float(np.sqrt(float(p["R"]) / (1.0 - r)))
-        nu = f * NU_C
         if "aspect" in self._given and "N" not in self._given:
             check_positive(p, "aspect")
-            L = H / float(p["aspect"])
-            p["N"] = int(round(nu * H * L / (np.pi / 4)))
-        L = p["N"] * np.pi / 4 / (nu * H)
+            H = leidenfrost_parameters.box_height(float(p["R"]), r)
+            p["N"] = leidenfrost_parameters.disks_for_box(f, H, H / float(p["aspect"]))
+        box = leidenfrost_parameters.box_for_case(float(p["R"]), f, r, p["N"])
+        H, L, nu = box["H"], box["L"], box["nu"]
         if "aspect" in self._given and "N" in self._given:
             if abs(H / L / float(p["aspect"]) - 1.0) > 0.01:
                 raise ParameterError(f"aspect={p['aspect']}: with R, f, r and N = {p['N']} the box has "
@@ -221,9 +294,27 @@ class Leidenfrost(Scene):
             system.set_wall_temperature(FEEDBACK_SIDE, T_new)
             self._set_wall(T_new)
 
+    def sub_blocks_per_block(self):
+        """Sub-blocks of each block whose laboratory-frame profile sums are kept apart: the largest
+        divisor of the samples per block up to SUB_BLOCKS, so that prefixes of the run (its error
+        against run time) have profiles and blocks nest exactly."""
+        s = int(self.p["samples"])
+        return max(d for d in range(1, min(SUB_BLOCKS, s) + 1) if s % d == 0)
+
+    def stationarity_probe(self, system):
+        return dict(com=float(system.y.mean()))
+
+    def stationarity_values(self, before, after):
+        return {"com_height": after["com"]}
+
+    def stationarity_ready(self, values):
+        """The wall-temperature feedback has settled (``WallFeedback.settled``: no change in its last
+        chunks, F within its tolerance and known to it); a fixed wall: the drift test alone."""
+        return bool(values) and (self.feedback is None or self.feedback.settled)
+
     def start_measurement(self, system, n):
         nb, nc, nblk = len(self.edges) - 1, len(self.edges_co) - 1, self.p["blocks"]
-        m = {f: np.zeros((nblk, nb)) for f in profiles.FIELDS}
+        m = {f: np.zeros((nblk * self.sub_blocks_per_block(), nb)) for f in profiles.FIELDS}
         m.update({"co_" + f: np.zeros((nblk, nc)) for f in profiles.FIELDS})
         m.update(time=np.zeros(n + 1), com_height=np.zeros(n + 1), com_velocity=np.zeros(n + 1))
         m["t_start"] = np.array(system.time)
@@ -236,17 +327,16 @@ class Leidenfrost(Scene):
         m["com_height"][k] = system.y.mean()
         m["com_velocity"][k] = system.vy.mean()
 
-    def _block(self, m, k):
-        """Block of sample k (1..n), the runner's layout (also after a resume)."""
-        if getattr(self, "_block_of", None) is None or len(self._block_of) != len(m["time"]) - 1:
-            blocks = split_blocks(len(m["time"]) - 1, self.p["blocks"])
-            self._block_of = np.repeat(np.arange(len(blocks)), [b - a for a, b in blocks])
-        return int(self._block_of[k - 1])
+    def _block(self, k):
+        """(sub-block, block) of sample k (1..n): blocks of ``samples`` samples, the runner's layout."""
+        s = int(self.p["samples"])
+        block = (k - 1) // s
+        return block * self.sub_blocks_per_block() + ((k - 1) % s) // (s // self.sub_blocks_per_block()), block
 
     def sample(self, system, m, k):
         self._record_com(system, m, k)
-        b = self._block(m, k)
-        profiles.add_to_block(m, b, system.y, system.vx, system.vy, self.edges)
+        sub, b = self._block(k)
+        profiles.add_to_block(m, sub, system.y, system.vx, system.vy, self.edges)
         # co-moving frame: positions relative to the centre of mass's excursion from where it was at the
         # start of the measurement, velocities relative to its velocity (the horizontal one is zero)
         shift = m["com_height"][k] - float(m["com_ref"])
@@ -258,27 +348,46 @@ class Leidenfrost(Scene):
         H, L = self.Ly, self.Lx
         per_block = np.array([b - a for a, b in blocks], float)
         bin_area = (self.edges[1] - self.edges[0]) * L
-        n_blk, T_blk = profiles.profiles_from_block_sums(m, per_block, bin_area)
+        sub = self.sub_blocks_per_block()
+        groups = [(j * sub, (j + 1) * sub) for j in range(len(blocks))]
+        sub_samples = np.repeat(per_block / sub, sub)
+        lab = {f: m[f] for f in profiles.FIELDS}
+        st = measures.leidenfrost_state(lab, sub_samples, groups, self.edges, L, self.g, m["com_height"], blocks)
+        n_blk, T_blk = st["n_blk"], st["T_blk"]
         v = profiles.profile_vars(self.edges, n_blk, T_blk)
-        Tb_blk = T_blk[:, 0]
-        # a block whose first bin saw at most one disk has no temperature there: leave it out
-        Tb, Tb_err = block_mean(Tb_blk[np.isfinite(Tb_blk)]) if np.isfinite(Tb_blk).sum() >= 2 else (np.nan, np.nan)
+        Tb, Tb_err, F, F_err = st["T_b"], st["T_b_err"], st["F"], st["F_err"]
         nu_mean = p["N"] * np.pi / 4 / (L * H)
-        R = (1 - float(p["r"])) * H * H
-        F = self.g * H / Tb
-        F_err = F * Tb_err / Tb
+        R = leidenfrost_parameters.heat_loss_parameter(float(p["r"]), H)
         com = m["com_height"]
-        com_blk = np.array([com[a + 1:b + 1].mean() for a, b in blocks])
-        com_mean, com_err = block_mean(com_blk)
+        com_mean, com_err = st["com_mean"], st["com_mean_err"]
         v.update(self._comoving_vars(m, per_block, bin_area, float(com_mean)))
+        for f in profiles.FIELDS:
+            v[f"sub_block_{f}"] = (("sub_block", "y"), m[f], dict(
+                units="1", long_name=f"{f.replace('_', ' of ')} of the disks in each bin, summed over the sub-block's samples"))
+        v["sub_block_samples"] = (("sub_block",), sub_samples, dict(units="1", long_name="samples per sub-block"))
+        v["y_top"] = ((), st["y_top"], dict(units="d", long_name="cluster top: upper half-maximum height of the mean area-fraction profile"))
+        v["y_top_err"] = ((), st["y_top_err"], dict(units="d", long_name="jackknife standard error of y_top over blocks"))
+        v["nu_peak"] = ((), st["nu_peak"], dict(units="1", long_name="peak of the mean area-fraction profile"))
+        v["nu_peak_err"] = ((), st["nu_peak_err"], dict(units="1", long_name="block standard error of the peak bin's area fraction"))
         v["n_block"] = (("block", "y"), n_blk, dict(units="d^-2", long_name="number density per block"))
         v["T_block"] = (("block", "y"), T_blk, dict(units="m d^2 / tau^2", long_name="temperature per block"))
+        # the feedback froze the wall where its model, from noisy chunks, put the request: a replica's wall,
+        # hence its state, differs by the model's error at the frozen wall; a run's T_b and F carry it
+        fb_rel = 0.0
+        if self.feedback is not None:
+            F_eq, F_eq_err = self.feedback.F_reached(self.F_target)
+            fb_rel = float(F_eq_err / F_eq) if np.isfinite(F_eq_err) and F_eq else 0.0
         v["T_b"] = ((), float(Tb), dict(units="m d^2 / tau^2", long_name="gas temperature in the first bin above the thermal wall"))
-        v["T_b_err"] = ((), float(Tb_err), dict(units="m d^2 / tau^2", long_name="standard error of T_b"))
+        v["T_b_err"] = ((), float(Tb * np.hypot(Tb_err / Tb, fb_rel)), dict(
+            units="m d^2 / tau^2", long_name="standard error of T_b: the measurement's and the wall feedback's (a replica's spread)"))
+        v["T_b_err_measurement"] = ((), float(Tb_err), dict(units="m d^2 / tau^2", long_name="standard error of T_b from the measurement's blocks alone"))
         v["R"] = ((), float(R), dict(units="1", long_name="heat-loss parameter (1 - r) H^2 / d^2"))
         v["F"] = ((), float(F), dict(units="1", long_name="m g H / T_b"))
-        v["F_err"] = ((), float(F_err), dict(units="1", long_name="standard error of F (from T_b)"))
-        v["f"] = ((), float(nu_mean / NU_C), dict(units="1", long_name="mean area fraction over nu_c"))
+        v["F_err"] = ((), float(F * np.hypot(F_err / F, fb_rel)), dict(
+            units="1", long_name="standard error of F: the measurement's and the wall feedback's (a replica's spread)"))
+        v["F_err_measurement"] = ((), float(F_err), dict(units="1", long_name="standard error of F from the measurement's blocks alone (T_b)"))
+        v["feedback_relative_error"] = ((), fb_rel, dict(units="1", long_name="relative error of the feedback's F at the frozen wall (0 without feedback)"))
+        v["f"] = ((), float(leidenfrost_parameters.filling(nu_mean)), dict(units="1", long_name="mean area fraction over nu_c"))
         v["com_mean"] = ((), float(com_mean), dict(units="d", long_name="mean centre-of-mass height"))
         v["com_mean_err"] = ((), float(com_err), dict(units="d", long_name="standard error of the mean centre-of-mass height"))
         v["com_amplitude"] = ((), float(com.std()), dict(units="d", long_name="standard deviation of the centre-of-mass height over the run"))
@@ -306,9 +415,9 @@ class Leidenfrost(Scene):
 
     def _comoving_vars(self, m, per_block, bin_area, com_mean):
         co = {f: m["co_" + f] for f in profiles.FIELDS}
-        n_blk, T_blk = profiles.profiles_from_block_sums(co, per_block, bin_area)
+        n_blk, T_blk = block_profiles(co, [(j, j + 1) for j in range(len(per_block))], bin_area, per_block)
         n, n_err = block_mean(n_blk)
-        T, T_err = profiles._nanblock(T_blk)
+        T, T_err = nan_block_mean(T_blk)
         # back to laboratory heights: the frame's origin sits at the mean centre of mass
         centres = 0.5 * (self.edges_co[1:] + self.edges_co[:-1]) + com_mean - float(m["com_ref"])
         a = dict(frame="co-moving with the centre of mass; heights shifted to the mean centre of mass")
