@@ -12,6 +12,7 @@
         --solver-csv results/error_vs_time/solver.csv --out ...
     python scripts/plot_figure.py leidenfrost_sweep --dataset results/sweeps/leidenfrost_F.nc --out ...
     python scripts/plot_figure.py oscillation --runs RUN5.nc RUN7.nc --hydro HYD5.nc HYD7.nc --cases fig5 fig7 --out ...
+    python scripts/plot_figure.py modes --dataset results/modes/leidenfrost_modes.nc --out ...
 
 ``--options`` is a JSON object of plot options (config ``plots.common`` merged with ``plots.<figure>``).
 """
@@ -26,7 +27,7 @@ import xarray as xr
 from granular.workflow import entry
 
 FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "leidenfrost", "error_vs_time", "leidenfrost_sweep",
-           "oscillation")
+           "oscillation", "modes")
 
 
 def parser():
@@ -118,6 +119,9 @@ def main(argv=None):
     elif fig == "leidenfrost_sweep":
         from granular.plotting import leidenfrost_sweep
         leidenfrost_sweep.plot_sweep(_load(args.dataset, "dataset"), opts, args.out, dpi)
+    elif fig == "modes":
+        from granular.plotting import leidenfrost_modes
+        leidenfrost_modes.plot_modes(_load(args.dataset, "dataset"), opts, args.out, dpi)
     elif fig == "oscillation":
         from granular.plotting import oscillation
         if not args.runs or len(args.runs) != len(args.hydro):

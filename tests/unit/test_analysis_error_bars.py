@@ -169,3 +169,30 @@ def test_leidenfrost_replicas_without_solutions_have_no_corrected_centre_of_mass
         ds.attrs["T_wall"] = 1.47
     v = V.replica_values("leidenfrost", runs)
     np.testing.assert_array_equal(v["com_mean_at_mean_T_wall"], v["com_mean"])
+
+
+def _noise_driven_oscillator(rng, n, period, Q):
+    """A sampled noise-driven damped oscillator (the AR(2) process with its poles exp(lambda dt), dt = 1)."""
+    from scipy.signal import lfilter
+
+    w0 = 2 * np.pi / period
+    g = w0 / Q
+    z = np.exp(-g / 2) * np.exp(1j * np.sqrt(w0 * w0 - g * g / 4))
+    return lfilter([1.0], [1.0, -2 * z.real, abs(z) ** 2], rng.normal(size=n + 2000))[2000:]
+
+
+def test_segment_jackknife_errors_of_f0_and_Q_match_the_scatter_of_replicas():
+    """The oscillation's f0 and Q and their segment-jackknife errors on 24 independent series of a known
+    oscillator (the MD runs' length: 10000 samples, 25 periods, Q = 3): the errors agree with the scatter
+    within its chi-squared interval and the means with the truth."""
+    from granular.analysis.oscillation import oscillation_summary
+    from granular.estimators.replicas import chi2_ratio_interval, scatter_summary
+
+    rng = np.random.default_rng(1)
+    n, period, Q = 10000, 400.0, 3.0
+    rows = [oscillation_summary(np.arange(n) * 1.0, _noise_driven_oscillator(rng, n, period, Q), 6) for _ in range(24)]
+    lo, hi = chi2_ratio_interval(24)
+    for q, truth in (("f0", 1 / period), ("Q", Q)):
+        s = scatter_summary([r[q] for r in rows], [r[q + "_err"] for r in rows])
+        assert lo < s["ratio"] < hi, (q, s)
+        assert abs(s["mean"] - truth) < 3 * s["err"], (q, s)

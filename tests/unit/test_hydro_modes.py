@@ -149,7 +149,7 @@ def test_whole_spectrum_of_a_coarse_levitating_state_is_stable_and_its_com_mode_
     least = osc[np.argmax(osc.real)]
     assert abs(m.eigenvalue - least) < 1e-8 * abs(least)
     assert abs(m.com) > 0.5 and m.Q > 1
-    assert np.argmax(np.abs(resp["response"])) not in (0, resp["omega"].size - 1)
+    assert resp["gain"] > 1                    # a resonance above the quasi-static response
 
 
 def test_near_vacuum_cut_and_refinement_leave_the_mode_unchanged():

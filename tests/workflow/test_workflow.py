@@ -68,7 +68,7 @@ def test_dry_run_succeeds_for_every_config(tmp_path, name):
     for rule in ("run_eos", "run_cooling", "run_conduction", "run_leidenfrost", "solve_leidenfrost",
                  "fit_kappa", "error_vs_time_md", "solver_convergence", *[f"plot_fig{i}" for i in range(1, 8)],
                  "run_leidenfrost_sweep", "leidenfrost_sweep", "plot_leidenfrost_sweep", "plot_oscillation",
-                 "table_oscillation"):
+                 "table_oscillation", "table_modes", "plot_modes"):
         assert jobs.get(rule, 0) >= 1, (rule, jobs)
 
 
@@ -270,7 +270,7 @@ def tiny_run(tmp_path_factory):
 @pytest.mark.slow
 def test_tiny_produces_every_figure(tiny_run):
     for name in ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "error_vs_time", "leidenfrost_oscillation",
-                 "leidenfrost_sweep_F"):
+                 "leidenfrost_sweep_F", "leidenfrost_modes"):
         for ext, magic in (("png", b"\x89PNG"), ("pdf", b"%PDF")):
             path = tiny_run / "results" / "figures" / f"{name}.{ext}"
             assert path.stat().st_size > 5000, path
@@ -374,8 +374,13 @@ def test_tiny_leidenfrost_feedback_override_sweep_and_oscillation(tiny_run):
     with xr.open_dataset(res / "sweeps" / "leidenfrost_F.nc") as sw:
         assert sw.sizes["run"] == 2 and sw.sizes["grid"] == 4 and "levitation_F" in sw.attrs
         assert np.all(np.isfinite(sw["md_F"].values)) and np.all(sw["md_F_err"].values > 0)
+        assert np.all(np.isfinite(sw["md_f0_H"].values)) and np.all(np.isfinite(sw["md_Q"].values))
     osc = pd.read_csv(res / "tables" / "leidenfrost_oscillation.csv")
     assert list(osc["case"]) == ["fig5", "fig7"] and np.isfinite(osc["f0"]).all() and (osc["rms"] > 0).all()
+    modes = pd.read_csv(res / "tables" / "leidenfrost_modes.csv")
+    assert list(modes["case"]) == ["fig5", "fig7"] and np.isfinite(modes[["md_f0_H", "theory_f0_H", "theory_Q"]]).all().all()
+    with xr.open_dataset(res / "modes" / "leidenfrost_modes.nc") as m:
+        assert m.sizes["run"] == 2 and m["curve_converged"].values.sum() >= 3
 
 
 @pytest.mark.slow

@@ -172,8 +172,9 @@ def case_figure(case):
 
 
 for _case in LEIDENFROST_CASES:
-    # leidenfrost_sweep is a rule, leidenfrost_oscillation a figure: a case of that name would take them
-    if case_figure(_case) in ("leidenfrost_sweep", "leidenfrost_oscillation"):
+    # leidenfrost_sweep is a rule, leidenfrost_oscillation and leidenfrost_modes figures: a case of that name
+    # would take them
+    if case_figure(_case) in ("leidenfrost_sweep", "leidenfrost_oscillation", "leidenfrost_modes"):
         raise WorkflowError(f"config error: leidenfrost.cases.{_case}: the case's figure would be named "
                             f"{case_figure(_case)}, which the workflow uses for another; rename the case")
 
@@ -215,7 +216,8 @@ DATASETS = [dataset(scene) for scene in ("eos", "cooling", "conduction", "leiden
 HELFAND = [dataset("helfand")] if config.get("helfand") else []
 DATASETS += HELFAND
 TABLES = [out(f"tables/{name}.{ext}") for name in
-          ("eos", "cooling", "conduction", "leidenfrost", "kappa_fit", "error_vs_time", "leidenfrost_oscillation")
+          ("eos", "cooling", "conduction", "leidenfrost", "kappa_fit", "error_vs_time", "leidenfrost_oscillation",
+           "leidenfrost_modes")
           for ext in ("csv", "html")]
 FITS = [out("fits/kappa_walls.nc"), out("fits/kappa_fit.nc")]
 #: the eos box by event-chain Monte Carlo against the virial (ecmc.smk, tables.smk), read by Fig. 1 and the

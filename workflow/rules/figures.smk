@@ -34,6 +34,9 @@ FIGURE_RULES = {
                         params={"cases": LEIDENFROST_CASES, "segments": config["leidenfrost"]["oscillation_segments"]},
                         file="leidenfrost_oscillation", label="Leidenfrost oscillation", log="leidenfrost",
                         target="fig_oscillation"),
+    # the oscillation against the linear theory: the cases and the sweep over F (rule table_modes)
+    "modes": dict(input={"dataset": out("modes/leidenfrost_modes.nc")}, file="leidenfrost_modes",
+                  label="Leidenfrost modes", log="leidenfrost", target="fig_modes"),
     # one figure per Leidenfrost sweep that has values (the sweep's rule: leidenfrost.smk)
     "leidenfrost_sweep": dict(input={"dataset": out("sweeps/leidenfrost_{sweep}.nc")}, file="leidenfrost_sweep_{sweep}",
                               label="Leidenfrost sweep over {sweep}", log="{sweep}", target="fig_sweeps",

@@ -71,3 +71,32 @@ rule table_oscillation:
         **SMALL_JOB,
     script:
         "../../scripts/leidenfrost_oscillation.py"
+
+
+# The cluster's oscillation against the linear theory: the centre-of-mass mode of the static hydrodynamics
+# at the main run of every case (with the viscosities scaled each way) and along the sweep over F, when
+# it has values (scripts/leidenfrost_modes.py; the figure: figures.smk).
+rule table_modes:
+    input:
+        runs=oscillation_runs(),
+        sweep=[out("sweeps/leidenfrost_F.nc")] if "F" in ACTIVE_SWEEPS else [],
+    output:
+        csv=out("tables/leidenfrost_modes.csv"),
+        html=report(out("tables/leidenfrost_modes.html"), caption="../report/table_modes.rst",
+                    category="Tables", labels={"scene": "leidenfrost modes"}),
+        dataset=out("modes/leidenfrost_modes.nc"),
+    log:
+        logfile("table_modes", "leidenfrost"),
+    benchmark:
+        benchfile("table_modes", "leidenfrost")
+    params:
+        cases=LEIDENFROST_CASES,
+        segments=config["leidenfrost"]["oscillation_segments"],
+        sweep_r=float(config["leidenfrost"]["sweeps"]["F"]["r"]) if "F" in ACTIVE_SWEEPS else None,
+        points=config["leidenfrost"]["modes"]["points"],
+        viscosity_factor=config["leidenfrost"]["modes"]["viscosity_factor"],
+    threads: 1
+    resources:
+        **MEDIUM_JOB,
+    script:
+        "../../scripts/leidenfrost_modes.py"

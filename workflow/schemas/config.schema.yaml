@@ -339,6 +339,16 @@ properties:
       snapshot_case: {type: string}
       oscillation_segments: {type: integer, minimum: 2, default_from: granular.analysis.oscillation.SEGMENTS,
                              description: "segments of the centre-of-mass series for its spectrum"}
+      modes:
+        description: "the oscillation against the linear theory (tables/leidenfrost_modes.csv, figures/leidenfrost_modes.png): the centre-of-mass mode of the static hydrodynamics at each case's run and along the sweep over F"
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          points: {type: integer, minimum: 3, default_from: granular.analysis.leidenfrost_modes.CURVE_POINTS,
+                   description: "theory points along the sweep over F"}
+          viscosity_factor: {type: number, exclusiveMinimum: 1, default_from: granular.analysis.leidenfrost_modes.VISCOSITY_FACTOR,
+                             description: "each viscosity scaled by this and its inverse: the theory's sensitivity"}
       cases:
         type: object
         minProperties: 1

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..closures import NU_C
 from ..cluster import cluster_summary, top_or_lid
+from .oscillation import run_oscillation
 
 #: compared quantities: (name, long name, units)
 QUANTITIES = (("y_top", "height of the cluster's top (half the peak area fraction)", "H"),
@@ -35,7 +36,8 @@ QUANTITIES = (("y_top", "height of the cluster's top (half the peak area fractio
 
 
 def md_point(ds):
-    """R, F, f of a sweep run and the compared quantities with block errors (dict)."""
+    """R, F, f of a sweep run, the compared quantities with block errors, and the centre of mass's
+    oscillation (f0_H = f0 sqrt(H/g), Q, with the segment jackknife's errors; dict)."""
     H = float(ds.attrs["Ly"])
     Tb = float(ds["T_b"])
     y = ds["y"].values / H
@@ -57,6 +59,7 @@ def md_point(ds):
     Tw = float(ds.attrs["T_wall"])
     out["T_jump"] = 1.0 - Tb / Tw
     out["T_jump_err"] = float(ds["T_b_err"]) / Tw
+    out.update(run_oscillation(ds))
     return out
 
 
@@ -192,6 +195,12 @@ def sweep_dataset(param, fixed, runs, values, hydro_points=24, span=2.0, provena
         data[f"md_{q}"] = (("run",), [m[q] for m in md], dict(units=units[q], long_name="MD: " + names[q]))
         data[f"md_{q}_err"] = (("run",), [m[q + "_err"] for m in md],
                                dict(units=units[q], long_name="block standard error of md_" + q))
+    for q, name in (("f0_H", "f0 sqrt(H/g) of the centre of mass's oscillation"), ("Q", "its quality factor")):
+        data[f"md_{q}"] = (("run",), [m[q] for m in md], dict(units="1", long_name="MD: " + name))
+        data[f"md_{q}_err"] = (("run",), [m[q + "_err"] for m in md],
+                               dict(units="1", long_name=f"segment-jackknife error of md_{q}"))
+    data["md_resonance"] = (("run",), np.array([m["resonance"] for m in md], np.int8),
+                            dict(units="1", long_name="1 if the spectrum has a resonance (Q > 1/2, inside the band)"))
     for q in ("N", "seed", "T_wall", "collisions", "cpu_seconds"):
         data[f"md_{q}"] = (("run",), [m[q] for m in md], dict(units="1" if q != "cpu_seconds" else "s",
                                                               long_name=f"run's {q}"))

@@ -268,6 +268,19 @@ def hydro_on_bins(hydro, H, edges):
     return nb, Tb
 
 
+def run_oscillation(ds, n_segments=SEGMENTS):
+    """f0 sqrt(H/g) (``f0_H``) and Q of a Leidenfrost run's centre-of-mass spectrum, with the segment
+    jackknife's errors (``_err``), and whether it is a resonance (dict); NaNs for a run without the
+    centre-of-mass series (``com_height`` over ``time``)."""
+    if "com_height" not in ds or "time" not in ds.coords and "time" not in ds:
+        return {"f0_H": math.nan, "f0_H_err": math.nan, "Q": math.nan, "Q_err": math.nan, "resonance": 0}
+    vel = ds["com_velocity"].values if "com_velocity" in ds else None
+    osc = oscillation_summary(ds["time"].values, ds["com_height"].values, n_segments, vel)
+    scale = math.sqrt(float(ds.attrs["Ly"]) / float(ds.attrs["g"]))
+    return {"f0_H": osc["f0"] * scale, "f0_H_err": osc["f0_err"] * scale, "Q": osc["Q"], "Q_err": osc["Q_err"],
+            "resonance": int(osc["resonance"])}
+
+
 def run_summary(ds, hydro=None, n_segments=SEGMENTS):
     """Oscillation and co-moving comparison of one Leidenfrost run (dict of numbers).
 

@@ -401,7 +401,7 @@ REPLICA_QUANTITIES = {
     "eos_walls": ("Z",),
     "cooling": ("I_haff", "I_direct", "t0"),
     "conduction": ("kappa_bottom", "kappa_top"),
-    "leidenfrost": ("F", "T_b", "com_mean", "T_b_over_T_wall", "com_mean_at_mean_T_wall"),
+    "leidenfrost": ("F", "T_b", "com_mean", "T_b_over_T_wall", "com_mean_at_mean_T_wall", "f0_H", "Q"),
 }
 
 
@@ -452,12 +452,21 @@ def leidenfrost_at_mean_wall(runs, hydros=None):
     Without hydrodynamic solutions, or with fewer than two distinct F among them, the slope is
     unknown: the corrected centre of mass is NaN unless every replica has the same T_wall (then it
     is com itself). Returns one row per run (distances in d).
+
+    Also the centre of mass's oscillation, ``f0_H`` = f0 sqrt(H/g) and ``Q``, with the segment
+    jackknife's errors (``oscillation.oscillation_summary``): their dependence on T_wall is left
+    out (in the linear theory at the Fig. 7 case d ln f0 / d ln F = 0.49 and Q does not change, so
+    the replicas' +-1.6% of F move f0 by 0.8%, against its errors of 5-10%).
     """
+    from .oscillation import run_oscillation
+
     rows = []
     for i, ds in enumerate(runs):
         row = {"seed": int(ds.attrs["seed"]), **_cost(ds), "T_wall": float(ds.attrs["T_wall"])}
         for q in ("F", "T_b", "com_mean"):
             row[q], row[q + "_err"] = float(ds[q]), float(ds[q + "_err"])
+        osc = run_oscillation(ds)
+        row.update({k: osc[k] for k in ("f0_H", "f0_H_err", "Q", "Q_err")})
         row["T_b_over_T_wall"] = row["T_b"] / row["T_wall"]
         row["T_b_over_T_wall_err"] = row["T_b_err"] / row["T_wall"]
         if hydros is not None:

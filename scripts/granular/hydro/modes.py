@@ -291,36 +291,43 @@ SCAN_F0_H = (0.02, 5.0)
 
 
 def centre_of_mass_mode(op, points=60, window=SCAN_F0_H):
-    """The oscillatory mode that carries the centre of mass: the peak of ``com_response`` over
-    ``points`` log-spaced frequencies in ``window`` (in f0 sqrt(H/g); F > 0), polished by
-    shift-invert at the peak's frequency. Returns (Mode, dict(omega, response)).
+    """The oscillatory mode that carries the centre of mass: the highest interior maximum of
+    ``com_response`` over ``points`` log-spaced frequencies in ``window`` (in f0 sqrt(H/g); F > 0),
+    polished by shift-invert at that frequency. Returns (Mode, dict(omega, response, gain)), gain =
+    |X| at the peak over |X| at the window's lowest frequency (above 1: a resonance stands out of
+    the quasi-static response; below 1: a weak one on the shoulder of an overdamped mode, as where
+    the dense phase rests against the lid).
 
     The peak puts the shift closer to this mode than to any other (its distance is about its
-    damping rate), so the polish converges to it; a mode found with no centre-of-mass content
-    (|com| < 0.1) or not oscillating raises RuntimeError (an overdamped centre of mass has no
-    resonance to find). Failure modes: those of :func:`shift_invert`.
+    damping rate), so the polish converges to it. Raises RuntimeError when the response has no
+    interior maximum (no resonance in the window), or when the mode found carries no centre of mass
+    (|com| < 0.1) or does not oscillate. Failure modes: those of :func:`shift_invert`.
     """
     if not op.F > 0:
         raise ValueError("centre_of_mass_mode needs F > 0 (the frequency unit sqrt(g/H))")
     lo, hi = window
     w = 2 * np.pi * math.sqrt(op.F) * np.geomspace(lo, hi, int(points))
     X = com_response(op, w)
-    k = int(np.argmax(np.abs(X)))
+    a = np.abs(X)
+    peaks = [i for i in range(1, a.size - 1) if a[i] > a[i - 1] and a[i] >= a[i + 1]]
+    if not peaks:
+        raise RuntimeError(f"the centre-of-mass response has no resonance for f0 sqrt(H/g) in {lo:g}-{hi:g}")
+    k = max(peaks, key=lambda i: a[i])
     lam, vec = shift_invert(op.A, op.B, 1j * w[k], k=1, tol=1e-6, maxiter=100)
     lam, vec = polish(op.A, op.B, lam[0])
     m = op.mode(lam, vec)
     if abs(m.com) < 0.1 or not m.eigenvalue.imag > 0:
         raise RuntimeError(f"the mode nearest the centre-of-mass resonance (lambda = {m.eigenvalue:.4g}) "
                            f"is not an oscillation of the centre of mass (|com| = {abs(m.com):.3g})")
-    return m, dict(omega=w, response=X)
+    return m, dict(omega=w, response=X, gain=float(a[k] / a[0]))
 
 
 def solution_com_mode(sol, H, eta_scale=1.0, mu_scale=1.0, kappa_scale=1.0, refine=1):
     """The centre-of-mass mode of a converged LeidenfrostSolution in a box of height H (d): its
-    :class:`Mode`, on the solution's mesh (``refine``: each interval split) with the near vacuum cut
+    (:class:`Mode`, response) from :func:`centre_of_mass_mode`, on the solution's mesh (``refine``: each interval split) with the near vacuum cut
     (``background_from_solution``) and the closures scaled as given (:class:`ModeOperator`)."""
     from .background import background_from_solution
 
     op = ModeOperator(background_from_solution(sol, refine), epsilon(H), sol.R, sol.F,
                       eta_scale=eta_scale, mu_scale=mu_scale, kappa_scale=kappa_scale)
-    return centre_of_mass_mode(op)[0]
+    return centre_of_mass_mode(op)
