@@ -477,6 +477,19 @@ def helfand_section(rep, paths, walls, prof):
                                "kappa_enskog", "scatter_over_claimed", "kappa_kinetic", "kappa_collisional",
                                "kappa_cross", "growth_kinetic", "growth_kinetic_err", "tau0_collisional",
                                "collisions", "cpu_seconds"]), ""]
+    if "eta" in pts:
+        md += ["### The shear viscosity of the same runs against its closure
+",
+               "eta / sqrt(T) from the moments of the two traceless components of the momentum flux (xy and "
+               "(xx - yy)/2), in the same lag window, errors likewise; eta_closure: `closures.shear_viscosity` "
+               "(Enskog for disks, switched by m(nu) to Enskog with Eq. 2's dense contact value), eta_enskog: "
+               "Enskog with Henderson's g throughout (docs/hydrodynamics.md). Informational: the closure is a "
+               "choice of the modes' analysis (docs/leidenfrost.md), not a claim of the paper.\n",
+               "- eta / closure: " + ", ".join(f"{r.eta / r.eta_closure:.3f} +- {r.eta_err / r.eta_closure:.3f} "
+                                              f"at nu = {r.nu:g}" for r in pts.itertuples()) + ".\n",
+               markdown_table(pts, ["nu", "N", "n_seeds", "eta", "eta_err", "eta_closure", "dev_eta_closure",
+                                    "pull_eta_closure", "eta_enskog", "eta_scatter_over_claimed", "eta_kinetic",
+                                    "eta_collisional", "eta_cross", "collisions", "cpu_seconds"]), ""]
     # the thermal walls' own error bars against their replicas (the representative point has several seeds)
     rows = S.wall_replicas(walls)
     if rows:

@@ -130,6 +130,40 @@ def test_kernel_moment_is_the_change_of_sum_x_e(boundaries):
     assert abs(cx - cx0) > 0 and abs(kx - kx0) > 0  # both parts were exercised
 
 
+def test_kernel_shear_moment_is_the_change_of_sum_x_py():
+    """Elastic walls along x, periodic in y (walls turn v_x only, so sum x v_y jumps only at collisions):
+    the xy moment G_xy(t) - G_xy(0) = sum x_k v_y,k |_0^t exactly, kinetic flights plus collisional jumps."""
+    lat = triangular(300, 0.5, walls_along="x")
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(4))
+    s = HardDiskSystem(lat.positions.copy(), v, lat.Lx, lat.Ly, Boundaries(x_low="elastic", x_high="elastic"),
+                       moments=True)
+
+    def xpy(sys_):
+        return float(np.sum(sys_.x * sys_.vy))
+
+    k0, _, c0, _ = s.shear_parts()
+    g0 = xpy(s)
+    for _ in range(5):
+        s.advance_collisions(10 * s.N)
+        s.advance_by(0.37)
+        k, _, c, _ = s.shear_parts()
+        assert (k - k0) + (c - c0) == pytest.approx(xpy(s) - g0, rel=1e-9, abs=1e-8 * s.N)
+    assert abs(c - c0) > 0 and abs(k - k0) > 0
+
+
+def test_kernel_shear_moments_of_free_flights():
+    """Two disks that never meet: the kinetic moments are sum v_x v_y t and sum (v_x^2 - v_y^2)/2 t, no collisional part."""
+    pos = np.array([[5.0, 5.0], [25.0, 25.0]])
+    v = np.array([[0.3, 0.7], [-0.2, 0.0]])          # parallel to no line through the other disk's images
+    s = HardDiskSystem(pos, v, 40.0, 40.0, Boundaries(), moments=True)
+    s.advance_by(11.0)
+    kxy, kd, cxy, cd = s.shear_parts()
+    assert s.pair_collisions == 0
+    assert kxy == pytest.approx(np.sum(v[:, 0] * v[:, 1]) * 11.0, rel=1e-12)
+    assert kd == pytest.approx(np.sum(0.5 * (v[:, 0] ** 2 - v[:, 1] ** 2)) * 11.0, rel=1e-12)
+    assert cxy == 0.0 and cd == 0.0
+
+
 def _helfand(nu, seed, **kw):
     # a dilute gas forgets its current within a few collisions: a short window keeps the noise down
     p = dict(nu=nu, N=150, seed=seed, collisions=1000, equilibrate=20, blocks=4, samples=250, lag_min=2, lag_max=8)
@@ -150,6 +184,21 @@ def test_dilute_elastic_gas_helfand_kappa_matches_enskog():
     target = float(closures.kappa_enskog(nu))
     assert abs(s["mean"] - target) < 3 * sigma, (s, target)
     assert sigma < 0.15 * target  # the test has power: a 50% error would fail
+
+
+@pytest.mark.slow
+def test_dilute_elastic_gas_helfand_eta_matches_chapman_enskog():
+    """nu = 0.1: eta / sqrt(T) -> 1 / (2 sqrt(pi)) (1 + (7/16) nu + ...); within 3 sigma of Enskog's at that
+    nu, from both traceless components of the momentum flux, sigma as for kappa."""
+    nu = 0.1
+    runs = [_helfand(nu, seed) for seed in (1, 2, 3)]
+    k = np.array([float(r["eta"]) for r in runs])
+    e = np.array([float(r["eta_err"]) for r in runs])
+    s = H.replica_summary(k, e)
+    sigma = max(s["err"], float(np.sqrt(np.mean(e ** 2)) / np.sqrt(len(k))))
+    target = float(closures.shear_viscosity_enskog(nu))
+    assert abs(s["mean"] - target) < 3 * sigma, (s, target)
+    assert sigma < 0.15 * target
 
 
 def test_collisional_part_vanishes_in_the_dilute_limit():

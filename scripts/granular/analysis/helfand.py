@@ -1,5 +1,5 @@
-"""Equilibrium (Einstein-Helfand) kappa of a collected Helfand dataset: seeds combined, their
-scatter against the runs' errors, and the split of the thermal-wall deficit
+"""Equilibrium (Einstein-Helfand) kappa and shear viscosity of a collected Helfand dataset: seeds combined,
+their scatter against the runs' errors, and the split of the thermal-wall deficit
 (the estimator itself: ``granular.estimators.helfand``)."""
 from __future__ import annotations
 
@@ -14,6 +14,22 @@ def _larger(a, b):
     return float(max(finite)) if finite else np.nan
 
 
+def _coefficient_row(ds, sel, name):
+    """Seeds of one point combined for the coefficient ``name`` (kappa or eta): see :func:`points`."""
+    s = replica_summary(ds[name].values[sel], ds[f"{name}_err"].values[sel])
+    err_blocks = s["claimed"] / np.sqrt(s["n"]) if s["n"] >= 1 else np.nan
+    err_scatter = s["err"] if s["n"] >= 2 else np.nan
+    prefix = "" if name == "kappa" else f"{name}_"
+    row = {"n_seeds": s["n"], name: s["mean"], f"{name}_err": _larger(err_scatter, err_blocks),
+           f"{name}_err_scatter": err_scatter, f"{name}_err_blocks": err_blocks,
+           f"{prefix}scatter": s["scatter"], f"{prefix}claimed_block_err": s["claimed"],
+           f"{prefix}scatter_over_claimed": s["ratio"]}
+    for part in ("kinetic", "collisional", "cross"):
+        r = replica_summary(ds[f"{name}_{part}"].values[sel], ds[f"{name}_{part}_err"].values[sel])
+        row[f"{name}_{part}"], row[f"{name}_{part}_err"] = r["mean"], r["err"]
+    return row
+
+
 def points(ds, closures=None):
     """One row per (nu, N) of a collected Helfand dataset: replicas combined, errors checked.
 
@@ -24,6 +40,9 @@ def points(ds, closures=None):
     an error several times too small, and a spurious pull. ``scatter_over_claimed`` compares the
     replicas' spread with the rms of the runs' block errors. The parts, the kinetic part's ln-tau growth and the collisional part's
     lag offset are means over seeds. With ``closures`` (the module), Eq. 5 and Enskog.
+    Runs that also measured the shear viscosity give the same columns for ``eta`` (prefixed
+    ``eta_``), and with ``closures`` its closure (``eta_closure``, ``dev_eta_closure``,
+    ``pull_eta_closure``) and Enskog value (``eta_enskog``).
     """
     import pandas as pd
 
@@ -32,16 +51,9 @@ def points(ds, closures=None):
     rows = []
     for key in sorted(set(zip(nu.round(6), N.astype(int)))):
         sel = np.flatnonzero((np.abs(nu - key[0]) < 1e-9) & (N.astype(int) == key[1]))
-        s = replica_summary(ds["kappa"].values[sel], ds["kappa_err"].values[sel])
-        err_blocks = s["claimed"] / np.sqrt(s["n"]) if s["n"] >= 1 else np.nan
-        err_scatter = s["err"] if s["n"] >= 2 else np.nan
-        row = {"nu": key[0], "N": key[1], "n_seeds": s["n"], "kappa": s["mean"],
-               "kappa_err": _larger(err_scatter, err_blocks),
-               "kappa_err_scatter": err_scatter, "kappa_err_blocks": err_blocks,
-               "scatter": s["scatter"], "claimed_block_err": s["claimed"], "scatter_over_claimed": s["ratio"]}
-        for part in ("kinetic", "collisional", "cross"):
-            r = replica_summary(ds[f"kappa_{part}"].values[sel], ds[f"kappa_{part}_err"].values[sel])
-            row[f"kappa_{part}"], row[f"kappa_{part}_err"] = r["mean"], r["err"]
+        row = {"nu": key[0], "N": key[1], **_coefficient_row(ds, sel, "kappa")}
+        if "eta" in ds:
+            row.update(_coefficient_row(ds, sel, "eta"))
         for q in ("growth_kinetic", "growth_total", "tau0_collisional"):
             if q in ds:
                 r = replica_summary(ds[q].values[sel], np.full(len(sel), np.nan))
@@ -55,6 +67,11 @@ def points(ds, closures=None):
             k5, ke = float(closures.kappa(key[0])), float(closures.kappa_enskog(key[0]))
             row.update(kappa_eq5=k5, dev_eq5=row["kappa"] / k5 - 1.0, pull_eq5=(row["kappa"] - k5) / row["kappa_err"],
                        kappa_enskog=ke)
+            if "eta" in row:
+                ec = float(closures.shear_viscosity(key[0]))
+                row.update(eta_closure=ec, dev_eta_closure=row["eta"] / ec - 1.0,
+                           pull_eta_closure=(row["eta"] - ec) / row["eta_err"],
+                           eta_enskog=float(closures.shear_viscosity_enskog(key[0])))
         rows.append(row)
     return pd.DataFrame(rows)
 

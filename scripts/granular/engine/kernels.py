@@ -54,10 +54,11 @@ scene compiles only what it uses (LLVM removes the dead branches), and the
 numba cache keeps one compiled copy per combination.
 
 Transport moments (``moments_on``): every pair collision adds (r_i - r_j) . dp_i
-per axis to the collisional virial, and (r_i - r_j) de_i to the collisional part of
-the energy's Einstein-Helfand moment; each particle k carries the time ``tv[k]`` since
-which its velocity is constant, so the kinetic part (the integral of v_k e_k dt) is
-added flight by flight when the velocity changes. Both need only what the collision
+per axis (and (x_i - x_j) dp_y,i off the diagonal) to the collisional virial, and
+(r_i - r_j) de_i to the collisional part of the energy's Einstein-Helfand moment; each
+particle k carries the time ``tv[k]`` since which its velocity is constant, so the kinetic
+parts (the integrals of v_k e_k dt, of v_x v_y dt and of (v_x^2 - v_y^2)/2 dt) are added
+flight by flight when the velocity changes. Both need only what the collision
 already computes, and no kernel without the flag pays for them.
 
 Walls: index 0 = x low, 1 = x high, 2 = y low, 3 = y high. A disk touches the
@@ -115,7 +116,11 @@ A_WALL_ENERGY = 5  # 5..8 energy given to the gas by each wall
 A_VIRIAL_XX, A_VIRIAL_YY = 9, 10  # sum over pair collisions of (r_i - r_j)_a (dp_i)_a
 A_HELFAND_COL_X, A_HELFAND_COL_Y = 11, 12  # collisional transfer of the energy moment: (x_i - x_j) de_i
 A_HELFAND_KIN_X, A_HELFAND_KIN_Y = 13, 14  # integral of sum_k v_k e_k dt over finished flights
-N_ACC = 15
+# the momentum flux's moments (shear viscosity): the off-diagonal virial sum (x_i - x_j) (dp_y)_i, equal to
+# sum (y_i - y_j) (dp_x)_i for disks, and the kinetic integrals of sum_k v_x v_y dt and sum_k (v_x^2 - v_y^2)/2 dt
+A_VIRIAL_XY = 15
+A_SHEAR_KIN_XY, A_SHEAR_KIN_D = 16, 17
+N_ACC = 18
 
 # indices into the counter array ``ctr``
 C_PAIR, C_EVENTS, C_STALE, C_REBUILD, C_WALL, C_TC_ELASTIC, C_ERROR, C_LAST_REORDER = 0, 1, 2, 3, 4, 5, 6, 7
@@ -357,11 +362,14 @@ def advance(i, t, st, grav):
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def close_flight(k, t, st):
-    """Add particle k's finished straight flight (tv[k] .. t) to the kinetic energy moment."""
-    e = 0.5 * (st.kin[k, K_VX] * st.kin[k, K_VX] + st.kin[k, K_VY] * st.kin[k, K_VY])
+    """Add particle k's finished straight flight (tv[k] .. t) to the kinetic moments (energy, momentum)."""
+    vx, vy = st.kin[k, K_VX], st.kin[k, K_VY]
+    e = 0.5 * (vx * vx + vy * vy)
     dt = t - st.tv[k]
-    st.acc[A_HELFAND_KIN_X] += e * st.kin[k, K_VX] * dt
-    st.acc[A_HELFAND_KIN_Y] += e * st.kin[k, K_VY] * dt
+    st.acc[A_HELFAND_KIN_X] += e * vx * dt
+    st.acc[A_HELFAND_KIN_Y] += e * vy * dt
+    st.acc[A_SHEAR_KIN_XY] += vx * vy * dt
+    st.acc[A_SHEAR_KIN_D] += 0.5 * (vx * vx - vy * vy) * dt
     st.tv[k] = t
 
 
@@ -796,6 +804,7 @@ def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
             # r_i - r_j = -(dx, dy); dp_i = a (nx, ny)
             st.acc[A_VIRIAL_XX] -= dx * a * nx
             st.acc[A_VIRIAL_YY] -= dy * a * ny
+            st.acc[A_VIRIAL_XY] -= dx * a * ny
             de_i = 0.5 * (st.kin[i, K_VX] * st.kin[i, K_VX] + st.kin[i, K_VY] * st.kin[i, K_VY]) - e_i
             st.acc[A_HELFAND_COL_X] -= dx * de_i
             st.acc[A_HELFAND_COL_Y] -= dy * de_i

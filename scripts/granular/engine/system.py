@@ -675,6 +675,23 @@ class HardDiskSystem:
                 float(self.acc[K.A_HELFAND_KIN_Y] + np.dot(e * self.vy, dt)),
                 float(self.acc[K.A_HELFAND_COL_X]), float(self.acc[K.A_HELFAND_COL_Y]))
 
+    def shear_parts(self):
+        """(kinetic_xy, kinetic_d, collisional_xy, collisional_d): the Einstein-Helfand moments of the two
+        independent traceless components of the momentum flux, now.
+
+        xy: sum_k x_k p_y,k, whose time derivative is sum v_x v_y plus the jumps (x_i - x_j) dp_y,i at
+        the collisions (minimum-image separations); d: sum_k (x_k p_x,k - y_k p_y,k) / 2, derivative
+        sum (v_x^2 - v_y^2) / 2 plus half the difference of the diagonal virials. Each grows with a
+        mean-squared increment 2 A T eta tau in equilibrium (eta the shear viscosity). Valid at the
+        system's common time, like ``helfand_moment``.
+        """
+        self._need_moments()
+        dt = self.tl - self.tv
+        a = self.acc
+        return (float(a[K.A_SHEAR_KIN_XY] + np.dot(self.vx * self.vy, dt)),
+                float(a[K.A_SHEAR_KIN_D] + np.dot(0.5 * (self.vx * self.vx - self.vy * self.vy), dt)),
+                float(a[K.A_VIRIAL_XY]), float(0.5 * (a[K.A_VIRIAL_XX] - a[K.A_VIRIAL_YY])))
+
     def _need_moments(self):
         if not self.moments:
             raise RuntimeError("this system was built without moments=True")

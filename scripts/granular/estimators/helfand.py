@@ -1,11 +1,13 @@
-"""Thermal conductivity from the energy's Einstein-Helfand moment (equilibrium, periodic box).
+"""Thermal conductivity and shear viscosity from Einstein-Helfand moments (equilibrium, periodic box).
 
 The moment G_a(t) (a = x, y) is the time integral of the energy current since the
 start; in equilibrium
 
     kappa = lim_{tau -> inf} <[G_a(t + tau) - G_a(t)]^2> / (2 A T^2 tau)
 
-(k_B = m = d = 1, A the box area, T the kinetic energy per particle). The mean-squared
+(k_B = m = d = 1, A the box area, T the kinetic energy per particle). The same analysis gives
+the shear viscosity from the time integrals of the two traceless components of the momentum
+flux (xy, and (xx - yy)/2): eta = lim <[G(t + tau) - G(t)]^2> / (2 A T tau) (``coefficient="eta"``). The mean-squared
 increment MSD(tau) is averaged over every time origin and both axes. At short lags the
 increments are correlated (the moment moves ballistically for a few collision times),
 so MSD(tau) / (2 A T^2 tau) approaches kappa only as kappa (1 - tau0 / tau); the
@@ -121,13 +123,20 @@ def growth_law(tau_mid, slope, tau_lo, tau_hi):
     return float(b)
 
 
-def analyse(kin, col, dt, area, T, t_unit, lag_min, lag_max, blocks=4, curve_points=40):
+#: the transport coefficients of :func:`analyse`: the power of T in the MSD's normalisation 2 A T^p
+COEFFICIENTS = {"kappa": 2, "eta": 1}
+
+
+def analyse(kin, col, dt, area, T, t_unit, lag_min, lag_max, blocks=4, curve_points=40, coefficient="kappa"):
     """The whole Einstein-Helfand analysis of one run.
 
     ``kin``, ``col``: (n_samples, 2) kinetic and collisional parts of G at spacing ``dt``;
     ``t_unit``: the collision time (time per collision per particle, N / pair-collision rate)
     in which the lag window [lag_min, lag_max] is given; ``blocks``: consecutive pieces for the
-    run's own error estimate. Everything is reported as kappa / sqrt(T) (the paper's kappa(nu)).
+    run's own error estimate. ``coefficient``: "kappa" (the energy's moments, MSD = 2 A T^2 kappa
+    tau) or "eta" (the momentum flux's, MSD = 2 A T eta tau); reported over sqrt(T), the paper's
+    kappa(nu) and the closures' eta(nu). The keys below are written for kappa; for eta they
+    start with ``eta`` instead.
 
     Returns a dict: ``kappa_<part>`` and ``tau0_<part>`` from the window fit over the whole run,
     ``kappa_<part>_block`` (the same fit in each block) and ``kappa_<part>_err`` (their standard
@@ -140,19 +149,22 @@ def analyse(kin, col, dt, area, T, t_unit, lag_min, lag_max, blocks=4, curve_poi
     n = kin.shape[0]
     if T <= 0 or area <= 0 or dt <= 0 or t_unit <= 0:
         raise ValueError("T, area, dt and t_unit must be positive")
-    norm = 2.0 * area * T**2 * np.sqrt(T)
+    if coefficient not in COEFFICIENTS:
+        raise ValueError(f"coefficient={coefficient!r}: one of {', '.join(COEFFICIENTS)}")
+    c = coefficient
+    norm = 2.0 * area * T ** COEFFICIENTS[c] * np.sqrt(T)
     win = window_lags(dt, t_unit, lag_min, lag_max, n)
     msds = part_msds(kin, col)
     out = {"lag_window": (int(win[0]), int(win[-1])), "norm": norm}
     for part in PARTS:
         k, t0 = fit_window(msds[part], win, dt, norm)
-        out[f"kappa_{part}"], out[f"tau0_{part}"] = k, t0
+        out[f"{c}_{part}"], out[f"tau0_{part}"] = k, t0
     grid = lag_grid(max(2, min(n - 1, int(3 * win[-1]), n // 2)), curve_points)
     out["tau"] = grid * dt
     for part in PARTS:
-        out[f"kappa_msd_{part}"] = msds[part][grid] / (norm * grid * dt)
+        out[f"{c}_msd_{part}"] = msds[part][grid] / (norm * grid * dt)
         mid, s = local_slope(msds[part], grid, dt, norm)
-        out[f"kappa_slope_{part}"] = s
+        out[f"{c}_slope_{part}"] = s
         out[f"growth_{part}"] = growth_law(mid, s, win[0] * dt, win[-1] * dt)
     out["tau_mid"] = mid
     # the run's own error: the same fit in each of `blocks` consecutive pieces (each must hold the window)
@@ -166,8 +178,8 @@ def analyse(kin, col, dt, area, T, t_unit, lag_min, lag_max, blocks=4, curve_poi
                 kb[part].append(fit_window(mb[part], win, dt, norm)[0])
     for part in PARTS:
         v = np.array(kb[part])
-        out[f"kappa_{part}_block"] = v
-        out[f"kappa_{part}_err"] = float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) >= 2 else np.nan
+        out[f"{c}_{part}_block"] = v
+        out[f"{c}_{part}_err"] = float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) >= 2 else np.nan
     return out
 
 
