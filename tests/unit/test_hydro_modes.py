@@ -28,9 +28,10 @@ def uniform_gas(nu, eps):
                 ell=float(C.shear_viscosity(nu) + C.bulk_viscosity(nu)), eps=eps, c=math.sqrt(c2))
 
 
-def dispersion_determinant(lam, g):
-    """det of the boundary conditions (v = 0 at y = 0, 1; dT = 0 at 0; dT' = 0 at 1) on the exact
-    solutions exp(+-i k y) of n lam v = -dP' + eps ell v'', lam dn = -n v', n lam dT = eps kappa dT'' - P v'."""
+def dispersion_determinant(lam, g, jump=0.0):
+    """det of the boundary conditions (v = 0 at y = 0, 1; dT = 0 at 0, or dT(0) = jump kappa dT'(0), the
+    jump -jump dq(0) with dq = -kappa dT'; dT' = 0 at 1) on the exact solutions exp(+-i k y) of
+    n lam v = -dP' + eps ell v'', lam dn = -n v', n lam dT = eps kappa dT'' - P v'."""
     n, P, Pn, ka, ell, eps = (g[k] for k in ("n", "P", "Pn", "kappa", "ell", "eps"))
     al = Pn * n / lam + eps * ell
     qa, qb, qc = al * eps * ka, n * lam * (al + eps * ka) + P * P, (n * lam) ** 2
@@ -41,22 +42,28 @@ def dispersion_determinant(lam, g):
     E = np.exp(1j * k)
     D = n * lam + eps * ka * s
     M = np.array([[1, 1, E[0], E[1]], [E[0], E[1], 1, 1],
-                  [-1j * k[0] / D[0], -1j * k[1] / D[1], 1j * k[0] * E[0] / D[0], 1j * k[1] * E[1] / D[1]],
+                  [(-1j * k[0] - jump * ka * s[0]) / D[0], (-1j * k[1] - jump * ka * s[1]) / D[1],
+                   (1j * k[0] - jump * ka * s[0]) * E[0] / D[0], (1j * k[1] - jump * ka * s[1]) * E[1] / D[1]],
                   [s[0] * E[0] / D[0], s[1] * E[1] / D[1], s[0] / D[0], s[1] / D[1]]])
     return np.linalg.det(M)
 
 
-def exact_mode(g, j):
-    """The j-th acoustic eigenvalue by the secant method on the determinant, from its first-order value."""
-    l1 = first_order_mode(g, j)[0]
-    l0 = l1 * (1 + 1e-4)
-    f0, f1 = dispersion_determinant(l0, g), dispersion_determinant(l1, g)
-    for _ in range(100):
-        l0, f0, l1 = l1, f1, l1 - f1 * (l1 - l0) / (f1 - f0)
-        f1 = dispersion_determinant(l1, g)
-        if abs(l1 - l0) < 1e-12 * abs(l1):
-            return l1
-    raise RuntimeError("secant did not converge")
+def exact_mode(g, j, jump=0.0, steps=8):
+    """The j-th acoustic eigenvalue by the secant method on the determinant, from its first-order value
+    (with a jump: followed from 0 to ``jump`` in ``steps``)."""
+    lam = first_order_mode(g, j)[0]
+    for a in ([0.0] if jump == 0 else np.linspace(0.0, jump, steps + 1)):
+        l1, l0 = lam, lam * (1 + 1e-4)
+        f0, f1 = dispersion_determinant(l0, g, a), dispersion_determinant(l1, g, a)
+        for _ in range(100):
+            l0, f0, l1 = l1, f1, l1 - f1 * (l1 - l0) / (f1 - f0)
+            f1 = dispersion_determinant(l1, g, a)
+            if abs(l1 - l0) < 1e-12 * abs(l1):
+                break
+        else:
+            raise RuntimeError("secant did not converge")
+        lam = l1
+    return lam
 
 
 def first_order_mode(g, j):
@@ -107,6 +114,23 @@ def test_acoustic_modes_of_a_uniform_gas(nu):
         assert abs(lam - exact) < 1e-4 * abs(exact)
         # the damping is resolved, not only the frequency
         assert abs(lam.real - exact.real) < 2e-3 * abs(exact.real)
+
+
+def test_a_temperature_jump_at_the_wall_against_the_exact_modes():
+    """dT_b = -alpha dq(0): exact to 1e-4 for jumps alpha kappa of 0.3-10 thermal layers; a large jump leaves
+    the wall insulating, with the bulk damping alone and the undamped frequency c pi (the reference's limit)."""
+    nu, eps = 0.3, 1e-3
+    g = uniform_gas(nu, eps)
+    y = stretched(400)
+    for alpha in (0.003, 0.01, 0.1):
+        exact = exact_mode(g, 1, jump=alpha, steps=12)
+        op = ModeOperator(uniform_background(nu, y), eps, R=0.0, F=0.0, wall_jump=alpha)
+        lam = min(modes_near(op, [exact.imag * 1j], k=2), key=lambda m: abs(m.eigenvalue - exact)).eigenvalue
+        assert abs(lam - exact) < 1e-4 * abs(exact)
+    insulated = exact_mode(g, 1, jump=10.0, steps=20)
+    _, bulk, _ = first_order_mode(g, 1)
+    assert -insulated.real == pytest.approx(bulk, rel=0.02)
+    assert insulated.imag == pytest.approx(g["c"] * math.pi, rel=1e-4)
 
 
 def test_mesh_convergence_is_second_order():
@@ -276,7 +300,8 @@ def test_bad_input_is_named():
     with pytest.raises(ValueError, match="H"):
         epsilon(0.0)
     bg = uniform_background(0.3, np.linspace(0, 1, 11))
-    for kw, name in ((dict(eps=-1.0), "eps"), (dict(eta_scale=0.0), "eta_scale"), (dict(R=float("nan")), "R")):
+    for kw, name in ((dict(eps=-1.0), "eps"), (dict(eta_scale=0.0), "eta_scale"), (dict(R=float("nan")), "R"),
+                     (dict(wall_jump=-0.1), "wall_jump")):
         args = dict(eps=1e-3, R=0.0, F=0.0)
         args.update(kw)
         with pytest.raises(ValueError, match=name):

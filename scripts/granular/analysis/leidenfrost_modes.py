@@ -4,8 +4,11 @@ linear theory").
 
 MD: f0 sqrt(H/g) and Q of each run's centre-of-mass spectrum with the segment jackknife's errors
 (``oscillation.run_oscillation``). Theory: the centre-of-mass mode of the static solution at the
-run's measured (R, F, f) in its box height H; per case also with each viscosity scaled by
-``VISCOSITY_FACTOR`` and by its inverse (the static state does not depend on them).
+run's measured (R, F, f) in its box height H with T_b fixed at the wall (``theory_*``), and with the
+run's temperature jump at the wall responding to the heat flux (``theory_jump_*``: Delta T_b =
+-alpha Delta q(0), alpha = (T_wall / T_b - 1) / q(0) from the run's T_wall and T_b and the solution's
+flux); per case also with each viscosity scaled by ``VISCOSITY_FACTOR`` and by its inverse (the
+static state does not depend on them).
 """
 from __future__ import annotations
 
@@ -22,8 +25,10 @@ CURVE_POINTS = 16
 VISCOSITY_FACTOR = 2.0
 
 
-def theory_point(R, F, f, H, tol=1e-6, **scales):
-    """The centre-of-mass mode at (R, F, f) in a box of height H (d), closures scaled by ``scales``.
+def theory_point(R, F, f, H, tol=1e-6, wall_ratio=None, **scales):
+    """The centre-of-mass mode at (R, F, f) in a box of height H (d), closures scaled by ``scales``;
+    with ``wall_ratio`` = T_wall / T_b of a run, the wall's temperature jump follows the heat flux
+    (``wall_jump`` = (wall_ratio - 1) / q(0), reported as ``alpha``).
 
     Returns dict(converged, message, f0_H, Q, re, im (the eigenvalue in sqrt(T_b)/H), com
     (|centre-of-mass share|), gain (the resonance's height over the quasi-static response), stable
@@ -33,10 +38,12 @@ def theory_point(R, F, f, H, tol=1e-6, **scales):
     from .. import hydro as lh
 
     out = dict(R=R, F=F, f=f, H=H, converged=False, message="", f0_H=math.nan, Q=math.nan, re=math.nan,
-               im=math.nan, com=math.nan, gain=math.nan, stable=False)
+               im=math.nan, com=math.nan, gain=math.nan, stable=False, alpha=0.0)
     try:
         sol = lh.solve_leidenfrost(R, F, f, tol=tol, estimate_error=False)
-        m, resp = lh.solution_com_mode(sol, H, **scales)
+        if wall_ratio is not None:
+            out["alpha"] = max(float(wall_ratio) - 1.0, 0.0) / sol.heat_flux_wall
+        m, resp = lh.solution_com_mode(sol, H, wall_jump=out["alpha"], **scales)
     except (RuntimeError, ValueError, FloatingPointError) as exc:
         out["message"] = f"{type(exc).__name__}: {exc}"
         return out
@@ -69,6 +76,8 @@ def md_and_theory(ds, viscosity_factor=VISCOSITY_FACTOR, n_segments=SEGMENTS, se
     th = theory_point(p["R"], p["F"], p["f"], H)
     row.update({f"theory_{k}": th[k] for k in ("f0_H", "Q", "re", "im", "com", "gain", "stable", "converged",
                                                "message")})
+    jump = theory_point(p["R"], p["F"], p["f"], H, wall_ratio=row["T_wall"] / p["T_b"])
+    row.update({f"theory_jump_{k}": jump[k] for k in ("f0_H", "Q", "re", "im", "stable", "alpha")})
     for q in ("f0_H", "Q"):
         r, er = _ratio(md[q], md[q + "_err"], th[q])
         row[f"{q}_ratio"], row[f"{q}_ratio_err"] = r, er
@@ -83,10 +92,12 @@ def md_and_theory(ds, viscosity_factor=VISCOSITY_FACTOR, n_segments=SEGMENTS, se
     return row
 
 
-def sweep_curve(R, f, r, F_values):
-    """The theory along F at fixed (R, f) in the box of the sweep's restitution r: a list of theory_point dicts."""
+def sweep_curve(R, f, r, F_values, wall_ratios=None):
+    """The theory along F at fixed (R, f) in the box of the sweep's restitution r: a list of theory_point
+    dicts; ``wall_ratios`` (T_wall / T_b per value): with the runs' temperature jumps."""
     H = box_height(R, r)
-    return [theory_point(R, float(F), f, H) for F in F_values]
+    ratios = [None] * len(F_values) if wall_ratios is None else list(wall_ratios)
+    return [theory_point(R, float(F), f, H, wall_ratio=w) for F, w in zip(F_values, ratios)]
 
 
 def curve_grid(F_md, points=CURVE_POINTS, span=1.25):
@@ -121,6 +132,7 @@ def modes_dataset(case_rows, cases, sweep=None, r_sweep=None, points=CURVE_POINT
         R, f = float(fixed["R"]), float(fixed["f"])
         F_md = sweep["md_F"].values
         at_md = sweep_curve(R, f, r_sweep, F_md)
+        at_md_jump = sweep_curve(R, f, r_sweep, F_md, 1.0 / (1.0 - sweep["md_T_jump"].values))
         grid = curve_grid(F_md, points)
         curve = sweep_curve(R, f, r_sweep, grid)
         for q in ("F", "F_err", "f0_H", "f0_H_err", "Q", "Q_err", "resonance", "N", "seed"):
@@ -128,6 +140,8 @@ def modes_dataset(case_rows, cases, sweep=None, r_sweep=None, points=CURVE_POINT
         for q in ("f0_H", "Q", "re", "im", "com", "gain"):
             data[f"theory_md_{q}"] = (("run",), np.array([p[q] for p in at_md], float))
             data[f"curve_{q}"] = (("grid",), np.array([p[q] for p in curve], float))
+        for q in ("f0_H", "Q", "re", "im", "alpha"):
+            data[f"theory_jump_md_{q}"] = (("run",), np.array([p[q] for p in at_md_jump], float))
         data["curve_F"] = (("grid",), grid)
         data["curve_converged"] = (("grid",), np.array([int(p["converged"]) for p in curve], np.int8))
         coords.update(run=np.arange(F_md.size), grid=np.arange(grid.size))
@@ -142,4 +156,5 @@ def modes_dataset(case_rows, cases, sweep=None, r_sweep=None, points=CURVE_POINT
 #: the table's columns (``case_rows`` keys) in order
 TABLE_COLUMNS = ["case", "N", "seed", "R", "F", "f", "H", "md_f0_H", "md_f0_H_err", "theory_f0_H", "f0_H_ratio",
                  "f0_H_ratio_err", "f0_H_pull", "md_Q", "md_Q_err", "theory_Q", "Q_ratio", "Q_ratio_err", "Q_pull",
-                 "theory_re", "theory_im", "theory_com", "theory_gain", "theory_stable"]
+                 "theory_re", "theory_im", "theory_com", "theory_gain", "theory_stable", "T_wall",
+                 "theory_jump_alpha", "theory_jump_f0_H", "theory_jump_Q", "theory_jump_stable"]

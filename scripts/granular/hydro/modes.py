@@ -20,8 +20,8 @@ v = d xi/dt and Lagrangian temperature perturbation theta = Delta ln T, with a =
 
 (fields of :class:`granular.hydro.background.Background`; viscous heating is quadratic in v and
 drops out, compression work -P dv/dy stays). Boundary conditions: xi = v = 0 at the wall and the
-lid, Delta T = 0 at the thermal wall (T_b fixed), Delta q = 0 at the lid; the total mass is fixed
-by the Lagrangian form itself. A mode xi ~ exp(lambda t): oscillation frequency Im lambda,
+lid, Delta T = 0 at the thermal wall (T_b fixed; or a temperature jump, ``wall_jump``), Delta q = 0
+at the lid; the total mass is fixed by the Lagrangian form itself. A mode xi ~ exp(lambda t): oscillation frequency Im lambda,
 amplitude decay rate -Re lambda.
 
 Discretisation: finite volumes on the background's nodes, second order: xi and v at the nodes,
@@ -79,15 +79,23 @@ class ModeOperator:
 
     ``eps`` (= :func:`epsilon` of H), ``R`` the loss parameter, ``F`` only for ``f0_H``;
     ``eta_scale``, ``mu_scale``, ``kappa_scale`` multiply the closures (sensitivity studies:
-    the static profile is kept, so only the dynamics sees the change). Unknowns: xi and v at
-    the nodes but the wall (and the lid, when the background ends there), theta at the cells.
+    the static profile is kept, so only the dynamics sees the change; the viscosities do not
+    enter the static state, the conductivity does: a consistent kappa x s is the static state of
+    R / s linearised with kappa_scale = s). ``wall_jump`` alpha >= 0: the gas temperature next to
+    the thermal wall follows the heat flux, Delta T_b = -alpha Delta q(0) (a temperature jump
+    proportional to the flux; 0, the default, holds T_b fixed; alpha = (T_wall / T_b - 1) / q(0)
+    is the static jump of a run). Unknowns: xi and v at the nodes but the wall (and the lid, when
+    the background ends there), theta at the cells.
     """
 
-    def __init__(self, bg, eps, R, F, eta_scale=1.0, mu_scale=1.0, kappa_scale=1.0):
+    def __init__(self, bg, eps, R, F, eta_scale=1.0, mu_scale=1.0, kappa_scale=1.0, wall_jump=0.0):
         for name, val in (("eps", eps), ("eta_scale", eta_scale), ("mu_scale", mu_scale),
                           ("kappa_scale", kappa_scale)):
             if not (float(val) > 0 and math.isfinite(float(val))):
                 raise ValueError(f"{name} must be positive and finite; got {val!r}")
+        if not (float(wall_jump) >= 0 and math.isfinite(float(wall_jump))):
+            raise ValueError(f"wall_jump must be >= 0 and finite; got {wall_jump!r}")
+        self.wall_jump = float(wall_jump)
         if not (float(R) >= 0 and math.isfinite(float(R))):
             raise ValueError(f"R must be >= 0 and finite; got {R!r}")
         if not (float(F) >= 0 and math.isfinite(float(F))):
@@ -152,6 +160,9 @@ class ModeOperator:
         q = nd["q"] * ks
         live = np.ones(N + 1)
         live[N] = 0.0                                         # Delta q = 0 at the lid
+        # with a jump, the wall's Delta T_b = -alpha Delta q(0) enters the wall's gradient and its theta: solved for Delta q(0)
+        live[0] = 1.0 / (1.0 + self.wall_jump * (ks * nd["kappa"][0] * math.sqrt(nd["T"][0]) / (yc[0] - y[0])
+                                                 + 0.5 * q[0]))
         dq = sp.diags(live) @ (sp.diags(q * (nd["lam_kappa"] + 1.0)) @ a_node + sp.diags(0.5 * q) @ th_node
                                - sp.diags(ks * nd["kappa"] * np.sqrt(nd["T"])) @ grad_Tth)
         energy = (-eps * (D_nc.multiply(h[:, None]).tocsr() @ dq)
@@ -322,12 +333,12 @@ def centre_of_mass_mode(op, points=60, window=SCAN_F0_H):
     return m, dict(omega=w, response=X, gain=float(a[k] / a[0]))
 
 
-def solution_com_mode(sol, H, eta_scale=1.0, mu_scale=1.0, kappa_scale=1.0, refine=1):
+def solution_com_mode(sol, H, eta_scale=1.0, mu_scale=1.0, kappa_scale=1.0, wall_jump=0.0, refine=1):
     """The centre-of-mass mode of a converged LeidenfrostSolution in a box of height H (d): its
     (:class:`Mode`, response) from :func:`centre_of_mass_mode`, on the solution's mesh (``refine``: each interval split) with the near vacuum cut
-    (``background_from_solution``) and the closures scaled as given (:class:`ModeOperator`)."""
+    (``background_from_solution``), the closures scaled and the wall's jump as given (:class:`ModeOperator`)."""
     from .background import background_from_solution
 
     op = ModeOperator(background_from_solution(sol, refine), epsilon(H), sol.R, sol.F,
-                      eta_scale=eta_scale, mu_scale=mu_scale, kappa_scale=kappa_scale)
+                      eta_scale=eta_scale, mu_scale=mu_scale, kappa_scale=kappa_scale, wall_jump=wall_jump)
     return centre_of_mass_mode(op)

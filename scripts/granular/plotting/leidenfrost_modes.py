@@ -2,6 +2,7 @@
 against F along the Leidenfrost sweep (MD with error bars, the theory's curve and its values at the
 runs' F), with the paper's cases (other R, f) marked at their own F, and the F where the lid empties.
 Where the theory's resonance is lower than its quasi-static response (gain < 1) the curve is dotted.
+Green: the theory with each run's temperature jump at the wall following the heat flux.
 """
 from __future__ import annotations
 
@@ -34,6 +35,9 @@ def plot_modes(ds, options, paths, dpi=style.DPI):
                     label="theory: resonance below the static response")
             ax.plot(ds["md_F"].values, ds[f"theory_md_{q}"].values, ls="none", marker="x", color="tab:red", ms=5,
                     label="theory at the runs' F")
+            if f"theory_jump_md_{q}" in ds:
+                ax.plot(ds["md_F"].values, ds[f"theory_jump_md_{q}"].values, ls="none", marker="+", color="tab:green",
+                        ms=8, mew=1.5, label="theory, the runs' wall jump")
             ax.errorbar(ds["md_F"].values, ds[f"md_{q}"].values, yerr=ds[f"md_{q}_err"].values,
                         xerr=ds["md_F_err"].values, label="MD (sweep)", **{**style.MD_STYLE, "ms": 4})
             lev = float(ds.attrs.get("levitation_F", np.nan))
@@ -47,6 +51,9 @@ def plot_modes(ds, options, paths, dpi=style.DPI):
                         capsize=2.5, zorder=6, label=f"MD {case}")
             ax.plot([F], [float(ds[f"case_theory_{q}"].values[i])], marker=m, ms=6, color="tab:blue", ls="none",
                     zorder=6, label=f"theory {case}")
+            if f"case_theory_jump_{q}" in ds:
+                ax.plot([F], [float(ds[f"case_theory_jump_{q}"].values[i])], marker=m, ms=6, color="tab:green",
+                        ls="none", zorder=6, label=f"theory {case}, wall jump")
         ax.set_xscale("log")
         style.plain_log_ticks(ax.xaxis)
         ax.set_ylabel(label)
