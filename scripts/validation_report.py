@@ -478,8 +478,7 @@ def helfand_section(rep, paths, walls, prof):
                                "kappa_cross", "growth_kinetic", "growth_kinetic_err", "tau0_collisional",
                                "collisions", "cpu_seconds"]), ""]
     if "eta" in pts:
-        md += ["### The shear viscosity of the same runs against its closure
-",
+        md += ["### The shear viscosity of the same runs against its closure\n",
                "eta / sqrt(T) from the moments of the two traceless components of the momentum flux (xy and "
                "(xx - yy)/2), in the same lag window, errors likewise; eta_closure: `closures.shear_viscosity` "
                "(Enskog for disks, switched by m(nu) to Enskog with Eq. 2's dense contact value), eta_enskog: "
@@ -588,7 +587,10 @@ def replicas_section(rep, paths_by_scene, points, leidenfrost_hydro=()):
                   "are replicas of slightly different states: F, T_b and com_mean then scatter with T_wall as well "
                   "as with noise. T_b_over_T_wall and com_mean_at_mean_T_wall (the centre of mass moved to the "
                   "replicas' mean T_wall along the hydrodynamic slope dcom/dF) are the quantities whose scatter "
-                  "tests the claimed errors (`granular.analysis.validation.leidenfrost_at_mean_wall`).\n")
+                  "tests the claimed errors (`granular.analysis.validation.leidenfrost_at_mean_wall`). f0_H = f0 "
+                  "sqrt(H/g) and Q: the centre of mass's oscillation, fitted to its spectrum with errors by the "
+                  "jackknife over segments (`granular.analysis.oscillation`); their T_wall dependence is below "
+                  "their errors.\n")
     for r in table.itertuples():
         md.append(verdict(bool(r.met), f"{r.scene} {r.quantity} at {r.point}: ratio = {r.ratio:.2f} over "
                           f"{r.n} replicas (95% interval if right: {r.ratio_lo95:.2f}-{r.ratio_hi95:.2f}); "
