@@ -477,6 +477,18 @@ def helfand_section(rep, paths, walls, prof):
                                "kappa_enskog", "scatter_over_claimed", "kappa_kinetic", "kappa_collisional",
                                "kappa_cross", "growth_kinetic", "growth_kinetic_err", "tau0_collisional",
                                "collisions", "cpu_seconds"]), ""]
+    if "eta" in pts:
+        md += ["### The shear viscosity of the same runs against its closure\n",
+               "eta / sqrt(T) from the moments of the two traceless components of the momentum flux (xy and "
+               "(xx - yy)/2), in the same lag window, errors likewise; eta_closure: `closures.shear_viscosity` "
+               "(Enskog for disks, switched by m(nu) to Enskog with Eq. 2's dense contact value), eta_enskog: "
+               "Enskog with Henderson's g throughout (docs/hydrodynamics.md). Informational: the closure is a "
+               "choice of the modes' analysis (docs/leidenfrost.md), not a claim of the paper.\n",
+               "- eta / closure: " + ", ".join(f"{r.eta / r.eta_closure:.3f} +- {r.eta_err / r.eta_closure:.3f} "
+                                              f"at nu = {r.nu:g}" for r in pts.itertuples()) + ".\n",
+               markdown_table(pts, ["nu", "N", "n_seeds", "eta", "eta_err", "eta_closure", "dev_eta_closure",
+                                    "pull_eta_closure", "eta_enskog", "eta_scatter_over_claimed", "eta_kinetic",
+                                    "eta_collisional", "eta_cross", "collisions", "cpu_seconds"]), ""]
     # the thermal walls' own error bars against their replicas (the representative point has several seeds)
     rows = S.wall_replicas(walls)
     if rows:
@@ -575,7 +587,10 @@ def replicas_section(rep, paths_by_scene, points, leidenfrost_hydro=()):
                   "are replicas of slightly different states: F, T_b and com_mean then scatter with T_wall as well "
                   "as with noise. T_b_over_T_wall and com_mean_at_mean_T_wall (the centre of mass moved to the "
                   "replicas' mean T_wall along the hydrodynamic slope dcom/dF) are the quantities whose scatter "
-                  "tests the claimed errors (`granular.analysis.validation.leidenfrost_at_mean_wall`).\n")
+                  "tests the claimed errors (`granular.analysis.validation.leidenfrost_at_mean_wall`). f0_H = f0 "
+                  "sqrt(H/g) and Q: the centre of mass's oscillation, fitted to its spectrum with errors by the "
+                  "jackknife over segments (`granular.analysis.oscillation`); their T_wall dependence is below "
+                  "their errors.\n")
     for r in table.itertuples():
         md.append(verdict(bool(r.met), f"{r.scene} {r.quantity} at {r.point}: ratio = {r.ratio:.2f} over "
                           f"{r.n} replicas (95% interval if right: {r.ratio_lo95:.2f}-{r.ratio_hi95:.2f}); "
