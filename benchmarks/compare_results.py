@@ -12,9 +12,9 @@ against a SLURM run, tests/slurm/run_slurm_test.sh). What is compared, by file t
   attributes after dropping the keys below);
 - CSV/TSV tables: the same columns, each value by value;
 - JSON: equal after dropping the keys below;
-- Markdown reports: line by line, with the numbers masked in lines that speak of time or the
-  machine, the columns of a table that measure them left out, and each tree's own folder
-  written ``<results>``;
+- Markdown reports: line by line (a table's rows in any order), with the numbers masked in lines
+  that speak of time or the machine, the columns of a table that measure them left out, and each
+  tree's own folder written ``<results>``;
 - figures (they embed timestamps), logs and benchmarks (they measure the machine), HTML and
   plain text: presence and size only; any other file byte by byte.
 
@@ -181,19 +181,27 @@ def _cells(line):
 
 
 def _report_lines(path: Path, root: Path):
+    """The report's lines as compared: a table's rows in sorted order (a report may rank them by what
+    they cost, which the machine sets), without its machine columns."""
     folders = sorted({str(root), str(root.resolve())}, key=len, reverse=True)
     keep = None  # in a table: the columns that do not measure the machine
+    rows: list[str] = []
     for line in path.read_text().splitlines():
         for folder in folders:
             line = line.replace(folder, "<results>")
         if not line.startswith("|"):
-            keep = None
+            yield from sorted(rows)
+            keep, rows = None, []
             yield _NUMBER.sub("#", line) if MARKDOWN_TIMELIKE.search(line) else line
             continue
         cells = _cells(line)
+        shown = "| " + " | ".join(cells[i] for i in (keep or []) if i < len(cells)) + " |"
         if keep is None:  # the header
             keep = [i for i, name in enumerate(cells) if not machine_name(name)]
-        yield "| " + " | ".join(cells[i] for i in keep if i < len(cells)) + " |"
+            yield "| " + " | ".join(cells[i] for i in keep) + " |"
+        else:
+            rows.append(shown)
+    yield from sorted(rows)
 
 
 def compare_markdown(ref: Path, other: Path, ref_root: Path, other_root: Path) -> tuple[list[str], list[str]]:

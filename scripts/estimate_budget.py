@@ -97,13 +97,22 @@ def main(argv=None):
         estimate(args)
     given = sys.argv[1:] if argv is None else list(argv)
     i = given.index("--out") if "--out" in given else None
-    shown = given[:i] + given[i + 2:] if i is not None else given  # the command that prints the same
+    # the command that prints the same, run from the repository (the workflow passes absolute paths)
+    shown = [_from_here(a) for a in (given[:i] + given[i + 2:] if i is not None else given)]
     command = " ".join(shlex.quote(a) for a in ["python", "scripts/estimate_budget.py", *shown])
-    write_text_atomic(args.out, f"# Cost estimate of {args.config}\n\n    {command}\n\nEach row says where its rate "
+    write_text_atomic(args.out, f"# Cost estimate of {_from_here(args.config)}\n\n    {command}\n\nEach row says where its rate "
                       "came from: the config's `budget` section, finished runs (`--from-runs`) or "
                       "`benchmarks/engine_speed.py` (`--from-benchmark`; the workflow's `engine_speed` target "
                       f"writes one).\n\n```\n{text.getvalue()}```\n")
     print(text.getvalue(), end="")
+
+
+def _from_here(arg):
+    """A path inside the working directory relative to it; anything else unchanged."""
+    if not os.path.isabs(str(arg)):
+        return arg
+    rel = os.path.relpath(arg)
+    return arg if rel.startswith("..") else rel
 
 
 def estimate(args):

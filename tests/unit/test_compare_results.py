@@ -72,8 +72,10 @@ def test_columns_named_for_cpu_or_wall_seconds_are_machine_but_a_wall_temperatur
     for name, cpu in (("a", 2.0), ("b", 7.0)):
         (tmp_path / name).mkdir()
         (tmp_path / name / "laws.csv").write_text(f"quantity,A_cpu,alpha_cpu,cpu_to_1pct,T_wall\nF,{cpu},0.5,{cpu},1.5\n")
+        rows = [f"| run_eos | 3 | {cpu} | {cpu} | {1 / cpu:.3f} |", "| run_cooling | 2 | 1 | 1 | 1 |"]
+        # ranked by cost, which the machine sets: the rows may come in another order
         (tmp_path / name / "cost.md").write_text("| rule | jobs | job wall s | engine CPU s | M coll / engine CPU-s |\n"
-                                                f"|---|---|---|---|---|\n| run_eos | 3 | {cpu} | {cpu} | {1 / cpu:.3f} |\n")
+                                                "|---|---|---|---|---|\n" + "\n".join(rows[::1 if name == "a" else -1]) + "\n")
     assert cr.compare_trees(tmp_path / "a", tmp_path / "b", out=lambda _: None) == 0
     (tmp_path / "b" / "laws.csv").write_text("quantity,A_cpu,alpha_cpu,cpu_to_1pct,T_wall\nF,7.0,0.5,7.0,1.6\n")
     lines = []
