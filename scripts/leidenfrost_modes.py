@@ -61,8 +61,11 @@ def main(argv=None):
     sweep = None
     if args.sweep:
         sweep = open_run(args.sweep)
-        if sweep.attrs.get("sweep") != "F" or "md_f0_H" not in sweep:
-            raise entry.BadInput(f"--sweep {args.sweep}: not a Leidenfrost sweep over F with the runs' f0 and Q")
+        if sweep.attrs.get("sweep") != "F":
+            raise entry.BadInput(f"--sweep {args.sweep}: not a Leidenfrost sweep over F")
+        if "md_f0_H" not in sweep:  # collected before the sweep recorded the runs' oscillation
+            raise entry.BadInput(f"--sweep {args.sweep}: the sweep has no f0 and Q of its runs (collected by an "
+                                 "older version); remake it: snakemake --cores 2 --forcerun leidenfrost_sweep")
     runs = [open_run(p) for p in args.runs]
     rows = []
     for case, ds in zip(args.cases, runs):
