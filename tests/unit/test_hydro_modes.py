@@ -315,3 +315,15 @@ def test_bad_input_is_named():
         background_from_solution(sol, refine=0)
     with pytest.raises(ValueError, match="p_cut"):
         background_from_solution(sol, p_cut=2.0)
+
+
+def test_shift_invert_is_the_same_bit_for_bit_on_every_call():
+    """ARPACK starts from a random vector unless given one: two calls must agree exactly (a local and a
+    SLURM run of the workflow are compared number by number)."""
+    from granular.hydro.modes import shift_invert
+
+    rng = np.random.default_rng(3)
+    n = 300
+    A = sp.diags(rng.standard_normal(n) + 1j * rng.standard_normal(n)) + sp.random(n, n, density=0.01, random_state=1)
+    first, second = shift_invert(A, sp.identity(n), 0.3 + 0.2j), shift_invert(A, sp.identity(n), 0.3 + 0.2j)
+    assert np.array_equal(first[0], second[0]) and np.array_equal(first[1], second[1])

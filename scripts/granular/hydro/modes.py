@@ -224,7 +224,8 @@ def shift_invert(A, B, sigma, k=3, tol=1e-8, maxiter=300):
     1e-8 may not converge; clustered eigenvalues (the overdamped relaxation of a thin dilute
     layer) may converge slowly: the pairs converged within ``maxiter`` restarts are returned.
     Raises RuntimeError if A - sigma B is singular or none converged. Returns (lambdas,
-    vectors) sorted by distance from sigma.
+    vectors) sorted by distance from sigma; the same, bit for bit, on every call (a fixed start
+    vector).
     """
     from scipy.sparse.linalg import ArpackNoConvergence
 
@@ -238,7 +239,9 @@ def shift_invert(A, B, sigma, k=3, tol=1e-8, maxiter=300):
     op = LinearOperator((M, M), matvec=lambda v: lu.solve(B @ v), dtype=complex)
     k = int(min(k, M - 2))
     try:
-        nu, vec = eigs(op, k=k, which="LM", tol=tol, maxiter=maxiter, ncv=min(M, max(2 * k + 1, 20)))
+        # a fixed start vector: ARPACK's own is random, and the modes would differ run to run in the last digits
+        v0 = np.random.default_rng(0).standard_normal(M) + 0j
+        nu, vec = eigs(op, k=k, which="LM", tol=tol, maxiter=maxiter, ncv=min(M, max(2 * k + 1, 20)), v0=v0)
     except ArpackNoConvergence as exc:
         nu, vec = exc.eigenvalues, exc.eigenvectors
     if len(nu) == 0:
