@@ -111,7 +111,11 @@ def leidenfrost_section(folder, other):
                if np.isfinite(ref) else f"| {r['case']} | {r['quantity']} | {md} | | | |")
         if len(other_df):
             o = other_df[(other_df["case"] == r["case"]) & (other_df["quantity"] == r["quantity"])]
-            row += f" {o['value'].iloc[0]:.5g} +- {o['stderr'].iloc[0]:.2g} |" if len(o) else " |"
+            if len(o):  # a parameter the run is given (R, f) has no error
+                o_err = o["stderr"].iloc[0]
+                row += f" {o['value'].iloc[0]:.5g}" + (f" +- {o_err:.2g}" if np.isfinite(o_err) else "") + " |"
+            else:
+                row += " |"
         lines.append(row)
     return lines + [""]
 
