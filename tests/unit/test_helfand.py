@@ -171,32 +171,36 @@ def _helfand(nu, seed, **kw):
     return run_scene(make_scene("helfand", **p), progress=False)
 
 
+@pytest.fixture(scope="module")
+def dilute_runs():
+    """Three seeds at nu = 0.1: each run measures kappa and eta alike."""
+    return [_helfand(0.1, seed) for seed in (1, 2, 3)]
+
+
+def _seeds_mean_and_sigma(runs, name):
+    """The seeds' mean of ``name`` and its sigma from their scatter, never smaller than the mean block error."""
+    k = np.array([float(r[name]) for r in runs])
+    e = np.array([float(r[name + "_err"]) for r in runs])
+    s = H.replica_summary(k, e)
+    return s, max(s["err"], float(np.sqrt(np.mean(e ** 2)) / np.sqrt(len(k))))
+
+
 @pytest.mark.slow
-def test_dilute_elastic_gas_helfand_kappa_matches_enskog():
+def test_dilute_elastic_gas_helfand_kappa_matches_enskog(dilute_runs):
     """nu = 0.1: kappa / sqrt(T) -> 2 / sqrt(pi) (1 + O(nu)); within 3 sigma of Enskog at that nu,
     sigma from the scatter of independent seeds (never smaller than the mean block error)."""
-    nu = 0.1
-    runs = [_helfand(nu, seed) for seed in (1, 2, 3)]
-    k = np.array([float(r["kappa"]) for r in runs])
-    e = np.array([float(r["kappa_err"]) for r in runs])
-    s = H.replica_summary(k, e)
-    sigma = max(s["err"], float(np.sqrt(np.mean(e ** 2)) / np.sqrt(len(k))))
-    target = float(closures.kappa_enskog(nu))
+    s, sigma = _seeds_mean_and_sigma(dilute_runs, "kappa")
+    target = float(closures.kappa_enskog(0.1))
     assert abs(s["mean"] - target) < 3 * sigma, (s, target)
     assert sigma < 0.15 * target  # the test has power: a 50% error would fail
 
 
 @pytest.mark.slow
-def test_dilute_elastic_gas_helfand_eta_matches_chapman_enskog():
+def test_dilute_elastic_gas_helfand_eta_matches_chapman_enskog(dilute_runs):
     """nu = 0.1: eta / sqrt(T) -> 1 / (2 sqrt(pi)) (1 + (7/16) nu + ...); within 3 sigma of Enskog's at that
     nu, from both traceless components of the momentum flux, sigma as for kappa."""
-    nu = 0.1
-    runs = [_helfand(nu, seed) for seed in (1, 2, 3)]
-    k = np.array([float(r["eta"]) for r in runs])
-    e = np.array([float(r["eta_err"]) for r in runs])
-    s = H.replica_summary(k, e)
-    sigma = max(s["err"], float(np.sqrt(np.mean(e ** 2)) / np.sqrt(len(k))))
-    target = float(closures.shear_viscosity_enskog(nu))
+    s, sigma = _seeds_mean_and_sigma(dilute_runs, "eta")
+    target = float(closures.shear_viscosity_enskog(0.1))
     assert abs(s["mean"] - target) < 3 * sigma, (s, target)
     assert sigma < 0.15 * target
 
