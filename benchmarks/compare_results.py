@@ -195,12 +195,11 @@ def _report_lines(path: Path, root: Path):
             yield _NUMBER.sub("#", line) if MARKDOWN_TIMELIKE.search(line) else line
             continue
         cells = _cells(line)
-        shown = "| " + " | ".join(cells[i] for i in (keep or []) if i < len(cells)) + " |"
         if keep is None:  # the header
             keep = [i for i, name in enumerate(cells) if not machine_name(name)]
             yield "| " + " | ".join(cells[i] for i in keep) + " |"
         else:
-            rows.append(shown)
+            rows.append("| " + " | ".join(cells[i] for i in keep if i < len(cells)) + " |")
     yield from sorted(rows)
 
 
