@@ -12,6 +12,7 @@ static state does not depend on them).
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -23,6 +24,15 @@ from .oscillation import SEGMENTS, run_oscillation
 CURVE_POINTS = 16
 #: factor by which each viscosity is scaled up and down for the sensitivity (``leidenfrost.modes.viscosity_factor``)
 VISCOSITY_FACTOR = 2.0
+
+
+@functools.lru_cache(maxsize=64)
+def _static_solution(R, F, f, tol):
+    """The static state at (R, F, f), solved once: the viscosities and the wall jump change only the
+    dynamics, so a case's variants and a sweep's two theories share it."""
+    from .. import hydro as lh
+
+    return lh.solve_leidenfrost(R, F, f, tol=tol, estimate_error=False)
 
 
 def theory_point(R, F, f, H, tol=1e-6, wall_ratio=None, **scales):
@@ -40,7 +50,7 @@ def theory_point(R, F, f, H, tol=1e-6, wall_ratio=None, **scales):
     out = dict(R=R, F=F, f=f, H=H, converged=False, message="", f0_H=math.nan, Q=math.nan, re=math.nan,
                im=math.nan, com=math.nan, gain=math.nan, stable=False, alpha=0.0)
     try:
-        sol = lh.solve_leidenfrost(R, F, f, tol=tol, estimate_error=False)
+        sol = _static_solution(float(R), float(F), float(f), float(tol))
         if wall_ratio is not None:
             out["alpha"] = max(float(wall_ratio) - 1.0, 0.0) / sol.heat_flux_wall
         m, resp = lh.solution_com_mode(sol, H, wall_jump=out["alpha"], **scales)
