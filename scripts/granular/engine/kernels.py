@@ -11,7 +11,11 @@ invalidation by trajectory counters):
   re-predicted when it pops (Lubachevsky's scheme);
 * when a particle is re-predicted, each neighbour whose own event is later than
   the new pair time takes that pair event too, which keeps the invariant that a
-  particle's stored time never exceeds its true next event;
+  particle's stored time never exceeds its true next event. A pair later than the
+  neighbour's own event is left out of the particle's own choice as well: the
+  neighbour pops first and, whatever it does there, predicts again and offers the pair
+  anew, so such an event could only go stale (it cut the stale events per collision by
+  a third);
 * the minimum over particles is kept in an 8-ary tree of times (``tree_t``): leaf
   P + i holds particle i's event time, every other node the earliest time of its 8
   children, which lie side by side in one 64-byte cache line. A change climbs one
@@ -147,6 +151,26 @@ def pair_time(dx, dy, dvx, dvy):
     if disc <= 0.0:
         return INF
     return arg / (-b + np.sqrt(disc))
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def pair_time_flat(dx, dy, dvx, dvy):
+    """``pair_time`` without a branch: (time to contact, m), where the disks touch if and only if
+    m > 0 (they approach and their paths come within one diameter); the time is ``pair_time``'s
+    where they touch and meaningless where they do not.
+
+    Which pairs approach, and which of those meet, cannot be predicted from one neighbour to the
+    next: a mispredicted branch per neighbour cost more than the arithmetic it skips. So every
+    quantity is computed and the caller folds m into its own tests as one minimum (two tests
+    joined by ``and``, or even ``&``, compile to two branches).
+    """
+    b = dx * dvx + dy * dvy
+    arg = dx * dx + dy * dy - 1.0
+    v2 = dvx * dvx + dvy * dvy
+    disc = b * b - v2 * arg
+    # an overlap by round-off (arg <= 0) gives a time <= 0: the pair touches now
+    dt = max(arg / (np.sqrt(max(disc, 0.0)) - b), 0.0)
+    return dt, min(-b, disc)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -508,18 +532,20 @@ def predict(i, tnow, st, perx, pery, grav):
         xj = st.kin[j, K_X] + st.kin[j, K_VX] * dtj
         dx = min_image(xj - xi, Lx, perx)
         dy = min_image(yj - yi, Ly, pery)
-        dt = pair_time(dx, dy, st.kin[j, K_VX] - vxi, vyj - vyi)
-        if dt < INF:
-            if dt < best:
-                best = dt
-                bkind = EV_PAIR
-                bp = j
-            tc = tnow + dt
-            if tc < st.tree_t[P + j]:
-                st.evr[j, R_KIND] = EV_PAIR
-                st.evr[j, R_P] = i
-                st.evr[j, R_PC] = st.evr[i, R_CNT]
-                tree_set(st, j, tc)
+        dt, meet = pair_time_flat(dx, dy, st.kin[j, K_VX] - vxi, vyj - vyi)
+        tc = tnow + dt
+        # a pair later than j's own next event is not i's to keep: j pops first and, whatever
+        # it does, predicts again and offers the pair anew (the event would only go stale)
+        offer = min(meet, st.tree_t[P + j] - tc)  # > 0: they meet, before j's own next event
+        take = min(offer, best - dt) > 0.0
+        best = dt if take else best
+        bkind = EV_PAIR if take else bkind
+        bp = j if take else bp
+        if offer > 0.0:
+            st.evr[j, R_KIND] = EV_PAIR
+            st.evr[j, R_P] = i
+            st.evr[j, R_PC] = st.evr[i, R_CNT]
+            tree_set(st, j, tc)
 
     if bkind == EV_PAIR:
         st.evr[i, R_P] = bp
