@@ -16,9 +16,11 @@
   The Helfand runs are timed at the same point (or their sweep's middle area fraction), and
   each Leidenfrost sweep (F, R) at its first, middle and last value.
 * Two processes of each default-size scene side by side (the workflow runs two).
-* ``--baseline PATH/scripts``: every periodic case is also timed on another checkout (its
-  ``scripts`` folder, e.g. the commit before a change), alternating fresh processes of the two,
-  and the table gains the baseline's rate and the ratio.
+* ``--baseline PATH/scripts``: every periodic case and every scene is also timed on another
+  checkout (its ``scripts`` folder, e.g. the commit before a change), alternating fresh processes
+  of the two, and the tables gain the baseline's rate and the ratio. An older checkout builds each
+  scene from the same parameters less the ones that only set how long a run lasts
+  (``RUN_LENGTH_KEYS``), which it may not know.
 * ``--before``: the periodic rate at N = 1e4, nu = 0.80 of another checkout (its
   ``scripts`` folder), measured alternately with this one in fresh processes.
 
@@ -44,6 +46,9 @@ SCENE_POINTS = (("eos", None), ("cooling", None), ("conduction", None), ("leiden
 #: the Leidenfrost sweeps (run kind leidenfrost_sweep) are timed at their first, middle and last value:
 #: the state, and with it the speed, changes along a sweep (more gas at large F or small R)
 SWEEP_NAMES = ("F", "R")
+#: scene parameters that decide how long a run lasts and when it stops, not the system it builds:
+#: left out when an older checkout (``--baseline``) builds a scene
+RUN_LENGTH_KEYS = ("target_error", "min_collisions", "max_collisions", "equilibration")
 
 
 # -- workers: run in a subprocess, use only the engine's public interface (works on older checkouts) --
@@ -119,7 +124,10 @@ def worker(spec):
             prof = profile_of(d)
         return dict(spec, N=s.N, rates=rates, median=float(np.median(rates)), profile=prof,
                     bytes_per_particle=s.nbytes() / s.N if hasattr(s, "nbytes") else None)
-    sc, s = scene_system(spec["scene"], spec["params"])
+    params = spec["params"]
+    if spec.get("older"):
+        params = {k: v for k, v in params.items() if k not in RUN_LENGTH_KEYS}
+    sc, s = scene_system(spec["scene"], params)
     s.advance_collisions(int(spec["equilibrate"] * s.N))
     if sc.equilibration_r is not None:
         s.set_restitution(float(sc.p["r"]))
@@ -225,7 +233,7 @@ def main():
                     help="periodic collisions per particle before timing (from a lattice; shells adapt meanwhile)")
     ap.add_argument("--before", help="scripts folder of another checkout: its periodic rate at N=1e4, nu=0.80")
     ap.add_argument("--skip-periodic", action="store_true", help="no periodic size scan")
-    ap.add_argument("--baseline", help="scripts folder of another checkout: every periodic case timed on it too")
+    ap.add_argument("--baseline", help="scripts folder of another checkout: every periodic case and scene timed on it too")
     ap.add_argument("--nus", default="0.70,0.80,0.90", help="periodic area fractions (comma-separated)")
     ap.add_argument("--Ns", help="periodic sizes (comma-separated; default 1e3,1e4,4e4,1.6e5, --quick 1e3,1e4)")
     ap.add_argument("--no-scenes", action="store_true", help="no scene measurements")
@@ -317,19 +325,31 @@ def main():
              if k in wanted and not (args.quick and k == "paper") and not args.no_scenes]
     scenes = []
     lines += ["| scene | size | N | nu mean | M coll/CPU-s | periodic same N, nu | ratio | periodic same N, nu=0.80 | "
-              "ratio | events/coll | stale/coll | rebuilds/coll | wall/coll | sampling share |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "ratio | events/coll | stale/coll | rebuilds/coll | wall/coll | sampling share |"
+              + (" baseline M coll/CPU-s | ratio to baseline |" if args.baseline else ""),
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|---|" if args.baseline else "")]
     for size, path in sizes:
         for spec in scene_specs(path, args):
             if spec["run_kind"] not in args.scenes.split(","):
                 continue
-            r = run_one(dict(spec, size=size))
+            if args.baseline:  # the two checkouts' processes in turn, which goes first alternating
+                if len(scenes) % 2 == 0:
+                    r = run_one(dict(spec, size=size))
+                    b = run_one(dict(spec, size=size, alone=True, older=True), args.baseline)
+                else:
+                    b = run_one(dict(spec, size=size, alone=True, older=True), args.baseline)
+                    r = run_one(dict(spec, size=size))
+                r["baseline_median"] = b["median"]
+            else:
+                r = run_one(dict(spec, size=size))
             scenes.append(r)
             p = r["profile"]
             row = (f"| {r['label']} | {size} | {r['N']} | {r['nu_mean']:.3f} | {r['median'] / 1e6:.3f} | "
                    f"{r['ref_median'] / 1e6:.3f} | {r['ratio']:.2f} | {r['ref80_median'] / 1e6:.3f} | {r['ratio80']:.2f} | "
                    f"{p['events']:.2f} | {p['stale_events']:.2f} | "
                    f"{p['list_rebuilds']:.3f} | {p['wall_events']:.3f} | {100 * r['sampling_share']:.1f}% |")
+            if args.baseline:
+                row += f" {r['baseline_median'] / 1e6:.3f} | {r['median'] / r['baseline_median']:.2f} |"
             lines.append(row)
             print(row, flush=True)
     data["scenes"] = scenes

@@ -346,6 +346,43 @@ def test_round_exit_time_is_the_root_on_the_circle():
     assert exit_time(0.0, 0.0, 0.0, 0.0, 0.2) == np.inf
 
 
+def test_pair_time_is_the_first_touch_and_says_when_disks_miss():
+    # two unit disks at offset d with relative velocity dv touch first where |d + dv t| = 1, which
+    # brute force finds on a fine grid of times; they miss when they recede or pass more than one
+    # diameter apart (m <= 0), and a pair overlapping by round-off that approaches touches now
+    import numba as nb
+
+    flat = nb.njit(lambda dx, dy, dvx, dvy: K.pair_time_flat(dx, dy, dvx, dvy))
+    rng = np.random.default_rng(9)
+    ts = np.linspace(0.0, 20.0, 200001)
+    hits = misses = 0
+    for _ in range(400):
+        r, a = rng.uniform(1.0, 4.0), rng.uniform(0, 2 * np.pi)
+        dx, dy = r * np.cos(a), r * np.sin(a)
+        dvx, dvy = rng.normal(size=2)
+        dt, m = flat(dx, dy, dvx, dvy)
+        dist = np.hypot(dx + dvx * ts, dy + dvy * ts)
+        inside = np.nonzero(dist < 1.0)[0]
+        if m > 0:
+            hits += 1
+            # it touches at dt, and not before: on the grid the first time inside is just after
+            assert np.hypot(dx + dvx * dt, dy + dvy * dt) == pytest.approx(1.0, rel=1e-9)
+            assert inside.size == 0 or ts[inside[0]] >= dt - 1e-12
+            assert inside.size == 0 or ts[inside[0]] - dt < 2 * (ts[1] - ts[0]) * (1 + 1 / max(np.hypot(dvx, dvy), 1e-3))
+        else:
+            misses += 1
+            assert inside.size == 0  # receding, or passing wide: never closer than one diameter
+    assert hits > 50 and misses > 50
+    # head on from 3 apart at closing speed 2: touch after 1; receding: no touch
+    dt, m = flat(3.0, 0.0, -2.0, 0.0)
+    assert m > 0 and dt == pytest.approx(1.0, rel=1e-15)
+    assert flat(3.0, 0.0, 2.0, 0.0)[1] <= 0
+    # tangent motion (b = 0) never counts, even overlapping; an overlap that approaches touches now
+    assert flat(0.999, 0.0, 0.0, 1.0)[1] <= 0
+    dt, m = flat(0.999, 0.0, -1.0, 0.0)
+    assert m > 0 and dt == 0.0
+
+
 @pytest.mark.parametrize("nu", [0.70, 0.85])
 def test_round_shells_keep_exact_lists(nu):
     # straight flights: the lists hold exactly the pairs with |c_i - c_j| < 1 + s_i + s_j and no disk

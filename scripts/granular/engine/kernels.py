@@ -138,26 +138,11 @@ WALL_ELASTIC, WALL_THERMAL, WALL_NONE = 0, 1, 2
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def pair_time(dx, dy, dvx, dvy):
-    """Time to contact of two unit disks; inf if they never touch. Stable form."""
-    b = dx * dvx + dy * dvy
-    if b >= 0.0:
-        return INF
-    arg = dx * dx + dy * dy - 1.0
-    if arg <= 0.0:
-        return 0.0
-    v2 = dvx * dvx + dvy * dvy
-    disc = b * b - v2 * arg
-    if disc <= 0.0:
-        return INF
-    return arg / (-b + np.sqrt(disc))
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
 def pair_time_flat(dx, dy, dvx, dvy):
-    """``pair_time`` without a branch: (time to contact, m), where the disks touch if and only if
-    m > 0 (they approach and their paths come within one diameter); the time is ``pair_time``'s
-    where they touch and meaningless where they do not.
+    """Time to contact of two unit disks at offset (dx, dy) with relative velocity (dvx, dvy), and m:
+    they touch if and only if m > 0 (they approach, d . dv < 0, and their paths come within one
+    diameter, discriminant > 0). The time is the smaller root of |d + dv t| = 1 in the stable form
+    arg / (sqrt(disc) - b), 0 for a pair overlapping by round-off; where m <= 0 it means nothing.
 
     Which pairs approach, and which of those meet, cannot be predicted from one neighbour to the
     next: a mispredicted branch per neighbour cost more than the arithmetic it skips. So every
@@ -672,10 +657,19 @@ def choose_shell(c, st, perx, pery):
         return s0
     count = 0
     ncell = 0
-    for o in range(9):
-        cc = cell_around(c, o, st.ncx, st.ncy, perx, pery)
-        if cc >= 0:
-            count += st.cell_n[cc]
+    # the cell's row and column once: an integer division per cell of the block cost more than
+    # the rest of the rule
+    kx0 = c % st.ncx
+    ky0 = c // st.ncx
+    for oy in range(-1, 2):
+        ky = axis_cell(ky0 + oy, st.ncy, pery)
+        if ky < 0:
+            continue
+        for ox in range(-1, 2):
+            kx = axis_cell(kx0 + ox, st.ncx, perx)
+            if kx < 0:
+                continue
+            count += st.cell_n[ky * st.ncx + kx]
             ncell += 1
     n = count / (ncell * st.prm[P_WX] * st.prm[P_WY])
     if n <= 0.0:
