@@ -511,7 +511,10 @@ def test_virial_equals_wall_pressure_in_one_box():
     """Virial theorem along x in a box with elastic walls: P_wall (Lx - 1) Ly = N T_xx + W_xx / t.
 
     The walls' pressure and the collisional virial are independent measurements of the
-    same momentum balance (the identity is exact in the long-time limit).
+    same momentum balance (the identity is exact in the long-time limit). Over 2000 collisions
+    per particle the ratio's seed-to-seed scatter is 5e-4 (24 seeds, with no mean offset beyond
+    1e-4 in either of two engines); at a quarter of that length it was 1.0-1.5e-3, too close to the
+    bound for one seed.
     """
     lat = triangular(500, 0.5, 1.0, walls_along="x")
     v = thermal_velocities(lat.N, 1.0, np.random.default_rng(3))
@@ -520,7 +523,7 @@ def test_virial_equals_wall_pressure_in_one_box():
     s.advance_collisions(20 * s.N)
     W0, I0, t0 = s.virial()[0], s.wall_impulse(0) + s.wall_impulse(1), s.time
     txx = []
-    for _ in range(100):
+    for _ in range(400):
         s.advance_collisions(5 * s.N)
         txx.append(np.mean(s.vx ** 2))
     t = s.time - t0

@@ -11,11 +11,13 @@ invalidation by trajectory counters):
   re-predicted when it pops (Lubachevsky's scheme);
 * when a particle is re-predicted, each neighbour whose own event is later than
   the new pair time takes that pair event too, which keeps the invariant that a
-  particle's stored time never exceeds its true next event. A pair later than the
-  neighbour's own event is left out of the particle's own choice as well: the
-  neighbour pops first and, whatever it does there, predicts again and offers the pair
-  anew, so such an event could only go stale (it cut the stale events per collision by
-  a third);
+  particle's stored time never exceeds its true next event or the stored time of a
+  partner that will offer it anew. Each of the two is kept only where it can happen: a
+  particle keeps a pair for itself only if it is no later than the neighbour's own event,
+  and offers it only if it is no later than its own new event; whichever disk pops first
+  predicts again and offers the pair anew if it still stands, so a pair later than either
+  disk's event could only go stale (the two rules halved the stale events per collision
+  twice: 0.47-0.60 to 0.15-0.20 in periodic disks);
 * the minimum over particles is kept in an 8-ary tree of times (``tree_t``): leaf
   P + i holds particle i's event time, every other node the earliest time of its 8
   children, which lie side by side in one 64-byte cache line. A change climbs one
@@ -256,7 +258,8 @@ STATE_ARRAYS = (
 #: parameters (P_*), ``acc`` accumulators (A_*), ``ctr`` counters (C_*), ``rng`` wall random numbers.
 #: The arrays that carry the run (``STATE_ARRAYS``) come first; the rest is rebuilt from N, the
 #: box and the parameters (of the tree, a checkpoint keeps the leaves).
-State = namedtuple("State", tuple(a[0] for a in STATE_ARRAYS) + ("tree_t", "tree_off", "P", "ncx", "ncy", "prm"))
+State = namedtuple("State", tuple(a[0] for a in STATE_ARRAYS)
+                   + ("tree_t", "tree_off", "P", "ncx", "ncy", "prm", "pair_scratch"))
 
 
 def tree_layout(n):
@@ -526,7 +529,17 @@ def predict(i, tnow, st, perx, pery, grav):
         best = dt if take else best
         bkind = EV_PAIR if take else bkind
         bp = j if take else bp
-        if offer > 0.0:
+        st.pair_scratch[0, q] = tc
+        st.pair_scratch[1, q] = offer
+
+    # ... and j need not hear of a pair later than i's own next event: i pops first and offers it
+    # anew if it still stands (an offer made now would go stale whenever i's trajectory changes)
+    # (tc <= tnow + best exactly when tc < the next float above it: one test, one branch)
+    tb_up = np.nextafter(tnow + best, INF)
+    for q in range(st.evr[i, R_NL_N]):
+        tc = st.pair_scratch[0, q]
+        if min(st.pair_scratch[1, q], tb_up - tc) > 0.0:
+            j = st.nl[i, q]
             st.evr[j, R_KIND] = EV_PAIR
             st.evr[j, R_P] = i
             st.evr[j, R_PC] = st.evr[i, R_CNT]

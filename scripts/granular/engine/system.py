@@ -397,6 +397,8 @@ class HardDiskSystem:
         self.ev_p = -1
         self.rng[:] = seed_state(self.seed)
         self.tree_t = aligned_full(self._tree_size, np.inf)
+        # a prediction's pair times and tests, kept until its own event is known (kernels.predict)
+        self.pair_scratch = np.zeros((2, K.LIST_CAPACITY))
         self.time_offset = 0.0
         dmin = min_pair_distance(self)
         if dmin < 1.0 - 1e-9:
@@ -422,6 +424,7 @@ class HardDiskSystem:
         self.tree_t = aligned_full(self._tree_size, np.inf)
         self.tree_t[self.P:self.P + self.N] = leaves
         K.tree_fill(self.tree_t, self.tree_off, self.N)
+        self.pair_scratch = np.zeros((2, K.LIST_CAPACITY))
         self.time_offset = float(d["time_offset"])
         self.prm[K.P_FRAME_D] = float(d["frame_d"])
         self.prm[K.P_FRAME_W] = float(d["frame_w"])
