@@ -15,15 +15,17 @@ budget:
   #   python scripts/estimate_budget.py config/config.yaml --from-runs results/runs
   collisions_per_cpu_second: 1.0e+6   # a run kind not listed below
   runtime_safety_factor: 3.0
-  # measured in a default run (2026-12-17, fresh clone of 6d43e9e, two jobs side by side on a
-  # quiet 2-core machine): each kind's collisions over its runs' engine CPU time
+  # measured in a default run (2026-12-23, fresh clone of 7df30dc, two jobs side by side on a
+  # 2-core AMD EPYC shared with a benchmark for the first third): each kind's collisions over its
+  # runs' engine CPU time (every eos, cooling and Helfand run; 8 of the 12 conduction runs, both
+  # Leidenfrost cases, 7 of the 10 sweep runs)
   scene_collisions_per_cpu_second:
-    eos: 6.4e+5             # the melting-region points (fluid, list rebuilds) are the slow ones
-    cooling: 5.0e+5         # short runs: start-up and sampling weigh more
-    conduction: 8.2e+5
-    leidenfrost: 5.0e+5
-    helfand: 5.8e+5
-    leidenfrost_sweep: 2.9e+5   # N = 800 in a tall box: mostly gas
+    eos: 1.47e+6            # the melting-region points (fluid, list rebuilds) are the slow ones
+    cooling: 7.3e+5         # short runs: start-up and sampling weigh more
+    conduction: 1.57e+6
+    leidenfrost: 1.21e+6
+    helfand: 1.75e+6
+    leidenfrost_sweep: 8.2e+5   # N = 800 in a tall box: mostly gas
   # what precision costs, relative error = A (N x collisions per particle)^-alpha at each scene's
   # representative point (tables/error_vs_time.csv, columns A_collisions and alpha_collisions):
   # prices the runs measured to a target error (estimate_budget.py, the SLURM runtime requests)

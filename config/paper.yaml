@@ -19,16 +19,20 @@ results: results/paper
 
 budget:
   runtime_safety_factor: 3.0  # a cluster node may be twice as slow per core as the machine measured
-  # measured at the paper's sizes by benchmarks/engine_speed.py at commit 1ce8f8f on a quiet 2-core
-  # AMD EPYC (leidenfrost: the slower of the two cases, Fig. 7 at N = 7500; Fig. 5 at N = 10000 ran
-  # at 1.38e6; the sweeps at N = 3000 from their first, middle and last F)
+  # each kind's collisions over its runs' engine CPU time in this config's full run (fce698a, the
+  # engine of 1ce8f8f; 2-core AMD EPYC), times the engine's speed-up over 1ce8f8f measured side by
+  # side at the default size (benchmarks/engine_speed.py --baseline at a283696: eos 1.31, cooling
+  # 1.57, conduction 1.44, leidenfrost 1.18 (Fig. 7, the slower case), helfand 1.38, the sweep 1.12
+  # (its slowest F)); benchmarks/engine_speed.py at the paper's sizes (a283696) gives within 5 % the
+  # same for conduction, leidenfrost and helfand, and 1.4-1.6x more for eos and cooling, whose
+  # short runs spend more outside the event loop than its timed chunks do
   scene_collisions_per_cpu_second:
-    eos: 1.23e+6
-    cooling: 1.29e+6
-    conduction: 1.07e+6
-    leidenfrost: 8.9e+5
-    helfand: 1.48e+6
-    leidenfrost_sweep: 1.0e+6
+    eos: 1.34e+6
+    cooling: 1.57e+6
+    conduction: 1.36e+6
+    leidenfrost: 1.22e+6
+    helfand: 1.99e+6
+    leidenfrost_sweep: 1.22e+6
   # kappa's law at N = 40000 (nu = 0.870, one run measured to 2%: rel. error 1.7% after 11190
   # collisions per particle): the walls' fluxes are noisier relative to the flux in a taller box, so
   # the default box's law would price these runs 5x too cheap
