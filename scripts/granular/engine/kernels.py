@@ -427,11 +427,13 @@ def cell_around(c, o, ncx, ncy, perx, pery):
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def prefetch_neighbours(i, st):
-    """Start loading the rows that predicting i will read: each neighbour's kinematics and tree leaf."""
+    """Start loading the rows that predicting i will read: each neighbour's kinematics and tree leaf,
+    and its event record, which an offer writes and the chosen partner's counter is read from."""
     for q in range(st.evr[i, R_NL_N]):
         j = st.nl[i, q]
         prefetch(st.kin, j)
         prefetch(st.tree_t, st.P + j)
+        prefetch(st.evr, j)
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
