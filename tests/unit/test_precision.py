@@ -63,6 +63,10 @@ def test_cost_for_inverts_the_law_and_refuses_a_flat_one():
         precision.cost_for(1e-3, dict(law, alpha=0.0))
     with pytest.raises(precision.PrecisionError, match="positive"):
         precision.cost_for(0.0, law)
+    # a law fitted to a short run's noise can fall almost not at all: its time overflows any float,
+    # which is a refusal, not a crash (seen once in the SLURM test's tiny runs)
+    with pytest.raises(precision.PrecisionError, match="too slowly"):
+        precision.cost_for(1e-3, dict(law, alpha=1e-4))
 
 
 def test_drift_test_rejects_a_drift_and_accepts_a_stationary_series():

@@ -110,7 +110,9 @@ def cost_for(target, law):
     """CPU seconds at which the cost law ``law`` (``cost_law``) reaches error ``target``, and the
     standard error of that time from the law's covariance (delta method on ln t = (ln A - ln target) / alpha).
 
-    Raises PrecisionError for a non-positive target or a law that does not fall (alpha <= 0).
+    Raises PrecisionError for a non-positive target, a law that does not fall (alpha <= 0), or one
+    that falls so slowly that the time is beyond any float (a short run's law fitted to noise can
+    give alpha near 0).
     """
     if not (math.isfinite(target) and target > 0):
         raise PrecisionError(f"target error {target}: must be a positive number")
@@ -118,6 +120,9 @@ def cost_for(target, law):
     if not alpha > 0:
         raise PrecisionError(f"the error does not fall with run time (alpha = {alpha:.3g}): no run length reaches a target")
     ln_t = (math.log(A) - math.log(target)) / alpha
+    if ln_t > math.log(np.finfo(float).max):
+        raise PrecisionError(f"the error falls too slowly (alpha = {alpha:.3g}): the target {target:g} lies beyond "
+                             "any run length")
     d_lnA, d_alpha = 1.0 / alpha, -ln_t / alpha
     var = (d_lnA ** 2 * law["lnA_err"] ** 2 + d_alpha ** 2 * law["alpha_err"] ** 2
            + 2 * d_lnA * d_alpha * law["cov_lnA_alpha"])
