@@ -304,6 +304,8 @@ class HardDiskSystem:
         self._init_events, self._run, self._repredict = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
         self.tree_off, self._tree_size = K.tree_layout(self.N)
         self.P = int(self.tree_off[0])
+        # a prediction's pair times and tests, kept until its own event is known (kernels.predict)
+        self.pair_scratch = np.zeros((2, K.LIST_CAPACITY))
         self._set_parameters(grid_y0)
         self._frame_collisions = 0  # pair collisions at the last setting of the frame velocity
         restored, self._restored = self._restored, None
@@ -397,8 +399,6 @@ class HardDiskSystem:
         self.ev_p = -1
         self.rng[:] = seed_state(self.seed)
         self.tree_t = aligned_full(self._tree_size, np.inf)
-        # a prediction's pair times and tests, kept until its own event is known (kernels.predict)
-        self.pair_scratch = np.zeros((2, K.LIST_CAPACITY))
         self.time_offset = 0.0
         dmin = min_pair_distance(self)
         if dmin < 1.0 - 1e-9:
@@ -424,7 +424,6 @@ class HardDiskSystem:
         self.tree_t = aligned_full(self._tree_size, np.inf)
         self.tree_t[self.P:self.P + self.N] = leaves
         K.tree_fill(self.tree_t, self.tree_off, self.N)
-        self.pair_scratch = np.zeros((2, K.LIST_CAPACITY))
         self.time_offset = float(d["time_offset"])
         self.prm[K.P_FRAME_D] = float(d["frame_d"])
         self.prm[K.P_FRAME_W] = float(d["frame_w"])
