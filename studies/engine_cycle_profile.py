@@ -8,7 +8,8 @@ SCRIPTS is a checkout's ``scripts`` folder. Its ``granular`` package is copied t
 folder and the copy's event loop is patched to read the processor's cycle counter (LLVM's
 ``llvm.readcyclecounter``, the time-stamp counter on x86) around the pop of the next event
 (``tree_first``), the collision (``pair_event``), the list rebuild (``rebuild``), each prediction
-(``predict``) and, inside the predictions, every update of the event tree (``tree_set``). The counts are accumulated in spare
+(``predict``) and, inside the predictions, every update of the event tree (``tree_set``), and the
+look-ahead's tree work where it is on (large systems). The counts are accumulated in spare
 slots of the accumulator array. Periodic elastic disks from a triangular lattice, ``--equilibrate``
 collisions per particle, then ``--collisions`` collisions are profiled; prints the cycles per
 collision of each part, the tree updates per collision and the event profile.
@@ -45,9 +46,13 @@ PARTS = (
     (32, "rebuild", "err = rebuild(i, st, perx, pery, grav)"),
     (32, "rebuild", "err = rebuild(i, st, perx, pery)"),
     (33, "predictions", "predict(k, t, st, perx, pery, grav)"),
+    (33, "predictions", "predict(k, t, st, perx, pery, grav, j if (q == 0 and look) else -1, t)"),
     (34, "  of which tree updates", "tree_set(st, j, tc)"),
     (34, "  of which tree updates", "tree_set(st, j, st.pair_scratch[0, q])"),
     (34, "  of which tree updates", "tree_set(st, i, tnow + best)"),
+    # the look-ahead (kernels.P_LOOKAHEAD): the popped pair out of the tree, the next event found
+    (36, "look-ahead", "tree_remove_pair(st, i, j)"),
+    (36, "look-ahead", "nx = tree_first(st, st.tree_t[0])"),
 )
 N_TREE_SETS = 35
 N_ACC_PATCHED = 40

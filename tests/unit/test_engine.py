@@ -193,6 +193,62 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
     assert packed.time == loose.time and np.array_equal(packed.acc, loose.acc)
 
 
+def test_look_ahead_changes_no_bit(monkeypatch):
+    # the event loop's look-ahead (taking the popped pair out of the tree, finding the next event,
+    # prefetching its rows; the default only above a quarter of the last-level cache) forced on and
+    # off at a small size: periodic disks, and walls with gravity, the TC model and a resume
+    from granular.engine import system as S
+
+    monkeypatch.setattr(S, "REORDER_EVERY", 20)
+
+    def run(min_bytes):
+        monkeypatch.setattr(S, "LOOKAHEAD_MIN_BYTES", min_bytes)
+        p = periodic_system(0.75, 600, r=1.0, seed=5)
+        p.advance_collisions(40 * p.N)
+        lat = triangular(400, 0.5, walls_along="y")
+        v = thermal_velocities(lat.N, 1.0, np.random.default_rng(6))
+        b = Boundaries(y_low="thermal", y_high="elastic", T_y_low=1.0)
+        w = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, b, g=0.05, r=0.9, tc=1e-3, seed=6)
+        w.advance_collisions(20 * w.N)
+        w = HardDiskSystem.from_state_dict(w.state_dict(), w.Lx, w.Ly, w.boundaries, w.g, w.r, w.tc, w.seed)
+        w.advance_collisions(20 * w.N)
+        return p, w
+
+    on, off = run(0), run(np.inf)
+    for a, b in zip(on, off):
+        assert a.prm[K.P_LOOKAHEAD] == 1.0 and b.prm[K.P_LOOKAHEAD] == 0.0
+        assert a.ctr[K.C_PAIR] == b.ctr[K.C_PAIR] and a.ctr[K.C_EVENTS] == b.ctr[K.C_EVENTS]
+        assert np.array_equal(a.kin, b.kin) and np.array_equal(a.acc, b.acc) and a.time == b.time
+        assert np.array_equal(a.ev_t, b.ev_t)
+
+
+def test_look_ahead_is_on_only_above_a_quarter_of_the_cache(monkeypatch):
+    from granular.engine import system as S
+
+    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: 4 * 600 * 1000)
+    small, large = periodic_system(0.7, 1000), periodic_system(0.7, 4000)
+    state_bytes = sum(getattr(large, f).nbytes for f in K.State._fields if isinstance(getattr(large, f), np.ndarray))
+    assert state_bytes > 600 * 1000 > sum(getattr(small, f).nbytes for f in K.State._fields
+                                          if isinstance(getattr(small, f), np.ndarray))
+    assert small.prm[K.P_LOOKAHEAD] == 0.0 and large.prm[K.P_LOOKAHEAD] == 1.0
+
+
+def test_last_level_cache_is_read_from_the_system_description(tmp_path):
+    from granular.engine import cache
+
+    for name, kind, level, size in (("index0", "Data", 1, "32K"), ("index1", "Instruction", 1, "32K"),
+                                    ("index2", "Unified", 2, "512K"), ("index3", "Unified", 3, "16384K"),
+                                    ("index4", "Instruction", 4, "64M")):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "type").write_text(kind + "\n")
+        (d / "level").write_text(f"{level}\n")
+        (d / "size").write_text(size + "\n")
+    assert cache.last_level_cache_bytes(str(tmp_path)) == 16 << 20  # an instruction cache does not count
+    assert cache.last_level_cache_bytes(str(tmp_path / "missing")) == cache.FALLBACK_BYTES
+    assert cache._size_bytes("1M") == 1 << 20 and cache._size_bytes("4096") == 4096
+
+
 def _mapping_fields(address):
     """The /proc/self/smaps fields of the mapping holding ``address`` (Linux only)."""
     fields, inside = {}, False

@@ -109,7 +109,8 @@ P_SHELL_INUSE = 17  # an upper bound of every shell in use (it sets how far a li
 P_SHELL_K = 18
 P_FRAME_D, P_FRAME_W = 19, 20  # shell frame: vertical offset D at local time 0 and velocity W (D(t) = D + W t)
 P_GRID_Y0 = 21  # y of the cell grid's lower edge (below 0 when the grid has rows beyond the box for a moving frame)
-N_PRM = 22
+P_LOOKAHEAD = 22  # > 0: while a collision is computed, find the next event and prefetch its rows (``run``)
+N_PRM = 23
 
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
 WALL_MARGIN = 1e-6
@@ -344,6 +345,35 @@ def tree_set(st, p, t):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
+def tree_remove_pair(st, i, j):
+    """Take particles i and j out of the tree (their leaves become inf) and restore the minima above.
+
+    The two climbs run side by side, each node's 8 children rescanned, until a level where neither
+    node changes; where the two paths have met both compute the same node, so the climbs need no
+    branch on where they meet (i and j are neighbours, and in spatial order their paths soon meet).
+    """
+    st.tree_t[st.P + i] = INF
+    st.tree_t[st.P + j] = INF
+    ki = i
+    kj = j
+    for lev in range(1, st.tree_off.shape[0]):
+        fi = st.tree_off[lev - 1] + ((ki >> 3) << 3)
+        fj = st.tree_off[lev - 1] + ((kj >> 3) << 3)
+        ki >>= 3
+        kj >>= 3
+        ni = st.tree_off[lev] + ki
+        nj = st.tree_off[lev] + kj
+        wi = st.tree_t[ni]
+        wj = st.tree_t[nj]
+        mi = _min8(st, fi)
+        mj = _min8(st, fj)
+        st.tree_t[ni] = mi
+        st.tree_t[nj] = mj
+        if mi == wi and mj == wj:
+            return
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def tree_first(st, t):
     """The particle whose event time is the root's t: the lowest index among equal times."""
     k = 0
@@ -437,8 +467,24 @@ def prefetch_neighbours(i, st):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def predict(i, tnow, st, perx, pery, grav):
-    """Predict particle i's next event (i is at time tnow) and offer pair events to its neighbours."""
+def prefetch_event_rows(k, st):
+    """Start loading what processing k's event will read beyond k's own rows: its neighbours' rows
+    and, for a pair event, the partner's rows and list."""
+    if st.evr[k, R_KIND] == EV_PAIR:
+        p = st.evr[k, R_P]
+        prefetch(st.nl, p)
+        prefetch(st.kin, p)
+        prefetch(st.evr, p)
+    prefetch_neighbours(k, st)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def predict(i, tnow, st, perx, pery, grav, hidden, t_hidden):
+    """Predict particle i's next event (i is at time tnow) and offer pair events to its neighbours.
+
+    ``hidden`` (or -1): a neighbour whose leaf was taken out of the tree (set to inf) before its own
+    prediction; the rules read its event time as ``t_hidden``, the time it had, so the predictions
+    are those of a tree that still held it."""
     Lx = st.prm[P_LX]
     Ly = st.prm[P_LY]
     g = st.prm[P_G]
@@ -526,7 +572,9 @@ def predict(i, tnow, st, perx, pery, grav):
         tc = tnow + dt
         # a pair later than j's own next event is not i's to keep: j pops first and, whatever
         # it does, predicts again and offers the pair anew (the event would only go stale)
-        offer = min(meet, st.tree_t[P + j] - tc)  # > 0: they meet, before j's own next event
+        tj = st.tree_t[P + j]
+        tj = t_hidden if j == hidden else tj
+        offer = min(meet, tj - tc)  # > 0: they meet, before j's own next event
         take = min(offer, best - dt) > 0.0
         best = dt if take else best
         bkind = EV_PAIR if take else bkind
@@ -968,7 +1016,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         """Every particle's event afresh, all at local time 0, lists kept (after a new frame velocity)."""
         st.tree_t[:] = INF
         for i in range(st.kin.shape[0]):
-            predict(i, 0.0, st, perx, pery, grav)
+            predict(i, 0.0, st, perx, pery, grav, -1, INF)
 
     @nb.njit(cache=True, error_model="numpy")
     def init_events(tnow, st):
@@ -994,7 +1042,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                 return ERR_LIST_FULL
         st.tree_t[:] = INF
         for i in range(n):
-            predict(i, tnow, st, perx, pery, grav)
+            predict(i, tnow, st, perx, pery, grav, -1, INF)
         return 0
 
     @nb.njit(cache=True, error_model="numpy")
@@ -1004,6 +1052,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         Particles are left at their own clocks. Returns a status code.
         """
         tprev = -INF
+        look = st.prm[P_LOOKAHEAD] > 0.0
         while True:
             t = st.tree_t[0]
             if t > t_stop or t == INF:
@@ -1025,6 +1074,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
             # every event ends with new predictions for i and, after a real collision, its partner j;
             # one call site keeps the inlined predict (and the compile time) single
             j = -1
+            nx = -1
             if kind == EV_PAIR:
                 j = st.evr[i, R_P]
                 if st.evr[j, R_CNT] != st.evr[i, R_PC]:
@@ -1036,6 +1086,17 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                     prefetch(st.nl, j)
                     prefetch_neighbours(i, st)
                     prefetch_neighbours(j, st)
+                    if look:
+                        # ... and, in a system larger than the cache, so do the next event's: the pair
+                        # leaves the tree (their predictions put them back; i's reads j's old time t,
+                        # ``predict``'s hidden) and the root holds the event that follows, unless the
+                        # predictions bring one earlier (rare in a large system: this is a guess)
+                        tree_remove_pair(st, i, j)
+                        if st.tree_t[0] < INF:
+                            nx = tree_first(st, st.tree_t[0])
+                            prefetch(st.kin, nx)
+                            prefetch(st.evr, nx)
+                            prefetch(st.nl, nx)
                     pair_event(i, j, t, st, perx, pery, grav, tcon, mom)
             elif kind == EV_SHELL:
                 st.ctr[C_REBUILD] += 1
@@ -1050,7 +1111,10 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                 k = i if q == 0 else j
                 if k < 0:
                     break
-                predict(k, t, st, perx, pery, grav)
+                predict(k, t, st, perx, pery, grav, j if (q == 0 and look) else -1, t)
+                if q == 0 and nx >= 0:
+                    # the next event's rows have arrived by now: load what its predictions read
+                    prefetch_event_rows(nx, st)
 
     return init_events, run, repredict
 

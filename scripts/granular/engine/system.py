@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import kernels as K
+from .cache import last_level_cache_bytes
 from .rng import seed_state
 
 BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
@@ -38,6 +39,12 @@ REORDER_EVERY = 200
 #: the kernels' arrays share one memory block backed by 2 MB pages when they need at least this many
 #: bytes together (``pack_state_arrays``); 0 turns it off
 ARENA_MIN_BYTES = 4 << 20
+#: the event loop looks one event ahead (kernels.P_LOOKAHEAD: it finds the next event while a collision
+#: is computed and prefetches its rows) when the kernels' arrays need more than this many bytes; None:
+#: a quarter of the processor's last-level cache (``cache.last_level_cache_bytes``). Below it most rows
+#: are in cache already and the extra descent of the tree costs more than it saves: on a 32 MB cache it
+#: lost at 2.4 MB of arrays (N = 1e4) and gained at 9.6 MB (N = 4e4; docs/engine.md, Memory)
+LOOKAHEAD_MIN_BYTES = None
 #: comoving shells (``HardDiskSystem.comoving_shells``): collisions per particle between two settings
 #: of the shell frame's velocity, and the rows of cells the grid has beyond each wall in y, so that
 #: list centres kept in a frame that has moved by up to FRAME_ROWS / 2 rows stay on the grid (the
@@ -443,7 +450,10 @@ class HardDiskSystem:
     def _pack(self):
         """The kernels' arrays into one huge-page block (``pack_state_arrays``); the old block is freed
         once no array refers to it."""
-        self._arena = pack_state_arrays(self, [f for f in K.State._fields if isinstance(getattr(self, f), np.ndarray)])
+        names = [f for f in K.State._fields if isinstance(getattr(self, f), np.ndarray)]
+        self._arena = pack_state_arrays(self, names)
+        limit = last_level_cache_bytes() / 4 if LOOKAHEAD_MIN_BYTES is None else LOOKAHEAD_MIN_BYTES
+        self.prm[K.P_LOOKAHEAD] = 1.0 if sum(getattr(self, f).nbytes for f in names) > limit else 0.0
 
     def set_restitution(self, r):
         """Change the restitution coefficient (e.g. elastic equilibration, then the run's r)."""
