@@ -47,7 +47,11 @@ invalidation by trajectory counters):
 * when an event pops, the loop prefetches (``prefetch``) the rows its predictions will read:
   the disk's list and, for a collision, its partner's list and both disks' neighbours' rows
   and tree leaves. In a system larger than the cache these reads miss; issued together at the
-  start they overlap with one another and with the collision's arithmetic.
+  start they overlap with one another and with the collision's arithmetic. In a system larger than
+  the cache (``P_LOOKAHEAD``) a colliding pair leaves the tree when it pops (``tree_remove_pair``), so
+  the root holds the next event, whose rows load during this one (its disk's while the collision is
+  computed, its neighbours' and partner's between the two predictions); the predictions read the
+  partner's old time (``predict``'s ``hidden``), so the trajectories do not change.
 
 Stability follows Bannerman, Strobl, Formella and Poeschel (2014): a pair that
 overlaps by round-off and approaches collides now, a pair that overlaps and
