@@ -5,6 +5,7 @@ Read from Linux's description of the first processor's caches (``/sys/devices/sy
 the largest level that holds data); where that is missing (another system, a restricted container)
 ``FALLBACK_BYTES``. The value only moves a speed threshold: trajectories do not depend on it.
 """
+import functools
 import os
 
 CACHE_DIR = "/sys/devices/system/cpu/cpu0/cache"
@@ -19,8 +20,10 @@ def _size_bytes(text):
     return int(text.rstrip("KMG")) * scale
 
 
+@functools.lru_cache(maxsize=None)
 def last_level_cache_bytes(cache_dir=CACHE_DIR):
-    """Bytes of the highest cache level that holds data (shared or not), or ``FALLBACK_BYTES``."""
+    """Bytes of the highest cache level that holds data (shared or not), or ``FALLBACK_BYTES``
+    (read once per folder: every renumbering of a system asks again)."""
     best_level, best_size = -1, None
     try:
         entries = sorted(os.listdir(cache_dir))
