@@ -227,9 +227,7 @@ def test_look_ahead_is_on_only_above_a_quarter_of_the_cache(monkeypatch):
 
     monkeypatch.setattr(S, "last_level_cache_bytes", lambda: 4 * 600 * 1000)
     small, large = periodic_system(0.7, 1000), periodic_system(0.7, 4000)
-    state_bytes = sum(getattr(large, f).nbytes for f in K.State._fields if isinstance(getattr(large, f), np.ndarray))
-    assert state_bytes > 600 * 1000 > sum(getattr(small, f).nbytes for f in K.State._fields
-                                          if isinstance(getattr(small, f), np.ndarray))
+    assert large.nbytes() > 600 * 1000 > small.nbytes()
     assert small.prm[K.P_LOOKAHEAD] == 0.0 and large.prm[K.P_LOOKAHEAD] == 1.0
 
 

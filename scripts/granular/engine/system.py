@@ -450,10 +450,13 @@ class HardDiskSystem:
     def _pack(self):
         """The kernels' arrays into one huge-page block (``pack_state_arrays``); the old block is freed
         once no array refers to it."""
-        names = [f for f in K.State._fields if isinstance(getattr(self, f), np.ndarray)]
-        self._arena = pack_state_arrays(self, names)
+        self._arena = pack_state_arrays(self, self._kernel_arrays())
         limit = last_level_cache_bytes() / 4 if LOOKAHEAD_MIN_BYTES is None else LOOKAHEAD_MIN_BYTES
-        self.prm[K.P_LOOKAHEAD] = 1.0 if sum(getattr(self, f).nbytes for f in names) > limit else 0.0
+        self.prm[K.P_LOOKAHEAD] = 1.0 if self.nbytes() > limit else 0.0
+
+    def _kernel_arrays(self):
+        """Names of the arrays the kernels read (the ``State`` fields that are arrays)."""
+        return [f for f in K.State._fields if isinstance(getattr(self, f), np.ndarray)]
 
     def set_restitution(self, r):
         """Change the restitution coefficient (e.g. elastic equilibration, then the run's r)."""
@@ -715,8 +718,9 @@ class HardDiskSystem:
                     tc_elastic_collisions=int(c[K.C_TC_ELASTIC]))
 
     def nbytes(self):
-        arrays = [getattr(self, k) for k in K.State._fields if isinstance(getattr(self, k), np.ndarray)]
-        return sum(a.nbytes for a in arrays)
+        """Bytes of the arrays the kernels read (the working set the look-ahead's threshold,
+        ``LOOKAHEAD_MIN_BYTES``, is measured against)."""
+        return sum(getattr(self, f).nbytes for f in self._kernel_arrays())
 
     # -- checkpoints -----------------------------------------------------------
     def state_dict(self):
