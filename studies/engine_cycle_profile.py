@@ -47,12 +47,14 @@ PARTS = (
     (32, "rebuild", "err = rebuild(i, st, perx, pery)"),
     (33, "predictions", "predict(k, t, st, perx, pery, grav)"),
     (33, "predictions", "predict(k, t, st, perx, pery, grav, j if (q == 0 and look) else -1, t)"),
+    (33, "predictions", "written = predict(k, t, st, perx, pery, grav, j if (q == 0 and look) else -1, t)"),
     (34, "  of which tree updates", "tree_set(st, j, tc)"),
     (34, "  of which tree updates", "tree_set(st, j, st.pair_scratch[0, q])"),
     (34, "  of which tree updates", "tree_set(st, i, tnow + best)"),
     # the look-ahead (kernels.P_LOOKAHEAD): the popped pair out of the tree, the next event found
     (36, "look-ahead", "tree_remove_pair(st, i, j)"),
     (36, "look-ahead", "nx = tree_first(st, st.tree_t[0])"),
+    (36, "look-ahead", "nx = tree_first(st, t_nx)"),
 )
 N_TREE_SETS = 35
 N_ACC_PATCHED = 40

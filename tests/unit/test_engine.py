@@ -196,7 +196,8 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
 def test_look_ahead_changes_no_bit(monkeypatch):
     # the event loop's look-ahead (taking the popped pair out of the tree, finding the next event,
     # prefetching its rows; the default only above a quarter of the last-level cache) forced on and
-    # off at a small size: periodic disks, and walls with gravity, the TC model and a resume
+    # off at a small size: periodic disks, walls with gravity, the TC model and a resume, and a
+    # start full of exactly simultaneous events
     from granular.engine import system as S
 
     monkeypatch.setattr(S, "REORDER_EVERY", 20)
@@ -212,7 +213,13 @@ def test_look_ahead_changes_no_bit(monkeypatch):
         w.advance_collisions(20 * w.N)
         w = HardDiskSystem.from_state_dict(w.state_dict(), w.Lx, w.Ly, w.boundaries, w.g, w.r, w.tc, w.seed)
         w.advance_collisions(20 * w.N)
-        return p, w
+        # exactly simultaneous events: positions and velocities are binary fractions on a square
+        # grid, so many event times are equal and the lowest-index order decides every pop
+        xs, ys = np.meshgrid(np.arange(12) * 2.0 + 0.5, np.arange(12) * 2.0 + 0.5)
+        v = np.random.default_rng(7).choice([-1.0, -0.5, 0.0, 0.5, 1.0], size=(144, 2))
+        tie = HardDiskSystem(np.column_stack([xs.ravel(), ys.ravel()]), v, 24.0, 24.0, seed=7)
+        tie.advance_collisions(200 * tie.N)
+        return p, w, tie
 
     on, off = run(0), run(np.inf)
     for a, b in zip(on, off):

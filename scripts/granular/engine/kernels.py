@@ -51,7 +51,10 @@ invalidation by trajectory counters):
   the cache (``P_LOOKAHEAD``) a colliding pair leaves the tree when it pops (``tree_remove_pair``), so
   the root holds the next event, whose rows load during this one (its disk's while the collision is
   computed, its neighbours' and partner's between the two predictions); the predictions read the
-  partner's old time (``predict``'s ``hidden``), so the trajectories do not change.
+  partner's old time (``predict``'s ``hidden``), so the trajectories do not change. When the
+  guess stands the next pop skips the descent: the predictions only lower leaves, so if every time
+  they wrote is later than the guessed one, the guessed disk is still the lowest index holding the
+  root's time.
 
 Stability follows Bannerman, Strobl, Formella and Poeschel (2014): a pair that
 overlaps by round-off and approaches collides now, a pair that overlaps and
@@ -488,7 +491,9 @@ def predict(i, tnow, st, perx, pery, grav, hidden, t_hidden):
 
     ``hidden`` (or -1): a neighbour whose leaf was taken out of the tree (set to inf) before its own
     prediction; the rules read its event time as ``t_hidden``, the time it had, so the predictions
-    are those of a tree that still held it."""
+    are those of a tree that still held it.
+
+    Returns the earliest event time written to any leaf (i's own and the offers to neighbours)."""
     Lx = st.prm[P_LX]
     Ly = st.prm[P_LY]
     g = st.prm[P_G]
@@ -590,9 +595,11 @@ def predict(i, tnow, st, perx, pery, grav, hidden, t_hidden):
     # anew if it still stands (an offer made now would go stale whenever i's trajectory changes)
     # (tc <= tnow + best exactly when tc < the next float above it: one test, one branch)
     tb_up = np.nextafter(tnow + best, INF)
+    written = tnow + best
     for q in range(st.evr[i, R_NL_N]):
         tc = st.pair_scratch[0, q]
         if min(st.pair_scratch[1, q], tb_up - tc) > 0.0:
+            written = min(written, tc)
             j = st.nl[i, q]
             st.evr[j, R_KIND] = EV_PAIR
             st.evr[j, R_P] = i
@@ -607,6 +614,7 @@ def predict(i, tnow, st, perx, pery, grav, hidden, t_hidden):
     st.evr[i, R_KIND] = bkind
     st.evr[i, R_DIR] = bdir
     tree_set(st, i, tnow + best)
+    return written
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -1057,6 +1065,9 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
         """
         tprev = -INF
         look = st.prm[P_LOOKAHEAD] > 0.0
+        nx = -1
+        t_nx = INF
+        t_written = -INF
         while True:
             t = st.tree_t[0]
             if t > t_stop or t == INF:
@@ -1069,7 +1080,13 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
             if t < tprev:
                 st.ctr[C_ERROR] = ERR_BACKWARDS
                 return ERR_BACKWARDS
-            i = tree_first(st, t)
+            # the look-ahead's guess stands, with no descent, when the root still holds its time
+            # and every leaf the predictions wrote is later (they only lower leaves: an offer at
+            # exactly t_nx could be a lower index of equal time, so then the descent decides)
+            if nx >= 0 and t == t_nx and t_written > t:
+                i = nx
+            else:
+                i = tree_first(st, t)
             prefetch(st.nl, i)
             tprev = t
             st.ctr[C_EVENTS] += 1
@@ -1079,6 +1096,7 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
             # one call site keeps the inlined predict (and the compile time) single
             j = -1
             nx = -1
+            t_written = INF
             if kind == EV_PAIR:
                 j = st.evr[i, R_P]
                 if st.evr[j, R_CNT] != st.evr[i, R_PC]:
@@ -1096,8 +1114,9 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                         # ``predict``'s hidden) and the root holds the event that follows, unless the
                         # predictions bring one earlier (rare in a large system: this is a guess)
                         tree_remove_pair(st, i, j)
-                        if st.tree_t[0] < INF:
-                            nx = tree_first(st, st.tree_t[0])
+                        t_nx = st.tree_t[0]
+                        if t_nx < INF:
+                            nx = tree_first(st, t_nx)
                             prefetch(st.kin, nx)
                             prefetch(st.evr, nx)
                             prefetch(st.nl, nx)
@@ -1115,7 +1134,8 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                 k = i if q == 0 else j
                 if k < 0:
                     break
-                predict(k, t, st, perx, pery, grav, j if (q == 0 and look) else -1, t)
+                written = predict(k, t, st, perx, pery, grav, j if (q == 0 and look) else -1, t)
+                t_written = min(t_written, written)
                 if q == 0 and nx >= 0:
                     # the next event's rows have arrived by now: load what its predictions read
                     prefetch_event_rows(nx, st)
