@@ -26,7 +26,11 @@
 
 Every rate is CPU time (process_time) of the event loop, the median of ``--repeats``
 timed chunks; the machine may be shared, so compare the ratios, which are measured side
-by side, and read the load (``uptime``) printed with them. Writes a markdown table and a
+by side, and read the load (``uptime``) printed with them. With ``--baseline`` the periodic
+table also gives the ratio of the two checkouts' fastest processes: a load that shares the
+core slows a process and never speeds it up, and it slows a faster loop more, so on a shared
+machine the median ratio falls with the load while the fastest processes estimate each
+checkout alone (an extreme of --repeats processes: read it beside the median, not instead). Writes a markdown table and a
 JSON file of rates per run kind, the slowest point of each (``scripts/estimate_budget.py
 --from-benchmark`` reads it).
 """
@@ -276,6 +280,7 @@ def main():
                     # each process against the baseline process run next to it: the spread of the ratio
                     pair_ratios = [a["median"] / b["median"] for a, b in zip(now, base)]
                     r["pair_ratio_range"] = [float(min(pair_ratios)), float(max(pair_ratios))]
+                    r["fastest_ratio"] = float(max(q["median"] for q in now) / max(q["median"] for q in base))
                 per.append(r)
                 extra = (f"  baseline {r['baseline_median'] / 1e6:.3f} M/s, ratio {r['median'] / r['baseline_median']:.2f}"
                          if base else "")
@@ -287,8 +292,8 @@ def main():
         rule = "|---|---|---|---|---|---|---|---|"
         if args.baseline:
             head += (" baseline M coll/CPU-s | baseline vs N=1e3 | baseline vs nu=0.80 | ratio to baseline | "
-                     "ratio, range over process pairs |")
-            rule += "---|---|---|---|---|"
+                     "ratio, range over process pairs | ratio of the fastest processes |")
+            rule += "---|---|---|---|---|---|"
         lines += [head, rule]
         for r in per:
             first = next(q for q in per if q["nu"] == r["nu"])
@@ -301,7 +306,8 @@ def main():
                 b = r["baseline_median"]
                 row += (f" {b / 1e6:.3f} | {first['baseline_median'] / b:.2f}x slower | "
                         + (f"{b / same_n['baseline_median']:.2f}" if same_n else "-")
-                        + f" | {r['median'] / b:.2f} | {r['pair_ratio_range'][0]:.2f}-{r['pair_ratio_range'][1]:.2f} |")
+                        + f" | {r['median'] / b:.2f} | {r['pair_ratio_range'][0]:.2f}-{r['pair_ratio_range'][1]:.2f} | "
+                        f"{r['fastest_ratio']:.2f} |")
             lines.append(row)
         lines.append("")
 
