@@ -27,10 +27,11 @@
 Every rate is CPU time (process_time) of the event loop, the median of ``--repeats``
 timed chunks; the machine may be shared, so compare the ratios, which are measured side
 by side, and read the load (``uptime``) printed with them. With ``--baseline`` the periodic
-table also gives the ratio of the two checkouts' fastest processes: a load that shares the
-core slows a process and never speeds it up, and it slows a faster loop more, so on a shared
-machine the median ratio falls with the load while the fastest processes estimate each
-checkout alone (an extreme of --repeats processes: read it beside the median, not instead). Writes a markdown table and a
+table also gives the ratio of the two checkouts' fastest processes: another load slows a
+process and never speeds it up, and on the 2-core machine this was written on it slowed the
+faster engine more (``studies/engine_look_ahead.md``), so there the median ratio fell with the
+load while the fastest processes estimate each checkout alone. It is an extreme of --repeats
+processes: read it beside the median, not instead. Writes a markdown table and a
 JSON file of rates per run kind, the slowest point of each (``scripts/estimate_budget.py
 --from-benchmark`` reads it).
 """
