@@ -617,6 +617,28 @@ def test_moments_do_not_change_the_trajectory():
     assert a.time == b.time
 
 
+def test_walls_and_moments_are_switches_of_one_compiled_loop():
+    """Systems that differ only in the walls' kinds, the tangential resampling or the moments share
+    one compiled event loop (one compilation each for the scenes, docs/engine.md); gravity and the TC
+    model each have copies of their own. Building a system compiles no event loop."""
+    lat = triangular(100, 0.5)
+    v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
+    plain = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly)
+    with_moments = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, moments=True)
+    with_tc = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly, r=0.9, tc=1e-3)
+    assert plain._run is with_moments._run and plain._run is not with_tc._run
+    col = triangular(100, 0.3, 1.0, walls_along="y")
+    vc = thermal_velocities(col.N, 1.0, np.random.default_rng(1))
+    walls = [HardDiskSystem(col.positions, vc, col.Lx, col.Ly, Boundaries(**b), g=0.05)
+             for b in (dict(y_low="thermal", y_high="thermal"), dict(y_low="thermal", y_high="elastic"),
+                       dict(y_low="elastic", y_high="elastic"),
+                       dict(y_low="thermal", y_high="thermal", resample_tangential=True))]
+    assert all(w._run is walls[0]._run for w in walls) and walls[0]._run is not plain._run
+    assert [w.prm[K.P_WALL_KIND + 2] for w in walls] == [K.WALL_THERMAL, K.WALL_THERMAL, K.WALL_ELASTIC,
+                                                          K.WALL_THERMAL]
+    assert [w.prm[K.P_RESAMPLE] for w in walls] == [0.0, 0.0, 0.0, 1.0]
+
+
 def _list_errors(s):
     """Pairs the lists must hold but miss, pairs they hold but need not, asymmetric entries, and the
     largest excursion of a particle beyond its shell (the disk of radius s_i or the square of

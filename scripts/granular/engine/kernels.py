@@ -61,18 +61,21 @@ overlaps by round-off and approaches collides now, a pair that overlaps and
 recedes is left alone; the collision normal is normalised by the actual
 distance, so round-off cannot let disks pass through each other or a wall.
 
-Which boundaries, whether there is gravity, whether walls are thermal and
-whether the TC model is on are compile-time constants of ``make_kernels``: a
-scene compiles only what it uses (LLVM removes the dead branches), and the
-numba cache keeps one compiled copy per combination.
+Which directions are periodic, whether there is gravity and whether the TC model
+is on are compile-time constants of ``make_kernels`` (LLVM removes the dead
+branches), and the numba cache keeps one compiled copy per combination. Each
+wall's kind, the tangential resampling and the transport moments are switches
+in ``prm``: systems that differ only in those share one copy (read at run time
+they cost nothing measurable; the TC model's branch cost about 15 % of a periodic
+collision, ``studies/engine_compiled_variants.md``).
 
-Transport moments (``moments_on``): every pair collision adds (r_i - r_j) . dp_i
+Transport moments (``P_MOMENTS``): every pair collision adds (r_i - r_j) . dp_i
 per axis (and (x_i - x_j) dp_y,i off the diagonal) to the collisional virial, and
 (r_i - r_j) de_i to the collisional part of the energy's Einstein-Helfand moment; each
 particle k carries the time ``tv[k]`` since which its velocity is constant, so the kinetic
 parts (the integrals of v_k e_k dt, of v_x v_y dt and of (v_x^2 - v_y^2)/2 dt) are added
 flight by flight when the velocity changes. Both need only what the collision
-already computes, and no kernel without the flag pays for them.
+already computes.
 
 Walls: index 0 = x low, 1 = x high, 2 = y low, 3 = y high. A disk touches the
 wall at x = 0 when its centre is at x = 1/2. Gravity, when on, is -g along y.
@@ -117,7 +120,11 @@ P_SHELL_K = 18
 P_FRAME_D, P_FRAME_W = 19, 20  # shell frame: vertical offset D at local time 0 and velocity W (D(t) = D + W t)
 P_GRID_Y0 = 21  # y of the cell grid's lower edge (below 0 when the grid has rows beyond the box for a moving frame)
 P_LOOKAHEAD = 22  # > 0: while a collision is computed, find the next event and prefetch its rows (``run``)
-N_PRM = 23
+# switches read at run time (> 0: on), not compiled in (see the module docstring)
+P_MOMENTS = 23  # the transport moments (``pair_event``, ``wall_event``)
+P_RESAMPLE = 24  # a thermal wall redraws the tangential velocity too
+P_WALL_KIND = 25  # 25..28: each wall's kind (WALL_*: x low, x high, y low, y high)
+N_PRM = 29
 
 #: a wall is looked at only when it lies within this distance of the shell box (round-off margin)
 WALL_MARGIN = 1e-6
@@ -126,7 +133,7 @@ WALL_MARGIN = 1e-6
 A_DISSIPATED = 0  # energy lost in pair collisions
 A_IMPULSE = 1  # 1..4 momentum given to each wall (magnitude)
 A_WALL_ENERGY = 5  # 5..8 energy given to the gas by each wall
-# transport moments, accumulated only when a scene asks for them (``moments_on``):
+# transport moments, accumulated only when a scene asks for them (``P_MOMENTS``):
 A_VIRIAL_XX, A_VIRIAL_YY = 9, 10  # sum over pair collisions of (r_i - r_j)_a (dp_i)_a
 A_HELFAND_COL_X, A_HELFAND_COL_Y = 11, 12  # collisional transfer of the energy moment: (x_i - x_j) de_i
 A_HELFAND_KIN_X, A_HELFAND_KIN_Y = 13, 14  # integral of sum_k v_k e_k dt over finished flights
@@ -868,7 +875,7 @@ def tc_restitution(i, j, t, st):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
+def pair_event(i, j, t, st, perx, pery, grav, tcon):
     """Collide i (already at t) with j at time t; both trajectories count as changed.
 
     A pair overlapping by round-off and receding is left alone (no momentum exchange).
@@ -886,6 +893,8 @@ def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
     if vn < 0.0:
         rr = tc_restitution(i, j, t, st) if tcon else st.prm[P_R]
         a = 0.5 * (1.0 + rr) * vn
+        mom = st.prm[P_MOMENTS] > 0.0
+        e_i = 0.0
         if mom:
             close_flight(i, t, st)
             close_flight(j, t, st)
@@ -909,19 +918,13 @@ def pair_event(i, j, t, st, perx, pery, grav, tcon, mom):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
+def wall_event(i, t, st):
     """Particle i (at t) meets wall ev_dir[i]: mirrored (elastic) or re-emitted with a
     normal speed from the flux-weighted Maxwellian of the wall's temperature (thermal;
-    ``rtang``: the tangential velocity redrawn too). ``wk0..wk3``: the four walls' kinds."""
+    ``P_RESAMPLE``: the tangential velocity redrawn too). ``P_WALL_KIND``: the four walls' kinds."""
     w = st.evr[i, R_DIR]
-    if w == 0:
-        wk = wk0
-    elif w == 1:
-        wk = wk1
-    elif w == 2:
-        wk = wk2
-    else:
-        wk = wk3
+    wk = int(st.prm[P_WALL_KIND + w])
+    mom = st.prm[P_MOMENTS] > 0.0
     # normal points into the gas; v_n < 0 means moving into the wall
     sign = 1.0 if (w == 0 or w == 2) else -1.0
     if w < 2:
@@ -936,7 +939,7 @@ def wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom):
     if wk == WALL_THERMAL:
         tw = st.prm[P_TW + w]
         vn_new = np.sqrt(-2.0 * tw * np.log(uniform_open0(st.rng)))
-        if rtang:
+        if st.prm[P_RESAMPLE] > 0.0:
             vt = np.sqrt(tw) * normal(st.rng)
     else:
         vn_new = -vn
@@ -1005,57 +1008,50 @@ def rebase(t, st):
     _shift(st.tlast, t)
 
 
-def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, moments_on=False):
-    """Compile (or load from cache) the kernels for one boundary/gravity combination.
+@nb.njit(cache=True, error_model="numpy")
+def predict_all(tnow, st, perx, pery, grav):
+    """Every particle's event afresh at local time tnow, lists kept."""
+    st.tree_t[:] = INF
+    for i in range(st.kin.shape[0]):
+        predict(i, tnow, st, perx, pery, grav, -1, INF)
 
-    ``wall_kinds`` is a 4-tuple of WALL_* codes for x low, x high, y low, y high
-    (WALL_NONE in a periodic direction). ``moments_on``: accumulate the collisional
-    virial and the energy's Helfand moment (no gravity). Returns (init_events, run,
-    repredict), all taking the ``State``.
+
+@nb.njit(cache=True, error_model="numpy")
+def init_events(tnow, st, perx, pery, grav):
+    """List centres at the current positions, shells, all neighbour lists, all events. Returns an error code or 0."""
+    n = st.kin.shape[0]
+    for i in range(n):
+        centre_list(i, st, perx, pery)
+        st.evr[i, R_NL_N] = 0
+    if not build_cells(st):
+        return ERR_CELL_FULL
+    st.cell_smax[:] = 0.0
+    st.prm[P_SHELL_INUSE] = st.prm[P_SHELL]
+    for i in range(n):
+        c = st.cell_of[i]
+        # a shell widened by the rebuild history survives a renumbering
+        st.kin[i, K_SH] = max(choose_shell(c, st, perx, pery), min(st.kin[i, K_SH], st.prm[P_HIST_SHELL_MAX]))
+        if st.kin[i, K_SH] > st.cell_smax[c]:
+            st.cell_smax[c] = st.kin[i, K_SH]
+        if st.kin[i, K_SH] > st.prm[P_SHELL_INUSE]:
+            st.prm[P_SHELL_INUSE] = st.kin[i, K_SH]
+    for i in range(n):
+        if not link_neighbours(i, st, perx, pery, grav, True):
+            return ERR_LIST_FULL
+    predict_all(tnow, st, perx, pery, grav)
+    return 0
+
+
+def make_kernels(perx, pery, grav, tc_on):
+    """Compile (or load from cache) the kernels for one combination of periodic directions,
+    gravity and the TC model; the walls' kinds and the transport moments are switches in ``prm``
+    (``P_WALL_KIND``, ``P_RESAMPLE``, ``P_MOMENTS``). Returns (init_events, run, repredict), all
+    taking the ``State``.
     """
     perx = bool(perx)
     pery = bool(pery)
     grav = bool(grav)
-    wk0, wk1, wk2, wk3 = (int(w) for w in wall_kinds)
-    rtang = bool(resample_tangential)
     tcon = bool(tc_on)
-    mom = bool(moments_on)
-    if mom and grav:
-        raise ValueError("transport moments assume straight flights: not available with gravity")
-
-    @nb.njit(cache=True, error_model="numpy")
-    def repredict(st):
-        """Every particle's event afresh, all at local time 0, lists kept (after a new frame velocity)."""
-        st.tree_t[:] = INF
-        for i in range(st.kin.shape[0]):
-            predict(i, 0.0, st, perx, pery, grav, -1, INF)
-
-    @nb.njit(cache=True, error_model="numpy")
-    def init_events(tnow, st):
-        """List centres at the current positions, shells, all neighbour lists, all events. Returns an error code or 0."""
-        n = st.kin.shape[0]
-        for i in range(n):
-            centre_list(i, st, perx, pery)
-            st.evr[i, R_NL_N] = 0
-        if not build_cells(st):
-            return ERR_CELL_FULL
-        st.cell_smax[:] = 0.0
-        st.prm[P_SHELL_INUSE] = st.prm[P_SHELL]
-        for i in range(n):
-            c = st.cell_of[i]
-            # a shell widened by the rebuild history survives a renumbering
-            st.kin[i, K_SH] = max(choose_shell(c, st, perx, pery), min(st.kin[i, K_SH], st.prm[P_HIST_SHELL_MAX]))
-            if st.kin[i, K_SH] > st.cell_smax[c]:
-                st.cell_smax[c] = st.kin[i, K_SH]
-            if st.kin[i, K_SH] > st.prm[P_SHELL_INUSE]:
-                st.prm[P_SHELL_INUSE] = st.kin[i, K_SH]
-        for i in range(n):
-            if not link_neighbours(i, st, perx, pery, grav, True):
-                return ERR_LIST_FULL
-        st.tree_t[:] = INF
-        for i in range(n):
-            predict(i, tnow, st, perx, pery, grav, -1, INF)
-        return 0
 
     @nb.njit(cache=True, error_model="numpy")
     def run(t_stop, max_pair, st):
@@ -1120,16 +1116,18 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                             prefetch(st.kin, nx)
                             prefetch(st.evr, nx)
                             prefetch(st.nl, nx)
-                    pair_event(i, j, t, st, perx, pery, grav, tcon, mom)
+                    pair_event(i, j, t, st, perx, pery, grav, tcon)
             elif kind == EV_SHELL:
                 st.ctr[C_REBUILD] += 1
                 err = rebuild(i, st, perx, pery, grav)
                 if err != 0:
                     st.ctr[C_ERROR] = err
                     return err
-            else:
+            elif not (perx and pery):
+                # (compiled only where there are walls: in a periodic box the dead wall code, random
+                # numbers and all, changed the event loop's compiled layout and cost a few per cent)
                 st.ctr[C_WALL] += 1
-                wall_event(i, t, st, wk0, wk1, wk2, wk3, rtang, mom)
+                wall_event(i, t, st)
             for q in range(2):
                 k = i if q == 0 else j
                 if k < 0:
@@ -1140,7 +1138,10 @@ def make_kernels(perx, pery, grav, wall_kinds, resample_tangential, tc_on, momen
                     # the next event's rows have arrived by now: load what its predictions read
                     prefetch_event_rows(nx, st)
 
-    return init_events, run, repredict
+    # the start and the renumbering run once in many collisions: one compiled copy, with the
+    # geometry as arguments, serves every variant (each inlined copy of ``predict`` costs a compilation)
+    return ((lambda tnow, st: init_events(tnow, st, perx, pery, grav)), run,
+            (lambda st: predict_all(0.0, st, perx, pery, grav)))
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -191,9 +191,10 @@ class Boundaries:
 _KERNEL_CACHE = {}
 
 
-def kernels_for(boundaries, gravity_on, tc_on, moments_on=False):
-    key = (boundaries.periodic_x, boundaries.periodic_y, bool(gravity_on), boundaries.wall_codes(),
-           bool(boundaries.resample_tangential and boundaries.has_thermal), bool(tc_on), bool(moments_on))
+def kernels_for(boundaries, gravity_on, tc_on):
+    """The compiled kernels for these periodic directions, gravity and TC model (the walls' kinds
+    and the moments are switches in ``prm``: systems that differ only in those share one copy)."""
+    key = (boundaries.periodic_x, boundaries.periodic_y, bool(gravity_on), bool(tc_on))
     if key not in _KERNEL_CACHE:
         _KERNEL_CACHE[key] = K.make_kernels(*key)
     return _KERNEL_CACHE[key]
@@ -308,7 +309,7 @@ class HardDiskSystem:
         if self._restored is None:
             self._check_inside(pos)  # a restored state may sit past a periodic edge until its next rebuild
         b = self.boundaries
-        self._init_events, self._run, self._repredict = kernels_for(b, self.gravity_on, self.tc_on, self.moments)
+        self._init_events, self._run, self._repredict = kernels_for(b, self.gravity_on, self.tc_on)
         self.tree_off, self._tree_size = K.tree_layout(self.N)
         self.P = int(self.tree_off[0])
         # a prediction's pair times and tests, kept until its own event is known (kernels.predict)
@@ -376,6 +377,9 @@ class HardDiskSystem:
         self.prm[K.P_WX], self.prm[K.P_WY] = self.wx, self.wy
         self.prm[K.P_G], self.prm[K.P_R], self.prm[K.P_TC] = self.g, self.r, self.tc
         self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
+        self.prm[K.P_WALL_KIND:K.P_WALL_KIND + 4] = b.wall_codes()
+        self.prm[K.P_RESAMPLE] = float(b.resample_tangential and b.has_thermal)
+        self.prm[K.P_MOMENTS] = float(self.moments)
         self.prm[K.P_SHELL] = self.shell
         self.prm[K.P_SHELL_K] = self.shell_k
         self.prm[K.P_GRID_Y0] = grid_y0
