@@ -43,6 +43,7 @@ def rdtsc(typingctx):
 PARTS = (
     (30, "pop", "i = tree_first(st, t)"),
     (31, "collision", "pair_event(i, j, t, st, perx, pery, grav, tcon, mom)"),
+    (31, "collision", "pair_event(i, j, t, st, perx, pery, grav, tcon)"),
     (32, "rebuild", "err = rebuild(i, st, perx, pery, grav)"),
     (32, "rebuild", "err = rebuild(i, st, perx, pery)"),
     (33, "predictions", "predict(k, t, st, perx, pery, grav)"),
