@@ -1045,8 +1045,8 @@ def init_events(tnow, st, perx, pery, grav):
 def make_kernels(perx, pery, grav, tc_on):
     """Compile (or load from cache) the kernels for one combination of periodic directions,
     gravity and the TC model; the walls' kinds and the transport moments are switches in ``prm``
-    (``P_WALL_KIND``, ``P_RESAMPLE``, ``P_MOMENTS``). Returns (init_events, run, repredict), all
-    taking the ``State``.
+    (``P_WALL_KIND``, ``P_RESAMPLE``, ``P_MOMENTS``). Returns init_events(tnow, st), run(t_stop,
+    max_pair, st) and repredict(st), each taking the ``State`` st.
     """
     perx = bool(perx)
     pery = bool(pery)

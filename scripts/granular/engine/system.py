@@ -183,10 +183,6 @@ class Boundaries:
     def wall_temperatures(self):
         return (self.T_x_low, self.T_x_high, self.T_y_low, self.T_y_high)
 
-    @property
-    def has_thermal(self):
-        return K.WALL_THERMAL in self.wall_codes()
-
 
 _KERNEL_CACHE = {}
 
@@ -378,7 +374,7 @@ class HardDiskSystem:
         self.prm[K.P_G], self.prm[K.P_R], self.prm[K.P_TC] = self.g, self.r, self.tc
         self.prm[K.P_TW:K.P_TW + 4] = b.wall_temperatures()
         self.prm[K.P_WALL_KIND:K.P_WALL_KIND + 4] = b.wall_codes()
-        self.prm[K.P_RESAMPLE] = float(b.resample_tangential and b.has_thermal)
+        self.prm[K.P_RESAMPLE] = float(b.resample_tangential)  # read only at a thermal wall
         self.prm[K.P_MOMENTS] = float(self.moments)
         self.prm[K.P_SHELL] = self.shell
         self.prm[K.P_SHELL_K] = self.shell_k
