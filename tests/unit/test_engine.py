@@ -195,7 +195,7 @@ def test_huge_page_block_changes_no_bit(monkeypatch):
 
 def test_look_ahead_changes_no_bit(monkeypatch):
     # the event loop's look-ahead (taking the popped pair out of the tree, finding the next event,
-    # prefetching its rows; the default only above a quarter of the last-level cache) forced on and
+    # prefetching its rows; by default only above a fraction of the last-level cache) forced on and
     # off at a small size: periodic disks, walls with gravity, the TC model and a resume, and a
     # start full of exactly simultaneous events
     from granular.engine import system as S
@@ -229,10 +229,10 @@ def test_look_ahead_changes_no_bit(monkeypatch):
         assert np.array_equal(a.ev_t, b.ev_t)
 
 
-def test_look_ahead_is_on_only_above_a_quarter_of_the_cache(monkeypatch):
+def test_look_ahead_is_on_only_above_a_fraction_of_the_cache(monkeypatch):
     from granular.engine import system as S
 
-    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: 4 * 600 * 1000)
+    monkeypatch.setattr(S, "last_level_cache_bytes", lambda: 600 * 1000 / S.LOOKAHEAD_CACHE_FRACTION)
     small, large = periodic_system(0.7, 1000), periodic_system(0.7, 4000)
     assert large.nbytes() > 600 * 1000 > small.nbytes()
     assert small.prm[K.P_LOOKAHEAD] == 0.0 and large.prm[K.P_LOOKAHEAD] == 1.0

@@ -41,10 +41,12 @@ REORDER_EVERY = 200
 ARENA_MIN_BYTES = 4 << 20
 #: the event loop looks one event ahead (kernels.P_LOOKAHEAD: it finds the next event while a collision
 #: is computed and prefetches its rows) when the kernels' arrays need more than this many bytes; None:
-#: a quarter of the processor's last-level cache (``cache.last_level_cache_bytes``). Below it most rows
-#: are in cache already and the extra descent of the tree costs more than it saves: on a 32 MB cache it
-#: lost at 2.4 MB of arrays (N = 1e4) and gained at 9.6 MB (N = 4e4; docs/engine.md, Memory)
+#: LOOKAHEAD_CACHE_FRACTION of the processor's last-level cache (``cache.last_level_cache_bytes``).
+#: Below it most rows are in cache already and the extra work costs more than it saves: on the EPYC's
+#: 32 MB cache the look-ahead lost ~3 % at 0.25 MB of arrays (N = 1e3), was even at 0.76 and 1.3 MB
+#: and gained 4-8 % at 2.5 MB (N = 1e4; studies/engine_look_ahead.md)
 LOOKAHEAD_MIN_BYTES = None
+LOOKAHEAD_CACHE_FRACTION = 1.0 / 16.0
 #: comoving shells (``HardDiskSystem.comoving_shells``): collisions per particle between two settings
 #: of the shell frame's velocity, and the rows of cells the grid has beyond each wall in y, so that
 #: list centres kept in a frame that has moved by up to FRAME_ROWS / 2 rows stay on the grid (the
@@ -451,7 +453,7 @@ class HardDiskSystem:
         """The kernels' arrays into one huge-page block (``pack_state_arrays``); the old block is freed
         once no array refers to it."""
         self._arena = pack_state_arrays(self, self._kernel_arrays())
-        limit = last_level_cache_bytes() / 4 if LOOKAHEAD_MIN_BYTES is None else LOOKAHEAD_MIN_BYTES
+        limit = last_level_cache_bytes() * LOOKAHEAD_CACHE_FRACTION if LOOKAHEAD_MIN_BYTES is None else LOOKAHEAD_MIN_BYTES
         self.prm[K.P_LOOKAHEAD] = 1.0 if self.nbytes() > limit else 0.0
 
     def _kernel_arrays(self):
