@@ -25,10 +25,12 @@ budget:
   # 1.57, conduction 1.44, leidenfrost 1.18 (Fig. 7, the slower case), helfand 1.38, the sweep 1.12
   # (its slowest F)); benchmarks/engine_speed.py at the paper's sizes (a283696) gives within 5 % the
   # same for conduction, leidenfrost and helfand, and 1.4-1.6x more for eos and cooling, whose
-  # short runs spend more outside the event loop than its timed chunks do
+  # short runs spend more outside the event loop than its timed chunks do. At the paper's size eos
+  # and cooling (N = 10044, above the look-ahead's threshold since 6223d13) gain 1.08 more, measured
+  # on against off (studies/engine_look_ahead.md); Fig. 7, the leidenfrost rate, stays below it
   scene_collisions_per_cpu_second:
-    eos: 1.34e+6
-    cooling: 1.57e+6
+    eos: 1.44e+6
+    cooling: 1.70e+6
     conduction: 1.36e+6
     leidenfrost: 1.22e+6
     helfand: 1.99e+6
