@@ -620,7 +620,7 @@ def test_moments_do_not_change_the_trajectory():
 def test_walls_and_moments_are_switches_of_one_compiled_loop():
     """Systems that differ only in the walls' kinds, the tangential resampling or the moments share
     one compiled event loop (one compilation each for the scenes, docs/engine.md); gravity and the TC
-    model each have copies of their own. Building a system compiles no event loop."""
+    model each have copies of their own."""
     lat = triangular(100, 0.5)
     v = thermal_velocities(lat.N, 1.0, np.random.default_rng(1))
     plain = HardDiskSystem(lat.positions, v, lat.Lx, lat.Ly)

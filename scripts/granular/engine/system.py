@@ -46,6 +46,7 @@ ARENA_MIN_BYTES = 4 << 20
 #: 32 MB cache the look-ahead lost ~3 % at 0.25 MB of arrays (N = 1e3), was even at 0.76 and 1.3 MB
 #: and gained 4-8 % at 2.5 MB (N = 1e4; studies/engine_look_ahead.md)
 LOOKAHEAD_MIN_BYTES = None
+#: the share of the last-level cache that the arrays must exceed for the look-ahead (LOOKAHEAD_MIN_BYTES None)
 LOOKAHEAD_CACHE_FRACTION = 1.0 / 16.0
 #: comoving shells (``HardDiskSystem.comoving_shells``): collisions per particle between two settings
 #: of the shell frame's velocity, and the rows of cells the grid has beyond each wall in y, so that
