@@ -459,52 +459,82 @@ def test_round_shells_keep_exact_lists(nu):
     assert min_pair_distance(s) > 1.0 - 1e-9
 
 
-def _history_system(monkeypatch, history, nu, N, seed):
-    """``periodic_system`` with the rebuild-history shells, or without them (the widest history shell
-    at the base width: the history then never widens a shell)."""
+def _history_system(monkeypatch, history, nu, N, seed, density=True):
+    """``periodic_system`` with or without the rebuild-history shells (without: the widest history
+    shell at the base width, so the history never widens a shell) and with or without the density
+    rule (without: a list target of 0, so the rule gives the base shell wherever a particle has
+    neighbours)."""
     from granular.engine import system as S
 
     with monkeypatch.context() as m:
         if not history:
             m.setattr(S, "SHELL_HISTORY_MAX", 0.0)
+        if not density:
+            m.setattr(S, "SHELL_LIST_TARGET", 0.0)
         return periodic_system(nu, N, seed=seed)
 
 
+def _fluid_rebuilds(s):
+    """Shell-exit rebuilds per pair collision of s over 2 x 40 collisions per particle, after 40 of
+    warm-up; the lists are checked exact after each half."""
+    s.advance_collisions(40 * s.N)
+    k0 = s.counters()["list_rebuilds"]
+    c0 = s.pair_collisions
+    for _ in range(2):
+        s.advance_collisions(40 * s.N)
+        missing, extra, asym, beyond = _list_errors(s)
+        assert missing == 0 and extra == 0 and asym == 0
+        assert beyond <= 1e-9
+    assert min_pair_distance(s) > 1.0 - 1e-9
+    return (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0)
+
+
 def test_history_shells_widen_in_a_fluid_and_keep_lists_exact(monkeypatch):
-    # nu = 0.70 fluid: particles leave a base shell every few collisions, so the rebuild history
-    # widens their shells in steps of 1.25x (up to the widest history shell), which cuts the rebuilds
-    # to about a quarter (0.26-0.29 in four runs); the lists stay exact. The density rule alone gives
-    # this fluid the base shell, or one a few per cent wider where it fluctuates
+    # nu = 0.70 fluid with the density rule off: particles leave a base shell every few
+    # collisions, so the rebuild history widens their shells in steps of 1.25x (up to the widest
+    # history shell), which cuts the rebuilds to about a quarter; the lists stay exact
     rebuilds, widths = {}, {}
     for on in (False, True):
-        s = _history_system(monkeypatch, on, 0.70, 400, 3)
-        s.advance_collisions(40 * s.N)
-        k0 = s.counters()["list_rebuilds"]
-        c0 = s.pair_collisions
-        for _ in range(2):
-            s.advance_collisions(40 * s.N)
-            missing, extra, asym, beyond = _list_errors(s)
-            assert missing == 0 and extra == 0 and asym == 0
-            assert beyond <= 1e-9
-        rebuilds[on] = (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0)
+        s = _history_system(monkeypatch, on, 0.70, 400, 3, density=False)
+        rebuilds[on] = _fluid_rebuilds(s)
         widths[on] = (s.sh.copy(), s.prm[K.P_HIST_SHELL_MAX])
-        assert min_pair_distance(s) > 1.0 - 1e-9
     step = 1.25 * s.shell - 1e-12
-    assert np.mean(widths[False][0] >= step) < 0.01 and widths[False][1] == s.shell
+    assert np.all(widths[False][0] == s.shell) and widths[False][1] == s.shell
     assert np.mean(widths[True][0] >= step) > 0.9 and widths[True][0].max() <= widths[True][1] + 1e-12
     assert rebuilds[True] < 0.5 * rebuilds[False]
 
 
-def test_history_shells_leave_a_solid_at_the_base_shell(monkeypatch):
-    # nu = 0.90 solid: a particle rattles in its cage and never leaves its shell, so the history
-    # gives it no reason to widen, and the trajectory is the one without history shells, bit for bit
+def test_density_shells_widen_a_dense_fluid_and_the_history_adds_to_them(monkeypatch):
+    # nu = 0.70 fluid: the density rule sizes each shell for SHELL_LIST_TARGET (8) list neighbours,
+    # which at this density is about 1.7x the base shell; alone it cuts the rebuilds to about 0.3 of
+    # the base shell's, and the history rule widens the shells of the most mobile particles further,
+    # so the two together rebuild less than either alone. The lists stay exact in every case
+    rebuilds = {}
+    for density, history in ((False, False), (False, True), (True, False), (True, True)):
+        s = _history_system(monkeypatch, history, 0.70, 400, 3, density=density)
+        rebuilds[density, history] = _fluid_rebuilds(s)
+        if density and not history:
+            assert np.all(s.sh >= 1.25 * s.shell)
+    assert rebuilds[True, False] < 0.5 * rebuilds[False, False]
+    assert rebuilds[True, True] < min(rebuilds[True, False], rebuilds[False, True])
+
+
+def test_a_solid_never_leaves_its_shells_and_its_lists_hold_the_six_neighbours(monkeypatch):
+    # nu = 0.90 solid: a particle rattles in its cage and never leaves its shell, so there is no
+    # shell-exit rebuild and the history gives no shell a reason to widen: the trajectory is the
+    # one without history shells, bit for bit. The density rule's shells are wider than the base
+    # one, yet every list holds just the six lattice neighbours: the next ring lies sqrt(3)
+    # lattice spacings away, beyond the list radius
     def run(on):
         s = _history_system(monkeypatch, on, 0.90, 600, 4)
         s.advance_collisions(250 * s.N)
         return s
     a, b = run(False), run(True)
     assert b.prm[K.P_HIST_SHELL_MAX] > b.shell and a.prm[K.P_HIST_SHELL_MAX] == a.shell
-    assert np.all(b.sh == b.shell)
+    for s in (a, b):
+        assert s.counters()["list_rebuilds"] == 0
+        assert np.all(s.evr[:, K.R_NL_N] == 6)
+        assert np.mean(s.sh > s.shell) > 0.9
     assert np.array_equal(a.x, b.x) and np.array_equal(a.vy, b.vy)
 
 

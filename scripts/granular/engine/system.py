@@ -22,10 +22,12 @@ BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
 #: diameter of the square of half-width 2 s; the cells are as wide as its circumscribed circle,
 #: 1 + 2 sqrt(2) s)
 SHELL_HALF_WIDTH = 0.2
-#: a particle whose list centre sits in a dilute region gets a wider shell, sized for about
-#: this many list neighbours (kernels.choose_shell), up to the widest shell whose list
-#: radius fits in two grid cells
-SHELL_LIST_TARGET = 5.0
+#: at every rebuild a particle's shell is sized for about this many list neighbours from the
+#: density of list centres around it (kernels.choose_shell), between the base width and the
+#: widest shell whose list radius fits in two grid cells. Eight widens every shell below close
+#: packing: in straight flight a dense fluid (nu = 0.70) gets about 1.7x the base width, a crystal (nu = 0.90)
+#: about 1.2x, whose lists still hold just the six nearest neighbours
+SHELL_LIST_TARGET = 8.0
 #: a particle whose shell lasted fewer than SHELL_HISTORY_FEW trajectory changes (a mobile
 #: particle of a fluid) gets a 1.25x wider one at its next rebuild, up to SHELL_HISTORY_MAX (a
 #: round shell: up to the same list radius), and one that lasted more than SHELL_HISTORY_MANY a
