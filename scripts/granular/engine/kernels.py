@@ -36,13 +36,13 @@ invalidation by trajectory counters):
   within one diameter of the square of half-width s_i + s_j (a rounded square). For the same
   list radius the disk has pi/2 times the square's area: fewer rebuilds, or shorter lists.
 * the shell half-width s_i is chosen at every rebuild from the density of list
-  centres around c_i (``choose_shell``): the base width where it is dense, wider
-  in a dilute gas, whose particles would otherwise rebuild their lists many times
-  per free path. The cells are as wide as the base list radius; a wider shell
-  makes the search reach two cells out, and each cell carries an upper bound of
-  its members' shells (``cell_smax``) so that far cells that cannot hold a
-  partner are skipped. With every s_i at the base width (dense systems) the
-  lists, the events and the trajectories are those of a single fixed shell.
+  centres around c_i (``choose_shell``), sized for a fixed number of list
+  neighbours: a little wider than the base width in a crystal, whose lists still
+  hold just the six nearest neighbours, wider in a fluid, and widest in a dilute
+  gas, whose particles would otherwise rebuild their lists many times per free
+  path. The cells are as wide as the base list radius; a wider shell makes the
+  search reach two cells out, and each cell carries an upper bound of its members'
+  shells (``cell_smax``) so that far cells that cannot hold a partner are skipped.
 * wall roots are computed only for particles whose shell box reaches a wall.
 * when an event pops, the loop prefetches (``prefetch``) the rows its predictions will read:
   the disk's list and, for a collision, its partner's list and both disks' neighbours' rows
@@ -728,10 +728,12 @@ def choose_shell(c, st, perx, pery):
     in the 3 x 3 cells around it.
 
     The shell trades rebuilds against list length: a particle rebuilds its list about once
-    per s of travel, and its list holds about n pi (1 + 2 k s)^2 particles. In a dense
-    region the collisions (which read the list) outnumber the rebuilds and the base shell is
-    best; in a dilute gas a particle crosses many shells per free path, so its shell grows
-    until the list would hold ``P_LIST_TARGET`` particles, up to ``P_SHELL_MAX``.
+    per s of travel, and its list holds about n pi (1 + 2 k s)^2 particles. The shell is the
+    one whose list would hold ``P_LIST_TARGET`` particles, between the base width (reached
+    only above close packing for a target of 8) and ``P_SHELL_MAX``. In a crystal the
+    lists stay at the six nearest neighbours (the next ring lies beyond the list radius), so
+    the wider shell costs nothing; in a dilute gas a particle would otherwise cross many
+    shells per free path.
     """
     s0 = st.prm[P_SHELL]
     smax = st.prm[P_SHELL_MAX]
@@ -767,9 +769,9 @@ def history_shell(i, st):
     A particle whose shell lasted only a few trajectory changes (a mobile fluid particle,
     which drifts out of a narrow shell every few collisions) gets a wider one, and one whose
     shell lasted many (a particle rattling in its cage in a solid) a narrower one, one step of
-    1.25x at a time between the base width and ``P_HIST_SHELL_MAX``. Unlike the density of
-    list centres, this needs no estimate of the surroundings: a particle in a solid keeps the
-    base shell however its neighbourhood fluctuates, because it does not leave its shell.
+    1.25x at a time between the base width and ``P_HIST_SHELL_MAX``. The rebuild takes the
+    wider of this shell and the density rule's, so in a solid, whose particles do not leave
+    their shells, the history never widens one.
     """
     s0 = st.prm[P_SHELL]
     smax = st.prm[P_HIST_SHELL_MAX]
