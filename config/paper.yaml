@@ -27,14 +27,16 @@ budget:
   # same for conduction, leidenfrost and helfand, and 1.4-1.6x more for eos and cooling, whose
   # short runs spend more outside the event loop than its timed chunks do. At the paper's size eos
   # and cooling (N = 10044, above the look-ahead's threshold since 6223d13) gain 1.08 more, measured
-  # on against off (studies/engine_look_ahead.md); Fig. 7, the leidenfrost rate, stays below it
+  # on against off (studies/engine_look_ahead.md); Fig. 7, the leidenfrost rate, stays below it.
+  # Shells sized for 8 list neighbours, not 5 (studies/engine_list_target.md), gain the paper's Fig. 7
+  # box 1.10 and its sweep (F = 0.2) 1.07; the dense scenes, which rebuild no lists, nothing
   scene_collisions_per_cpu_second:
     eos: 1.44e+6
     cooling: 1.70e+6
     conduction: 1.36e+6
-    leidenfrost: 1.22e+6
+    leidenfrost: 1.34e+6
     helfand: 1.99e+6
-    leidenfrost_sweep: 1.22e+6
+    leidenfrost_sweep: 1.31e+6
   # kappa's law at N = 40000 (nu = 0.870, one run measured to 2%: rel. error 1.7% after 11190
   # collisions per particle): the walls' fluxes are noisier relative to the flux in a taller box, so
   # the default box's law would price these runs 5x too cheap
