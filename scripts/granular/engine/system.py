@@ -24,9 +24,10 @@ BOUNDARY_KINDS = ("periodic", "elastic", "thermal")
 SHELL_HALF_WIDTH = 0.2
 #: at every rebuild a particle's shell is sized for about this many list neighbours from the
 #: density of list centres around it (kernels.choose_shell), between the base width and the
-#: widest shell whose list radius fits in two grid cells. Eight widens every shell below close
-#: packing: in straight flight a dense fluid (nu = 0.70) gets about 1.7x the base width, a
-#: crystal (nu = 0.90) about 1.2x, whose lists still hold just the six nearest neighbours
+#: widest shell whose list radius fits in two grid cells. In straight flight eight widens every
+#: shell below close packing: a dense fluid (nu = 0.70) gets about 1.7x the base width, a crystal
+#: (nu = 0.90) about 1.2x, whose lists still hold just the six nearest neighbours; under gravity
+#: (square shells) every shell below nu = 0.82
 SHELL_LIST_TARGET = 8.0
 #: a particle whose shell lasted fewer than SHELL_HISTORY_FEW trajectory changes (a mobile
 #: particle of a fluid) gets a 1.25x wider one at its next rebuild, up to SHELL_HISTORY_MAX (a
