@@ -489,32 +489,25 @@ def _fluid_rebuilds(s):
     return (s.counters()["list_rebuilds"] - k0) / (s.pair_collisions - c0)
 
 
-def test_history_shells_widen_in_a_fluid_and_keep_lists_exact(monkeypatch):
-    # nu = 0.70 fluid with the density rule off: particles leave a base shell every few
-    # collisions, so the rebuild history widens their shells in steps of 1.25x (up to the widest
-    # history shell), which cuts the rebuilds to about a quarter; the lists stay exact
+def test_shells_widen_in_a_fluid_by_density_and_by_history_and_keep_lists_exact(monkeypatch):
+    # nu = 0.70 fluid, the four combinations of the two rules. With the density rule off, particles
+    # leave a base shell every few collisions, so the rebuild history widens their shells in steps
+    # of 1.25x (up to the widest history shell), which cuts the rebuilds to about a quarter. The
+    # density rule sizes each shell for SHELL_LIST_TARGET (8) list neighbours, at this density
+    # about 1.7x the base shell: alone it cuts the rebuilds to about 0.3 of the base shell's, and the
+    # history widens the shells of the most mobile particles further, so the two together rebuild
+    # less than either alone. The lists stay exact in every case
     rebuilds, widths = {}, {}
-    for on in (False, True):
-        s = _history_system(monkeypatch, on, 0.70, 400, 3, density=False)
-        rebuilds[on] = _fluid_rebuilds(s)
-        widths[on] = (s.sh.copy(), s.prm[K.P_HIST_SHELL_MAX])
-    step = 1.25 * s.shell - 1e-12
-    assert np.all(widths[False][0] == s.shell) and widths[False][1] == s.shell
-    assert np.mean(widths[True][0] >= step) > 0.9 and widths[True][0].max() <= widths[True][1] + 1e-12
-    assert rebuilds[True] < 0.5 * rebuilds[False]
-
-
-def test_density_shells_widen_a_dense_fluid_and_the_history_adds_to_them(monkeypatch):
-    # nu = 0.70 fluid: the density rule sizes each shell for SHELL_LIST_TARGET (8) list neighbours,
-    # which at this density is about 1.7x the base shell; alone it cuts the rebuilds to about 0.3 of
-    # the base shell's, and the history rule widens the shells of the most mobile particles further,
-    # so the two together rebuild less than either alone. The lists stay exact in every case
-    rebuilds = {}
     for density, history in ((False, False), (False, True), (True, False), (True, True)):
         s = _history_system(monkeypatch, history, 0.70, 400, 3, density=density)
         rebuilds[density, history] = _fluid_rebuilds(s)
-        if density and not history:
-            assert np.all(s.sh >= 1.25 * s.shell)
+        widths[density, history] = (s.sh.copy(), s.prm[K.P_HIST_SHELL_MAX])
+    step = 1.25 * s.shell - 1e-12
+    neither, history_only, density_only = widths[False, False], widths[False, True], widths[True, False]
+    assert np.all(neither[0] == s.shell) and neither[1] == s.shell
+    assert np.mean(history_only[0] >= step) > 0.9 and history_only[0].max() <= history_only[1] + 1e-12
+    assert np.all(density_only[0] >= step)
+    assert rebuilds[False, True] < 0.5 * rebuilds[False, False]
     assert rebuilds[True, False] < 0.5 * rebuilds[False, False]
     assert rebuilds[True, True] < min(rebuilds[True, False], rebuilds[False, True])
 
