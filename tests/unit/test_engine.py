@@ -459,7 +459,7 @@ def test_round_shells_keep_exact_lists(nu):
     assert min_pair_distance(s) > 1.0 - 1e-9
 
 
-def _history_system(monkeypatch, history, nu, N, seed, density=True):
+def _shell_rules_system(monkeypatch, history, nu, N, seed, density=True):
     """``periodic_system`` with or without the rebuild-history shells (without: the widest history
     shell at the base width, so the history never widens a shell) and with or without the density
     rule (without: a list target of 0, so the rule gives the base shell wherever a particle has
@@ -499,7 +499,7 @@ def test_shells_widen_in_a_fluid_by_density_and_by_history_and_keep_lists_exact(
     # less than either alone. The lists stay exact in every case
     rebuilds, widths = {}, {}
     for density, history in ((False, False), (False, True), (True, False), (True, True)):
-        s = _history_system(monkeypatch, history, 0.70, 400, 3, density=density)
+        s = _shell_rules_system(monkeypatch, history, 0.70, 400, 3, density=density)
         rebuilds[density, history] = _fluid_rebuilds(s)
         widths[density, history] = (s.sh.copy(), s.prm[K.P_HIST_SHELL_MAX])
     step = 1.25 * s.shell - 1e-12
@@ -519,7 +519,7 @@ def test_a_solid_never_leaves_its_shells_and_its_lists_hold_the_six_neighbours(m
     # one, yet every list holds just the six lattice neighbours: the next ring lies sqrt(3)
     # lattice spacings away, beyond the list radius
     def run(on):
-        s = _history_system(monkeypatch, on, 0.90, 600, 4)
+        s = _shell_rules_system(monkeypatch, on, 0.90, 600, 4)
         s.advance_collisions(250 * s.N)
         return s
     a, b = run(False), run(True)

@@ -730,11 +730,9 @@ def choose_shell(c, st, perx, pery):
     The shell trades rebuilds against list length: a particle rebuilds its list about once
     per s of travel, and its list holds about n pi (1 + 2 k s)^2 particles. The shell is the
     one whose list would hold ``P_LIST_TARGET`` particles, between the base width and
-    ``P_SHELL_MAX``. For a target of 8 the base width is reached, for round shells, only above
-    close packing (at nu = 1.02), and for square ones (k = sqrt 2) above nu = 0.82. In a crystal the
-    lists stay at the six nearest neighbours (the next ring lies beyond the list radius), so
-    the wider shell costs nothing; in a dilute gas a particle would otherwise cross many
-    shells per free path.
+    ``P_SHELL_MAX`` (where the default target leaves which densities: ``system.SHELL_LIST_TARGET``).
+    In a crystal the lists stay at the nearest neighbours, so a wider shell costs nothing; in a
+    dilute gas a particle would otherwise cross many shells per free path.
     """
     s0 = st.prm[P_SHELL]
     smax = st.prm[P_SHELL_MAX]

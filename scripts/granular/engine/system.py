@@ -45,9 +45,8 @@ ARENA_MIN_BYTES = 4 << 20
 #: the event loop looks one event ahead (kernels.P_LOOKAHEAD: it finds the next event while a collision
 #: is computed and prefetches its rows) when the kernels' arrays need more than this many bytes; None:
 #: LOOKAHEAD_CACHE_FRACTION of the processor's last-level cache (``cache.last_level_cache_bytes``).
-#: Below it most rows are in cache already and the extra work costs more than it saves: on the EPYC's
-#: 32 MB cache the look-ahead lost ~3 % at 0.25 MB of arrays (N = 1e3), was even at 0.76 and 1.3 MB
-#: and gained 4-8 % at 2.5 MB (N = 1e4; studies/engine_look_ahead.md)
+#: Below it most rows are in cache already and the extra work costs about what it saves
+#: (docs/engine.md, Memory; measured in studies/engine_look_ahead.md)
 LOOKAHEAD_MIN_BYTES = None
 #: the share of the last-level cache that the arrays must exceed for the look-ahead (LOOKAHEAD_MIN_BYTES None)
 LOOKAHEAD_CACHE_FRACTION = 1.0 / 16.0
@@ -457,7 +456,8 @@ class HardDiskSystem:
         """The kernels' arrays into one huge-page block (``pack_state_arrays``); the old block is freed
         once no array refers to it."""
         self._arena = pack_state_arrays(self, self._kernel_arrays())
-        limit = last_level_cache_bytes() * LOOKAHEAD_CACHE_FRACTION if LOOKAHEAD_MIN_BYTES is None else LOOKAHEAD_MIN_BYTES
+        limit = (last_level_cache_bytes() * LOOKAHEAD_CACHE_FRACTION if LOOKAHEAD_MIN_BYTES is None
+                 else LOOKAHEAD_MIN_BYTES)
         self.prm[K.P_LOOKAHEAD] = 1.0 if self.nbytes() > limit else 0.0
 
     def _kernel_arrays(self):
